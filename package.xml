@@ -13,10 +13,6 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
-  <build_depend>std_msgs</build_depend>
-  <build_depend>std_srvs</build_depend>
-  <build_depend>diagnostic_msgs</build_depend>
-  <build_depend>actionlib_msgs</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>

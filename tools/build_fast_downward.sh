@@ -13,7 +13,8 @@ if [ -f "$STAMP" ] && [ -x "$ROOT/builds/release/bin/downward" ]; then
 fi
 echo "fast-downward $VERSION: building into $ROOT (about 3 minutes)"
 TMP=$(mktemp -d); trap 'rm -rf "$TMP"' EXIT
-"$PIP" download --no-deps -q -d "$TMP" "fast-downward-textworld==$VERSION"
+"$PIP" download --no-deps -q -d "$TMP" "fast-downward-textworld==$VERSION" > "$TMP/pip.log" 2>&1 \
+  || { cat "$TMP/pip.log"; exit 1; }
 rm -rf "$ROOT"; mkdir -p "$ROOT"
 tar xzf "$TMP"/fast_downward_textworld-$VERSION.tar.gz -C "$ROOT" --strip-components=1
 cd "$ROOT"

@@ -30,7 +30,8 @@ if [ ! -f "$VENV/.complete" ]; then
   log "venv: creating $VENV"
   rm -rf "$VENV"
   /usr/bin/python3 -m venv --system-site-packages "$VENV"
-  "$VENV/bin/pip" install -q --disable-pip-version-check -r "$REPO/requirements.txt"
+  "$VENV/bin/pip" install -q --disable-pip-version-check -r "$REPO/requirements.txt" > "$CACHE/pip-install.log" 2>&1 \
+    || { grep -v "is ignored: it is neither" "$CACHE/pip-install.log" | tail -30; exit 1; }
   touch "$VENV/.complete"
 else
   log "venv: $VENV present"
