@@ -1,0 +1,11 @@
+# farmbot_rosplan addition: why the last planner run did or did not produce a plan.
+# status is a planners.PlanStatus value: solved, unsolvable, timeout, error, not-installed.
+string planner
+string status
+bool plan_found
+# the planner process's exit status; has_exit_code false when it never ran
+bool has_exit_code
+int32 exit_code
+float64 wall_time
+float64 plan_cost
+string message
