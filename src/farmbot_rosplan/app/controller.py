@@ -1,0 +1,318 @@
+"""The APP controller: goal reasoning (Algorithm 3) and online plan
+realization (Algorithm 2), over narrow ports so it runs without ROS.
+
+Beyond the thesis (its section IX-C calls these unsafe): when no transition
+is applicable it says which conditions failed and stops cleanly (or waits and
+retries); when no plan is found it retries once with a fallback planner; when
+an action fails it replans from the current knowledge, a bounded number of
+times. A stop always says where and why.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
+
+from .model import Program, Proposition, Transition
+
+log = logging.getLogger(__name__)
+
+
+# ---------------------------------------------------------------- ports
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    """What the planning port reports for one planning call."""
+
+    found: bool
+    planner: str
+    planning_time: float                    # wall seconds of the planning call
+    reason: str = ""
+    last_plan_time: Optional[float] = None  # seconds to the best plan (anytime planners)
+    length: int = 0
+    cost: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class ActionRecord:
+    """One executed action, as the dispatch port saw it."""
+
+    action_id: int
+    name: str
+    args: Tuple[str, ...]
+    wall: float                  # dispatch to feedback, wall seconds
+    device: float                # the device's own time for it (simulated seconds); = wall if unknown
+    succeeded: bool
+    info: Tuple[Tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
+class DispatchOutcome:
+    success: bool
+    goal_achieved: bool
+    reason: str = ""
+    actions: Tuple[ActionRecord, ...] = ()
+    aborted: bool = False        # stopped by the after-action hook (maintenance goal violated)
+
+
+class KnowledgePort(Protocol):
+    def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
+        """The propositions of ``props`` that do not hold in the KB now."""
+
+    def set_goals(self, props: Sequence[Proposition]) -> None:
+        """Replaces the KB's goals by ``props``."""
+
+
+class PlanningPort(Protocol):
+    def plan(self, planner: str, time_limit: float) -> PlanOutcome:
+        """Generates the problem from the KB, plans and parses the plan."""
+
+
+class DispatchPort(Protocol):
+    def dispatch(self, after_action: Callable[[ActionRecord], Optional[str]]) -> DispatchOutcome:
+        """Dispatches the parsed plan; ``after_action`` returns a reason to abort, or None."""
+
+
+# ---------------------------------------------------------------- config and records
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    transitions: int = 21              # as in the thesis; 0 = until stopped
+    planner: str = "lama"
+    time_limit: float = 5.0
+    fallback_planner: Optional[str] = "lama-first"
+    max_replans: int = 2               # after an action failure
+    wait_for_applicable: float = 0.0   # seconds to keep retrying when nothing is applicable; 0 = stop at once
+    retry_interval: float = 2.0
+
+    def __post_init__(self):
+        if self.transitions < 0:
+            raise ValueError("transitions must be >= 0")
+        if self.time_limit <= 0:
+            raise ValueError("time_limit must be > 0")
+        if self.max_replans < 0:
+            raise ValueError("max_replans must be >= 0")
+
+
+@dataclass(frozen=True)
+class TransitionRecord:
+    index: int
+    name: str
+    start: str
+    end: str
+    succeeded: bool
+    planner: str
+    planning_time: float           # wall seconds in planning calls (all attempts)
+    planner_limit: float           # the time limits given (all attempts)
+    last_plan_time: float          # seconds to the last plan found (anytime), summed over attempts
+    plan_length: int
+    plan_cost: Optional[float]
+    exec_wall: float
+    exec_device: float
+    move_device: float
+    move_wall: float
+    total_wall: float
+    replans: int
+    action_counts: Tuple[Tuple[str, int], ...]
+    weeds_found: int
+    reason: str = ""
+
+    @property
+    def other_wall(self) -> float:
+        return max(0.0, self.total_wall - self.planning_time - self.exec_wall)
+
+    def count(self, action: str) -> int:
+        return dict(self.action_counts).get(action, 0)
+
+
+@dataclass(frozen=True)
+class RunReport:
+    transitions: Tuple[TransitionRecord, ...]
+    completed: bool
+    stop_reason: str
+    final_state: str
+    total_wall: float
+    history: Tuple[Tuple[str, int], ...]
+
+    @property
+    def sequence(self) -> Tuple[str, ...]:
+        return tuple(t.name for t in self.transitions if t.succeeded)
+
+
+class ApplicabilityFailure(Exception):
+    def __init__(self, state: str, failed: Dict[str, Tuple[Proposition, ...]]):
+        self.state = state
+        self.failed = failed
+        if failed:
+            parts = [f"{name}: {', '.join(map(str, props[:5]))}{' …' if len(props) > 5 else ''} "
+                     f"({len(props)} false)" for name, props in failed.items()]
+            msg = f"no applicable transition from {state}: " + "; ".join(parts)
+        else:
+            msg = f"no transition starts in state {state}"
+        super().__init__(msg)
+
+
+# ---------------------------------------------------------------- the controller
+
+class AppController:
+    """Runs a Program over the ports; ``run()`` returns a RunReport and never raises on a failed step."""
+
+    def __init__(self, program: Program, knowledge: KnowledgePort, planning: PlanningPort,
+                 dispatch: DispatchPort, config: ControllerConfig = ControllerConfig(),
+                 clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep,
+                 on_transition: Optional[Callable[[TransitionRecord], None]] = None):
+        self.program = program
+        self.knowledge = knowledge
+        self.planning = planning
+        self.dispatcher = dispatch
+        self.config = config
+        self._clock = clock
+        self._sleep = sleep
+        self._on_transition = on_transition
+        self.state = program.initial_state
+        self.history: Dict[str, int] = {t.name: 0 for t in program.transitions}
+        self._stop_requested = False
+
+    def request_stop(self) -> None:
+        """Asks the run to stop after the current transition (e.g. on shutdown)."""
+        self._stop_requested = True
+
+    # Algorithm 3 -------------------------------------------------------
+
+    def select(self) -> Transition:
+        """The applicable transition with the smallest history count; ties by definition order.
+
+        Does not change the history; raises ApplicabilityFailure naming what failed.
+        """
+        failed: Dict[str, Tuple[Proposition, ...]] = {}
+        best: Optional[Transition] = None
+        for t in self.program.transitions:
+            if t.start != self.state:
+                continue
+            false = self.knowledge.false_of(t.conditions) if t.conditions else ()
+            if false:
+                failed[t.name] = false
+                continue
+            if best is None or self.history[t.name] < self.history[best.name]:
+                best = t
+        if best is None:
+            raise ApplicabilityFailure(self.state, failed)
+        return best
+
+    # Algorithm 2 -------------------------------------------------------
+
+    def run(self) -> RunReport:
+        start = self._clock()
+        records: List[TransitionRecord] = []
+        stop_reason = ""
+        limit = self.config.transitions
+        while not self._stop_requested and (limit == 0 or len(records) < limit):
+            try:
+                transition = self._select_or_wait()
+            except ApplicabilityFailure as err:
+                stop_reason = str(err)
+                break
+            self.history[transition.name] += 1
+            record = self._realize(transition, len(records))
+            records.append(record)
+            if self._on_transition:
+                self._on_transition(record)
+            if not record.succeeded:
+                stop_reason = f"transition {record.name} ({record.start} -> {record.end}) failed: {record.reason}"
+                break
+            self.state = transition.end
+        completed = not stop_reason and (limit == 0 or len(records) == limit)
+        if self._stop_requested and not stop_reason:
+            stop_reason = "stop requested"
+            completed = limit == 0
+        if stop_reason:
+            log.warning("APP stopped in state %s after %d transition(s): %s", self.state, len(records), stop_reason)
+        return RunReport(tuple(records), completed, stop_reason, self.state, self._clock() - start,
+                         tuple(self.history.items()))
+
+    def _select_or_wait(self) -> Transition:
+        deadline = self._clock() + self.config.wait_for_applicable
+        while True:
+            try:
+                return self.select()
+            except ApplicabilityFailure as err:
+                if self._clock() >= deadline or self._stop_requested:
+                    raise
+                log.info("%s; retrying in %.1f s", err, self.config.retry_interval)
+                self._sleep(self.config.retry_interval)
+
+    def _realize(self, t: Transition, index: int) -> TransitionRecord:
+        cfg = self.config
+        begin = self._clock()
+        self.knowledge.set_goals(t.achievement)
+        planning_time = last_plan_time = planner_limit = 0.0
+        actions: List[ActionRecord] = []
+        replans = 0
+        planner_used = cfg.planner
+        outcome: Optional[PlanOutcome] = None
+        reason = ""
+        succeeded = False
+
+        def after_action(rec: ActionRecord) -> Optional[str]:
+            if t.maintenance:
+                false = self.knowledge.false_of(t.maintenance)
+                if false:
+                    return f"maintenance goal violated after {rec.name}: {', '.join(map(str, false))}"
+            return None
+
+        while True:
+            outcome = self.planning.plan(cfg.planner, cfg.time_limit)
+            planner_used = cfg.planner
+            planning_time += outcome.planning_time
+            planner_limit += cfg.time_limit
+            if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner:
+                log.warning("%s: %s found no plan (%s); retrying with %s",
+                            t.name, cfg.planner, outcome.reason, cfg.fallback_planner)
+                first_reason = outcome.reason
+                outcome = self.planning.plan(cfg.fallback_planner, cfg.time_limit)
+                planner_used = cfg.fallback_planner
+                planning_time += outcome.planning_time
+                planner_limit += cfg.time_limit
+                if not outcome.found:
+                    outcome = PlanOutcome(False, planner_used, outcome.planning_time,
+                                          f"{cfg.planner}: {first_reason}; {planner_used}: {outcome.reason}")
+            if not outcome.found:
+                reason = f"no plan found ({outcome.reason})"
+                break
+            last_plan_time += outcome.last_plan_time if outcome.last_plan_time is not None else outcome.planning_time
+            result = self.dispatcher.dispatch(after_action)
+            actions.extend(result.actions)
+            if result.aborted:
+                reason = result.reason
+                break
+            if result.success:
+                missing = self.knowledge.false_of(t.achievement)
+                if not missing:
+                    succeeded = True
+                    break
+                reason = "plan executed but achievement goals do not hold: " + ", ".join(map(str, missing[:5]))
+            else:
+                reason = result.reason or "dispatch failed"
+            if replans >= cfg.max_replans:
+                reason = f"{reason} (after {replans} replan(s))"
+                break
+            replans += 1
+            log.warning("%s: %s; replanning from the current state (%d/%d)", t.name, reason, replans, cfg.max_replans)
+
+        counts: Dict[str, int] = {}
+        for a in actions:
+            if a.succeeded:
+                counts[a.name] = counts.get(a.name, 0) + 1
+        weeds = sum(int(dict(a.info).get("weeds_found", 0) or 0) for a in actions)
+        moves = [a for a in actions if a.name == "move"]
+        return TransitionRecord(
+            index=index, name=t.name, start=t.start, end=t.end, succeeded=succeeded,
+            planner=planner_used, planning_time=planning_time, planner_limit=planner_limit,
+            last_plan_time=last_plan_time,
+            plan_length=outcome.length if outcome and outcome.found else 0,
+            plan_cost=outcome.cost if outcome and outcome.found else None,
+            exec_wall=sum(a.wall for a in actions), exec_device=sum(a.device for a in actions),
+            move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
+            total_wall=self._clock() - begin, replans=replans,
+            action_counts=tuple(sorted(counts.items())), weeds_found=weeds, reason=reason)

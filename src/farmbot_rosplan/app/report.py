@@ -1,0 +1,94 @@
+"""Progress lines and the run report, with the thesis's Table IV breakdown.
+
+Two clocks: wall seconds as measured here, and "simulated" seconds, where the
+execution of actions is counted in the device's own time (the simulated
+FarmBot runs faster than real time) while planning and the APP/ROS overhead
+stay in wall seconds, because a faster device does not make them faster.
+On a real FarmBot (time scale 1) both agree.
+"""
+from __future__ import annotations
+
+import json
+from typing import Dict
+
+from .controller import RunReport, TransitionRecord
+
+
+def progress_line(r: TransitionRecord) -> str:
+    cost = "-" if r.plan_cost is None else f"{r.plan_cost:g}"
+    status = "ok" if r.succeeded else f"FAILED: {r.reason}"
+    extras = []
+    if r.count("water_plant") or r.count("skip_watering_plant"):
+        extras.append(f"watered {r.count('water_plant')} skipped {r.count('skip_watering_plant')}")
+    if r.count("detect_weed"):
+        extras.append(f"weeds found {r.weeds_found}")
+    if r.count("remove_weed") or r.count("skip_removing_weed"):
+        extras.append(f"weeds removed {r.count('remove_weed')}")
+    if r.replans:
+        extras.append(f"replans {r.replans}")
+    return (f"[{r.index + 1:>3}] {r.name} {r.start} -> {r.end}  planner {r.planner} "
+            f"{r.planning_time:.2f}s  plan {r.plan_length} actions cost {cost}  "
+            f"exec {r.exec_device:.1f}s sim ({r.exec_wall:.2f}s wall)"
+            + (("  " + ", ".join(extras)) if extras else "") + f"  {status}")
+
+
+def breakdown(report: RunReport) -> Dict[str, float]:
+    """Table IV columns, summed over the run."""
+    t = report.transitions
+    planning = sum(r.planning_time for r in t)
+    exec_wall = sum(r.exec_wall for r in t)
+    exec_device = sum(r.exec_device for r in t)
+    move_device = sum(r.move_device for r in t)
+    other_wall = max(0.0, report.total_wall - planning - exec_wall)
+    return {
+        "total_wall": report.total_wall,
+        "total_sim": exec_device + planning + other_wall,
+        "dispatch_exec_sim": exec_device,
+        "dispatch_exec_wall": exec_wall,
+        "move_sim": move_device,
+        "rest_sim": exec_device - move_device,
+        "planner_limit": sum(r.planner_limit for r in t),
+        "planner_time": planning,
+        "planner_last_plan": sum(r.last_plan_time for r in t),
+        "other_wall": other_wall,
+        "other_per_transition": other_wall / len(t) if t else 0.0,
+    }
+
+
+def to_json(report: RunReport, config: Dict = None) -> str:
+    return json.dumps({
+        "config": config or {},
+        "completed": report.completed,
+        "stop_reason": report.stop_reason,
+        "final_state": report.final_state,
+        "sequence": list(report.sequence),
+        "history": dict(report.history),
+        "breakdown": breakdown(report),
+        "transitions": [
+            {**{k: getattr(r, k) for k in r.__dataclass_fields__ if k != "action_counts"},
+             "actions": dict(r.action_counts), "other_wall": r.other_wall}
+            for r in report.transitions
+        ],
+    }, indent=2)
+
+
+def table(report: RunReport) -> str:
+    b = breakdown(report)
+    rows = [
+        ("Total time", b["total_sim"], b["total_wall"]),
+        ("Time for plan dispatching and execution", b["dispatch_exec_sim"], b["dispatch_exec_wall"]),
+        ("  Cost (move actions)", b["move_sim"], sum(r.move_wall for r in report.transitions)),
+        ("  Rest (excl. cost)", b["rest_sim"], b["dispatch_exec_wall"] - sum(r.move_wall for r in report.transitions)),
+        ("Time taken by planner (limit)", b["planner_limit"], b["planner_limit"]),
+        ("Time taken by planner (actual)", b["planner_time"], b["planner_time"]),
+        ("  of which to the last plan", b["planner_last_plan"], b["planner_last_plan"]),
+        ("Other time (APP, ROS)", b["other_wall"], b["other_wall"]),
+    ]
+    width = max(len(r[0]) for r in rows)
+    lines = [f"{'':{width}}  {'simulated s':>12}  {'wall s':>10}"]
+    lines += [f"{name:{width}}  {sim:12.2f}  {wall:10.2f}" for name, sim, wall in rows]
+    n = len(report.transitions)
+    lines.append(f"{n} transition(s): {' '.join(report.sequence)}; other time per transition "
+                 f"{1000 * b['other_per_transition']:.1f} ms")
+    lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
+    return "\n".join(lines)

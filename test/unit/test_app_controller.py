@@ -1,0 +1,212 @@
+"""Goal reasoning, tie-breaking, realization and the failure paths of the APP
+controller, on small hand-made programs and in-memory ports."""
+from farmbot_rosplan.app.controller import (
+    ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome)
+from farmbot_rosplan.app.loader import load_program
+from farmbot_rosplan.app.model import Proposition
+from farmbot_rosplan.app.report import breakdown, progress_line, table, to_json
+
+
+def P(pred, *args):
+    return Proposition(pred, tuple((f"a{i}", a) for i, a in enumerate(args)))
+
+
+class World:
+    """KB + planner + dispatcher in one: a plan 'achieves' the current goals."""
+
+    def __init__(self, facts=(), fail_actions=0, plan_fails=(), breaks=None):
+        self.facts = {str(p) for p in facts}
+        self.goals = ()
+        self.fail_actions = fail_actions          # how many dispatches fail before one succeeds
+        self.plan_fails = set(plan_fails)         # planners that find no plan
+        self.breaks = breaks                      # a fact the plan deletes (maintenance violation)
+        self.calls = []
+
+    # KnowledgePort
+    def false_of(self, props):
+        return tuple(p for p in props if str(p) not in self.facts)
+
+    def set_goals(self, props):
+        self.goals = tuple(props)
+
+    # PlanningPort
+    def plan(self, planner, time_limit):
+        self.calls.append(("plan", planner))
+        if planner in self.plan_fails:
+            return PlanOutcome(False, planner, 0.01, reason="unsolvable")
+        return PlanOutcome(True, planner, 0.01, length=len(self.goals) + 1, cost=3.0, last_plan_time=0.005)
+
+    # DispatchPort
+    def dispatch(self, after_action):
+        self.calls.append(("dispatch",))
+        move = ActionRecord(0, "move", ("a", "b"), wall=0.1, device=2.0, succeeded=True)
+        if self.fail_actions:
+            self.fail_actions -= 1
+            return DispatchOutcome(False, False, "action 1 (water_plant) failed: device timeout",
+                                   (move, ActionRecord(1, "water_plant", ("a",), 0.1, 1.0, False)))
+        if self.breaks:
+            self.facts.discard(str(self.breaks))
+            reason = after_action(move)
+            if reason:
+                return DispatchOutcome(False, False, reason, (move,), aborted=True)
+        for g in self.goals:
+            self.facts.add(str(g))
+        rec = ActionRecord(1, "water_plant", ("a",), 0.1, 1.0, True, (("weeds_found", "0"),))
+        for r in (move, rec):
+            assert after_action(r) is None
+        return DispatchOutcome(True, True, "", (move, rec))
+
+
+FARM = {
+    "States": ["p0", "p1", "p2", "p3"],
+    "Transitions": [
+        {"name": "d0", "StartState": "p0", "EndState": "p1", "Guards": [{"predicate": "empty", "parameters": {"x": "pos1"}}],
+         "MaintenanceGoals": [], "AchievementGoals": [{"predicate": "planted", "parameters": {"x": "pos1"}}]},
+        {"name": "d1", "StartState": "p1", "EndState": "p2", "Guards": [],
+         "MaintenanceGoals": [{"predicate": "planted", "parameters": {"x": "pos1"}}],
+         "AchievementGoals": [{"predicate": "checked", "parameters": {"x": "pos1"}}]},
+        {"name": "d2", "StartState": "p2", "EndState": "p1", "Guards": [],
+         "MaintenanceGoals": [], "AchievementGoals": [{"predicate": "watered", "parameters": {"x": "pos1"}}]},
+        {"name": "d3", "StartState": "p1", "EndState": "p3", "Guards": [],
+         "MaintenanceGoals": [], "AchievementGoals": [{"predicate": "weeded", "parameters": {"x": "pos1"}}]},
+        {"name": "d4", "StartState": "p3", "EndState": "p1", "Guards": [],
+         "MaintenanceGoals": [], "AchievementGoals": [{"predicate": "clean", "parameters": {"x": "pos1"}}]},
+    ],
+}
+
+
+def empty():
+    return Proposition("empty", (("x", "pos1"),))
+
+
+def test_thesis_alternation_over_21_transitions():
+    program = load_program(FARM)
+    world = World(facts=[empty()])
+    report = AppController(program, world, world, world, ControllerConfig(transitions=21)).run()
+    assert report.completed, report.stop_reason
+    seq = report.sequence
+    assert len(seq) == 21
+    assert seq[0] == "d0" and seq.count("d0") == 1
+    assert seq[1:] == ("d1", "d2", "d3", "d4") * 5
+    assert dict(report.history) == {"d0": 1, "d1": 5, "d2": 5, "d3": 5, "d4": 5}
+    assert report.final_state == "p1"
+
+
+def test_three_way_tie_is_broken_by_definition_order_then_history():
+    program = load_program({
+        "States": ["s"],
+        "Transitions": [{"name": n, "StartState": "s", "EndState": "s", "AchievementGoals": []} for n in ("c", "a", "b")],
+    })
+    world = World()
+    report = AppController(program, world, world, world, ControllerConfig(transitions=7)).run()
+    assert report.sequence == ("c", "a", "b", "c", "a", "b", "c")
+
+
+def test_guard_that_fails_removes_a_transition_from_the_choice():
+    program = load_program({
+        "States": ["s", "t"],
+        "Transitions": [
+            {"name": "guarded", "StartState": "s", "EndState": "t", "Guards": [{"predicate": "ready", "parameters": {}}]},
+            {"name": "free", "StartState": "s", "EndState": "t"},
+        ],
+    })
+    world = World()
+    ctl = AppController(program, world, world, world, ControllerConfig(transitions=1))
+    assert ctl.select().name == "free"
+    world.facts.add("(ready)")
+    assert ctl.select().name == "guarded"
+
+
+def test_no_applicable_transition_stops_cleanly_naming_the_failed_guards():
+    program = load_program(FARM)
+    world = World(facts=[])                 # d0's guard (empty pos1) is false
+    report = AppController(program, world, world, world, ControllerConfig(transitions=21)).run()
+    assert not report.completed
+    assert report.transitions == ()
+    assert "no applicable transition from p0" in report.stop_reason
+    assert "d0: (empty pos1)" in report.stop_reason
+    assert report.final_state == "p0"
+
+
+def test_waiting_for_an_applicable_transition_retries_until_the_deadline():
+    program = load_program(FARM)
+    world = World(facts=[])
+    now = [0.0]
+    sleeps = []
+
+    def sleep(s):
+        sleeps.append(s)
+        now[0] += s
+        if len(sleeps) == 2:                 # sensing makes the guard true meanwhile
+            world.facts.add(str(empty()))
+
+    cfg = ControllerConfig(transitions=1, wait_for_applicable=10.0, retry_interval=1.0)
+    report = AppController(program, world, world, world, cfg, clock=lambda: now[0], sleep=sleep).run()
+    assert report.completed and report.sequence == ("d0",)
+    assert sleeps == [1.0, 1.0]
+
+
+def test_an_action_failure_is_replanned_from_the_current_state():
+    program = load_program(FARM)
+    world = World(facts=[empty()], fail_actions=1)
+    report = AppController(program, world, world, world, ControllerConfig(transitions=2, max_replans=2)).run()
+    assert report.completed, report.stop_reason
+    d0 = report.transitions[0]
+    assert d0.replans == 1
+    assert [c[0] for c in world.calls[:4]] == ["plan", "dispatch", "plan", "dispatch"]
+
+
+def test_repeated_action_failures_stop_after_the_replan_budget():
+    program = load_program(FARM)
+    world = World(facts=[empty()], fail_actions=10)
+    report = AppController(program, world, world, world, ControllerConfig(transitions=3, max_replans=2)).run()
+    assert not report.completed
+    assert len(report.transitions) == 1 and not report.transitions[0].succeeded
+    assert "after 2 replan(s)" in report.stop_reason
+    assert "device timeout" in report.stop_reason
+    assert report.final_state == "p0"       # the program state does not move on a failed transition
+
+
+def test_no_plan_retries_once_with_the_fallback_planner():
+    program = load_program(FARM)
+    world = World(facts=[empty()], plan_fails={"lama"})
+    report = AppController(program, world, world, world,
+                           ControllerConfig(transitions=1, planner="lama", fallback_planner="ff")).run()
+    assert report.completed
+    assert report.transitions[0].planner == "ff"
+    assert world.calls[:2] == [("plan", "lama"), ("plan", "ff")]
+
+
+def test_no_plan_from_either_planner_stops_with_both_reasons():
+    program = load_program(FARM)
+    world = World(facts=[empty()], plan_fails={"lama", "ff"})
+    report = AppController(program, world, world, world,
+                           ControllerConfig(transitions=1, planner="lama", fallback_planner="ff")).run()
+    assert not report.completed
+    assert "lama: unsolvable" in report.stop_reason and "ff: unsolvable" in report.stop_reason
+    assert ("dispatch",) not in world.calls
+
+
+def test_a_violated_maintenance_goal_aborts_the_plan():
+    program = load_program(FARM)
+    world = World(facts=[empty()])
+    ctl = AppController(program, world, world, world, ControllerConfig(transitions=1))
+    assert ctl.run().completed
+    world.breaks = Proposition("planted", (("x", "pos1"),))
+    ctl.config = ControllerConfig(transitions=1)
+    report = ctl.run()
+    assert not report.completed
+    assert "maintenance goal violated" in report.stop_reason and "(planted pos1)" in report.stop_reason
+
+
+def test_report_breakdown_and_lines():
+    program = load_program(FARM)
+    world = World(facts=[empty()])
+    report = AppController(program, world, world, world, ControllerConfig(transitions=5)).run()
+    b = breakdown(report)
+    assert b["dispatch_exec_sim"] == 5 * 3.0
+    assert b["move_sim"] == 5 * 2.0 and b["rest_sim"] == 5 * 1.0
+    assert b["planner_limit"] == 5 * 5.0
+    assert "d1 p1 -> p2" in progress_line(report.transitions[1])
+    assert "Cost (move actions)" in table(report)
+    assert '"sequence"' in to_json(report)
