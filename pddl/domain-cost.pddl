@@ -1,0 +1,210 @@
+; FarmBot domain with action costs: thesis Appendix B.  Identical to
+; domain-classical.pddl except for :action-costs, the functions and the
+; increase of total-cost by move-distance in move.
+; Every decision and deviation from the thesis is listed in pddl/README.md.
+(define (domain classical-domain-farmbot-plan-metric)
+  (:requirements :strips :typing :negative-preconditions :equality :action-costs)
+  (:types
+    position plant seed weed tool toolholder seedcontainer bin weedcount - object
+  )
+  (:constants
+    seeder wateringnozzle weeder soilsensor - tool
+    seedtray - seedcontainer
+    seedbin - bin
+    seederrack wateringnozzlerack weederrack soilsensorrack - toolholder
+    seederpos wateringnozzlepos weederpos soilsensorpos posseedtray posseedbin - position
+    weeds0 - weedcount
+  )
+  (:predicates
+    (tool-mount-free)
+    (farmbot-at ?x - position)
+    (carry-tool ?t - tool)
+    (carry-camera)
+    (tool-at ?x - position ?t - tool)
+    (tool-rack-at ?tr - toolholder ?t - tool ?x - position)
+    (no-plant-at ?x - position)
+    (plant-at ?x - position ?p - plant)
+    (checked-weed-exist ?x - position)
+    ; weed ?w stands at its own position ?x and grows near plant ?p
+    (weed-at ?x - position ?w - weed ?p - plant)
+    (weed-removed ?x - position)
+    (no-weed-at ?x - position)
+    ; ?n weeds detected near the plant at ?x are still to be removed
+    (weeds-left ?x - position ?n - weedcount)
+    ; ?m is ?n minus one (static facts in the problem)
+    (one-less ?n - weedcount ?m - weedcount)
+    (carry-seed ?s - seed)
+    (seeder-free)
+    (container-at ?x - position ?c - seedcontainer)
+    (container-has ?c - seedcontainer ?s - seed)
+    (match-seed-type-n-plant-type ?s - seed ?p - plant)
+    (bin-at ?x - position ?b - bin)
+    (checked-moisture ?x - position ?p - plant)
+    (need-water ?x - position ?p - plant)
+    (not-need-water ?x - position ?p - plant)
+    (watered ?x - position ?p - plant)
+  )
+  (:functions
+    (move-distance ?x - position ?y - position) - number
+    (total-cost) - number
+  )
+
+  (:action move
+    :parameters (?x - position ?y - position)
+    :precondition (and
+      (not (= ?x ?y))
+      (farmbot-at ?x))
+    :effect (and
+      (not (farmbot-at ?x))
+      (farmbot-at ?y)
+      (increase (total-cost) (move-distance ?x ?y))))
+
+  (:action pick_up_tool
+    :parameters (?x - position ?t - tool)
+    :precondition (and
+      (tool-at ?x ?t)
+      (tool-mount-free)
+      (farmbot-at ?x))
+    :effect (and
+      (not (tool-mount-free))
+      (not (tool-at ?x ?t))
+      (carry-tool ?t)))
+
+  (:action put_down_tool
+    :parameters (?x - position ?t - tool ?tr - toolholder)
+    :precondition (and
+      (carry-tool ?t)
+      (tool-rack-at ?tr ?t ?x)
+      (farmbot-at ?x))
+    :effect (and
+      (not (carry-tool ?t))
+      (tool-mount-free)
+      (tool-at ?x ?t)))
+
+  (:action drop_seed
+    :parameters (?x - position ?s - seed)
+    :precondition (and
+      (carry-seed ?s)
+      (bin-at ?x seedbin)
+      (farmbot-at ?x))
+    :effect (and
+      (seeder-free)
+      (not (carry-seed ?s))))
+
+  (:action pick_up_seed
+    :parameters (?x - position ?s - seed ?c - seedcontainer)
+    :precondition (and
+      (container-has ?c ?s)
+      (seeder-free)
+      (container-at ?x ?c)
+      (farmbot-at ?x)
+      (carry-tool seeder))
+    :effect (and
+      (not (seeder-free))
+      (carry-seed ?s)
+      (not (container-has ?c ?s))))
+
+  (:action place_seed
+    :parameters (?x - position ?s - seed ?p - plant)
+    :precondition (and
+      (no-plant-at ?x)
+      (carry-seed ?s)
+      (farmbot-at ?x)
+      (match-seed-type-n-plant-type ?s ?p)
+      (carry-tool seeder)
+      (not (seeder-free)))
+    :effect (and
+      (not (carry-seed ?s))
+      (not (no-plant-at ?x))
+      (seeder-free)
+      (plant-at ?x ?p)))
+
+  ; The action interface adds (need-water ?x ?p) or (not-need-water ?x ?p)
+  ; from the sensor reading.
+  (:action check_need_water
+    :parameters (?x - position ?p - plant)
+    :precondition (and
+      (plant-at ?x ?p)
+      (farmbot-at ?x)
+      (carry-tool soilsensor))
+    :effect (and
+      (checked-moisture ?x ?p)
+      (not (watered ?x ?p))))
+
+  (:action water_plant
+    :parameters (?x - position ?p - plant)
+    :precondition (and
+      (need-water ?x ?p)
+      (farmbot-at ?x)
+      (plant-at ?x ?p)
+      (carry-tool wateringnozzle))
+    :effect (and
+      (not (need-water ?x ?p))
+      (not (checked-moisture ?x ?p))
+      (watered ?x ?p)))
+
+  ; Bookkeeping (not sent to the FarmBot): the sensor said no water needed.
+  (:action skip_watering_plant
+    :parameters (?x - position ?p - plant)
+    :precondition (and
+      (not-need-water ?x ?p)
+      (plant-at ?x ?p))
+    :effect (and
+      (not (not-need-water ?x ?p))
+      (not (checked-moisture ?x ?p))
+      (watered ?x ?p)))
+
+  ; The action interface adds, for K weeds seen near the plant at ?x, K weed
+  ; objects with a position each, (weed-at wx w ?p) and (weeds-left ?x weedsK);
+  ; for none, (no-weed-at ?x).
+  (:action detect_weed
+    :parameters (?x - position ?p - plant)
+    :precondition (and
+      (carry-camera)
+      (farmbot-at ?x)
+      (tool-mount-free)
+      (plant-at ?x ?p))
+    :effect (and
+      (not (weed-removed ?x))
+      (checked-weed-exist ?x)))
+
+  ; ?x, ?w, ?p as in the thesis; ?y (the plant's position) and the counts
+  ; ?n -> ?m track how many weeds near that plant remain.
+  (:action remove_weed
+    :parameters (?x - position ?w - weed ?p - plant ?y - position ?n - weedcount ?m - weedcount)
+    :precondition (and
+      (farmbot-at ?x)
+      (carry-tool weeder)
+      (weed-at ?x ?w ?p)
+      (plant-at ?y ?p)
+      (weeds-left ?y ?n)
+      (one-less ?n ?m))
+    :effect (and
+      (weed-removed ?x)
+      (not (weed-at ?x ?w ?p))
+      (not (checked-weed-exist ?x))
+      (not (weeds-left ?y ?n))
+      (weeds-left ?y ?m)))
+
+  ; Bookkeeping (not sent to the FarmBot): every weed near the plant at ?x is gone.
+  (:action finish_removing_weeds
+    :parameters (?x - position)
+    :precondition (and
+      (weeds-left ?x weeds0))
+    :effect (and
+      (weed-removed ?x)
+      (not (weeds-left ?x weeds0))
+      (not (checked-weed-exist ?x))))
+
+  ; Bookkeeping as in thesis Appendix A: the camera saw no weed at ?x.
+  (:action skip_removing_weed
+    :parameters (?x - position)
+    :precondition (and
+      (farmbot-at ?x)
+      (carry-tool weeder)
+      (no-weed-at ?x))
+    :effect (and
+      (weed-removed ?x)
+      (not (no-weed-at ?x))
+      (not (checked-weed-exist ?x))))
+)

@@ -1,0 +1,42 @@
+; Thesis Appendix C, scenario 1, adapted to the coherent domain (see pddl/README.md).
+(define (problem scenario1) (:domain classical-domain-farmbot)
+  (:objects
+    home posa posb posc posd pos1 pos2 pos3 - position
+    a b c d - plant
+    seed1 seed2 seed3 seed4 - seed
+  )
+  (:init
+    (farmbot-at home)
+    (carry-camera)
+    (tool-mount-free)
+    (seeder-free)
+    (tool-rack-at seederrack seeder seederpos)
+    (tool-rack-at wateringnozzlerack wateringnozzle wateringnozzlepos)
+    (tool-rack-at weederrack weeder weederpos)
+    (tool-rack-at soilsensorrack soilsensor soilsensorpos)
+    (tool-at seederpos seeder)
+    (tool-at wateringnozzlepos wateringnozzle)
+    (tool-at weederpos weeder)
+    (tool-at soilsensorpos soilsensor)
+    (container-at posseedtray seedtray)
+    (bin-at posseedbin seedbin)
+    (container-has seedtray seed1)
+    (container-has seedtray seed2)
+    (container-has seedtray seed3)
+    (container-has seedtray seed4)
+    (match-seed-type-n-plant-type seed1 a)
+    (match-seed-type-n-plant-type seed2 b)
+    (match-seed-type-n-plant-type seed3 d)
+    (match-seed-type-n-plant-type seed4 c)
+    (no-plant-at posa)
+    (no-plant-at posb)
+    (no-plant-at posc)
+    (no-plant-at posd)
+  )
+  (:goal (and
+    (plant-at posa a)
+    (plant-at posb b)
+    (plant-at posc c)
+    (plant-at posd d)
+  ))
+)
