@@ -1,0 +1,50 @@
+"""Planners: one small class per planner behind one adapter; VAL; plan parsers.
+
+>>> result = make_planner("lama").solve(domain, problem, time_limit=10)
+>>> result.status, result.best.cost, result.plan.to_text()
+"""
+from __future__ import annotations
+
+from typing import Tuple
+
+from farmbot_rosplan.errors import PlannerError
+from farmbot_rosplan.planners.base import Distance, ExternalPlanner, Planner, problem_has_metric
+from farmbot_rosplan.planners.command import CommandPlanner
+from farmbot_rosplan.planners.fast_downward import LamaFd26Planner, LamaFirstPlanner, LamaPlanner
+from farmbot_rosplan.planners.ff import FFPlanner
+from farmbot_rosplan.planners.lapkt import BfwsPlanner, DualBfwsPlanner
+from farmbot_rosplan.planners.parsers import PlanParseError, parse_plan_file, split_plans
+from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
+from farmbot_rosplan.planners.val import validate
+
+#: Each name with its class; a tuple, so nothing can register at run time.
+_PLANNERS: Tuple[Tuple[str, type], ...] = (
+    ("lama", LamaPlanner),
+    ("lama-first", LamaFirstPlanner),
+    ("ff", FFPlanner),
+    ("bfws", BfwsPlanner),
+    ("dual-bfws", DualBfwsPlanner),
+    ("lama-fd26", LamaFd26Planner),
+)
+PLANNER_NAMES: Tuple[str, ...] = tuple(name for name, _ in _PLANNERS)
+
+
+def make_planner(name: str) -> Planner:
+    """The planner called ``name`` (one of PLANNER_NAMES); PlannerError for any other name."""
+    for known, cls in _PLANNERS:
+        if known == name.strip().lower():
+            return cls()
+    raise PlannerError(f"unknown planner {name!r}; expected one of {', '.join(PLANNER_NAMES)}")
+
+
+def command_planner(command: str) -> Planner:
+    """A planner from ROSPlan's ``planner_command`` (placeholders DOMAIN and PROBLEM; no shell)."""
+    return CommandPlanner(command)
+
+
+__all__ = [
+    "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "ExternalPlanner", "FFPlanner", "FoundPlan",
+    "LamaFd26Planner", "LamaFirstPlanner", "LamaPlanner", "PLANNER_NAMES", "PlanParseError", "PlanResult",
+    "PlanStatus", "Planner", "Validation", "command_planner", "make_planner", "parse_plan_file",
+    "problem_has_metric", "split_plans", "validate",
+]

@@ -1,0 +1,75 @@
+"""Plan validation with KCL VAL (``Validate -v DOMAIN PROBLEM PLAN``)."""
+from __future__ import annotations
+
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Optional, Union
+
+from farmbot_rosplan.errors import PlannerError
+from farmbot_rosplan.pddl.plan import Plan
+from farmbot_rosplan.planners import tools
+from farmbot_rosplan.planners.results import Validation
+
+_FINAL_VALUE = re.compile(r"Final value:\s*([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)")
+
+
+def interpret_val_output(output: str, exit_code: int) -> Validation:
+    """VAL's verdict from its output: valid only with exit 0 *and* 'Plan valid'.
+
+    (VAL exits 0 on an action it does not know, printing 'Bad plan description!'.)
+    """
+    valid = exit_code == 0 and re.search(r"^Plan valid\s*$", output, re.MULTILINE) is not None
+    match = _FINAL_VALUE.search(output)
+    value = float(match.group(1)) if match and valid else None
+    if valid:
+        return Validation(True, value, "Plan valid")
+    return Validation(False, None, _failure_reason(output, exit_code))
+
+
+def _failure_reason(output: str, exit_code: int) -> str:
+    for marker in ("Bad plan description!", "Problem in domain definition!", "Problem in problem definition!"):
+        if marker in output:
+            return marker.rstrip("!").lower().capitalize()
+    verdict = next(
+        (line.strip() for line in output.splitlines()
+         if line.strip() in ("Plan failed to execute", "Goal not satisfied", "Plan invalid")),
+        None,
+    )
+    advice = ""
+    if "Plan Repair Advice:" in output:
+        advice = output.split("Plan Repair Advice:", 1)[1].split("Failed plans:", 1)[0]
+        advice = " ".join(advice.split())
+    if verdict and advice:
+        return f"{verdict}: {advice}"
+    if verdict:
+        return verdict
+    tail = " ".join(output.split()[-30:])
+    return f"VAL exit {exit_code}: {tail}" if tail else f"VAL exit {exit_code} without output"
+
+
+def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Plan, str, Path],
+             *, timeout: float = 120.0, val: Optional[Path] = None) -> Validation:
+    """Validate ``plan`` (a Plan, or a plan file's path) with VAL.
+
+    Raises ``PlannerError`` when VAL is not installed or does not finish.
+    """
+    binary = val or tools.val_binary()
+    with tempfile.TemporaryDirectory(prefix="farmbot_rosplan-val-") as tmp:
+        if isinstance(plan, Plan):
+            plan_path = Path(tmp) / "plan"
+            plan_path.write_text(plan.to_text())
+        else:
+            plan_path = Path(plan)
+        try:
+            run = subprocess.run(
+                [str(binary), "-v", str(domain), str(problem), str(plan_path)],
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                timeout=timeout, cwd=tmp, check=False,
+            )
+        except subprocess.TimeoutExpired:
+            raise PlannerError(f"VAL did not finish within {timeout:g} s on {plan_path}") from None
+        except OSError as err:
+            raise PlannerError(f"VAL at {binary} cannot run: {err}") from None
+    return interpret_val_output(run.stdout.decode("utf-8", "replace"), run.returncode)
