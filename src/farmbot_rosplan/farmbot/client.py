@@ -1,0 +1,440 @@
+"""FarmbotClient: one long-lived paho-mqtt connection to a FarmBot (real or simulated).
+
+- ONE connection, kept alive; paho reconnects with exponential back-off
+  (``reconnect_min`` .. ``reconnect_max`` s) and ``on_connect`` re-subscribes,
+  so a broker's login rate limit is never hit by per-command connections.
+- Requests carry a uuid4 label; replies on ``bot/<device>/from_device`` are
+  matched by label (the topic also carries replies to other clients).
+- Every request has a timeout: some failures get no reply at all (unknown
+  command kinds, FarmBot OS #1496), so silence becomes a ``DeviceError``.
+- A status cache fed by ``bot/<device>/status``; ``read_status()`` asks for a
+  fresh one; ``read_pin()`` returns the value from the next status or log.
+
+Two ways to connect: ``BrokerConfig(host, port, device, username, password)``
+for a local broker, or ``BrokerConfig.from_token(fetch_token(...))`` for a real
+FarmBot account (see ``farmbot_rosplan.farmbot.account``).
+"""
+from __future__ import annotations
+
+import collections
+import json
+import logging
+import ssl
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+from typing import Any, Deque, Dict, List, Optional, Tuple
+
+import paho.mqtt.client as mqtt
+
+from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.farmbot import celery
+from farmbot_rosplan.farmbot.celery import Reply
+
+LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class BrokerConfig:
+    """Where the device's broker is and how to log in. The password never
+    appears in ``repr`` (or in any message this package writes)."""
+
+    host: str = "127.0.0.1"
+    port: int = 1883
+    device: str = "device_1"
+    username: Optional[str] = None
+    password: Optional[str] = field(default=None, repr=False)
+    tls: bool = False
+    keepalive: int = 60
+
+    def __post_init__(self) -> None:
+        if not self.device or "/" in self.device or "#" in self.device or "+" in self.device:
+            raise ValueError(f"bad FarmBot device id {self.device!r}")
+        if not 0 < int(self.port) < 65536:
+            raise ValueError(f"bad broker port {self.port!r}")
+
+    @classmethod
+    def from_token(cls, token) -> "BrokerConfig":
+        """A real account: username = device id, password = the JWT; TLS on
+        8883 when ``mqtt_ws`` starts with ``wss:``, else plain 1883."""
+        tls = str(token.mqtt_ws or "").startswith("wss:")
+        return cls(host=token.mqtt, port=8883 if tls else 1883, device=token.bot,
+                   username=token.bot, password=token.encoded, tls=tls)
+
+
+@dataclass(frozen=True)
+class WeedPoint:
+    x: float
+    y: float
+    radius: float
+    id: Optional[int] = None
+    pointer_type: str = "Weed"
+
+
+class _Pending:
+    __slots__ = ("label", "kinds", "event", "reply", "sent_at")
+
+    def __init__(self, label: str, kinds: Tuple[str, ...]):
+        self.label, self.kinds = label, kinds
+        self.event = threading.Event()
+        self.reply: Optional[Reply] = None
+        self.sent_at = time.monotonic()
+
+
+class PendingRequest:
+    """A request in flight; ``wait()`` returns the reply or raises DeviceError."""
+
+    def __init__(self, client: "FarmbotClient", pending: _Pending, timeout: float):
+        self._client, self._pending, self.timeout = client, pending, timeout
+
+    @property
+    def label(self) -> str:
+        return self._pending.label
+
+    def done(self) -> bool:
+        return self._pending.event.is_set()
+
+    def wait(self, timeout: Optional[float] = None) -> Reply:
+        return self._client._await(self._pending, self.timeout if timeout is None else timeout)
+
+
+class FarmbotClient:
+    """Client of one FarmBot device. ``connect()`` once, use, ``close()``."""
+
+    def __init__(self, config: BrokerConfig, request_timeout: float = 30.0,
+                 reconnect_min: float = 1.0, reconnect_max: float = 60.0, client_id: Optional[str] = None):
+        self.config = config
+        self.request_timeout = float(request_timeout)
+        self._cond = threading.Condition()
+        self._pending: Dict[str, _Pending] = {}
+        self._status: Optional[dict] = None
+        self._status_seq = 0
+        self._logs: Deque[Tuple[int, dict]] = collections.deque(maxlen=500)
+        self._log_seq = 0
+        self._pongs: Dict[str, float] = {}
+        self._connected = False
+        self._connect_error = ""
+        self._closed = False
+        self._client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2,
+                                   client_id=client_id or f"farmbot-rosplan-{uuid.uuid4().hex[:12]}")
+        if config.username is not None:
+            self._client.username_pw_set(config.username, config.password)
+        if config.tls:
+            self._client.tls_set(cert_reqs=ssl.CERT_REQUIRED)
+        self._client.reconnect_delay_set(min_delay=max(1, int(reconnect_min)), max_delay=int(reconnect_max))
+        self._client.on_connect = self._on_connect
+        self._client.on_disconnect = self._on_disconnect
+        self._client.on_message = self._on_message
+
+    def __repr__(self) -> str:
+        return f"FarmbotClient({self.config!r}, connected={self._connected})"
+
+    @property
+    def topic(self) -> str:
+        return f"bot/{self.config.device}"
+
+    @property
+    def connected(self) -> bool:
+        return self._connected
+
+    # --- connection ---------------------------------------------------------------
+    def connect(self, timeout: float = 15.0) -> "FarmbotClient":
+        """Open the one connection (paho keeps it and reconnects); raises
+        DeviceError when the broker does not accept it within ``timeout``.
+        Calling it again on a connected client does nothing."""
+        if self._connected:
+            return self
+        self._client.connect_async(self.config.host, self.config.port, keepalive=self.config.keepalive)
+        self._client.loop_start()
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while not self._connected and time.monotonic() < deadline:
+                self._cond.wait(min(0.5, max(0.0, deadline - time.monotonic())))
+            if not self._connected:
+                reason = self._connect_error or "no answer"
+        if not self._connected:
+            self.close()
+            raise DeviceError(f"could not connect to the FarmBot broker {self.config.host}:{self.config.port} "
+                              f"as {self.config.device} within {timeout:g} s: {reason}")
+        return self
+
+    def close(self) -> None:
+        self._closed = True
+        try:
+            self._client.disconnect()
+        finally:
+            self._client.loop_stop()
+        with self._cond:
+            self._fail_pending("client closed")
+
+    def __enter__(self) -> "FarmbotClient":
+        return self.connect()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _on_connect(self, client, _userdata, _flags, reason_code, _props=None) -> None:
+        if reason_code.is_failure:
+            with self._cond:
+                self._connect_error = f"broker refused the login ({reason_code})"
+                self._cond.notify_all()
+            LOG.error("FarmBot broker refused the connection: %s", reason_code)
+            return
+        t = self.topic
+        client.subscribe([(f"{t}/from_device", 0), (f"{t}/status", 0), (f"{t}/logs", 0), (f"{t}/pong/#", 0)])
+        with self._cond:
+            self._connected = True
+            self._cond.notify_all()
+        LOG.info("connected to the FarmBot broker %s:%d as %s", self.config.host, self.config.port,
+                 self.config.device)
+
+    def _on_disconnect(self, _client, _userdata, _flags, reason_code, _props=None) -> None:
+        with self._cond:
+            self._connected = False
+            # QoS 0: replies sent while we are away are lost, so fail now
+            # rather than waiting for the timeout.
+            self._fail_pending(f"connection to the broker lost ({reason_code})")
+        if not self._closed:
+            LOG.warning("FarmBot broker connection lost (%s); reconnecting with back-off", reason_code)
+
+    def _fail_pending(self, why: str) -> None:
+        for p in self._pending.values():
+            if not p.event.is_set():
+                p.reply = Reply(p.label, False, why)
+                p.event.set()
+        self._pending.clear()
+        self._cond.notify_all()
+
+    def _on_message(self, _client, _userdata, msg) -> None:
+        t = self.topic
+        try:
+            if msg.topic == f"{t}/from_device":
+                reply = celery.parse_reply(msg.payload)
+                if reply is None:
+                    return
+                with self._cond:
+                    p = self._pending.pop(reply.label, None)
+                    if p is not None:   # else: a reply to another client
+                        p.reply = reply
+                        p.event.set()
+                        self._cond.notify_all()
+            elif msg.topic == f"{t}/status":
+                tree = json.loads(msg.payload)
+                if isinstance(tree, dict):
+                    with self._cond:
+                        self._status = tree
+                        self._status_seq += 1
+                        self._cond.notify_all()
+            elif msg.topic == f"{t}/logs":
+                entry = json.loads(msg.payload)
+                if isinstance(entry, dict):
+                    with self._cond:
+                        self._log_seq += 1
+                        self._logs.append((self._log_seq, entry))
+                        self._cond.notify_all()
+            elif msg.topic.startswith(f"{t}/pong/"):
+                with self._cond:
+                    self._pongs[msg.topic.rsplit("/", 1)[1]] = time.monotonic()
+                    self._cond.notify_all()
+        except (ValueError, UnicodeDecodeError):
+            LOG.warning("ignored a malformed message on %s", msg.topic)
+
+    # --- requests ------------------------------------------------------------------
+    def submit(self, *commands: Dict[str, Any], timeout: Optional[float] = None,
+               priority: int = celery.NORMAL_PRIORITY) -> PendingRequest:
+        """Send one rpc_request (its body runs in order on the device) without waiting."""
+        request = celery.rpc_request(*commands, priority=priority)
+        label = request["args"]["label"]
+        pending = _Pending(label, celery.command_kinds(request))
+        with self._cond:
+            if not self._connected:
+                raise DeviceError(f"not connected to the FarmBot broker {self.config.host}:{self.config.port}; "
+                                  f"{'/'.join(pending.kinds)} not sent")
+            self._pending[label] = pending
+        info = self._client.publish(f"{self.topic}/from_clients", json.dumps(request), qos=0)
+        if info.rc != mqtt.MQTT_ERR_SUCCESS:
+            with self._cond:
+                self._pending.pop(label, None)
+            raise DeviceError(f"could not publish {'/'.join(pending.kinds)} to {self.config.device}: "
+                              f"{mqtt.error_string(info.rc)}")
+        return PendingRequest(self, pending, self.request_timeout if timeout is None else timeout)
+
+    def request(self, *commands: Dict[str, Any], timeout: Optional[float] = None,
+                priority: int = celery.NORMAL_PRIORITY) -> Reply:
+        """Send and wait for ``rpc_ok``; ``rpc_error``, silence for ``timeout``
+        seconds or a lost connection raise DeviceError with the reason."""
+        return self.submit(*commands, timeout=timeout, priority=priority).wait()
+
+    def _await(self, pending: _Pending, timeout: float) -> Reply:
+        what = "/".join(pending.kinds)
+        if not pending.event.wait(timeout):
+            with self._cond:
+                self._pending.pop(pending.label, None)
+            raise DeviceError(f"{self.config.device} sent no reply to {what} within {timeout:g} s "
+                              f"(label {pending.label})")
+        reply = pending.reply
+        assert reply is not None
+        if not reply.ok:
+            raise DeviceError(f"{self.config.device} refused {what}: {reply.message}")
+        return reply
+
+    # --- state -----------------------------------------------------------------------
+    def status(self) -> Optional[dict]:
+        """The last state tree received (None before the first)."""
+        with self._cond:
+            return json.loads(json.dumps(self._status)) if self._status is not None else None
+
+    def read_status(self, timeout: Optional[float] = None) -> dict:
+        """Ask for the state tree and return the first one that arrives after asking."""
+        timeout = self.request_timeout if timeout is None else timeout
+        with self._cond:
+            seq = self._status_seq
+        self.request(celery.read_status(), timeout=timeout)
+        return self._wait_status_after(seq, timeout)
+
+    def _wait_status_after(self, seq: int, timeout: float) -> dict:
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while self._status_seq <= seq:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise DeviceError(f"{self.config.device} sent no status within {timeout:g} s")
+                self._cond.wait(left)
+            return json.loads(json.dumps(self._status))
+
+    def position(self) -> Tuple[float, float, float]:
+        tree = self.status() or self.read_status()
+        p = tree["location_data"]["position"]
+        return (float(p["x"]), float(p["y"]), float(p["z"]))
+
+    def pin_value(self, pin: int) -> Optional[float]:
+        """The cached value of ``pin`` (stale until a read_pin: use read_pin)."""
+        tree = self.status()
+        try:
+            return float(tree["pins"][str(pin)]["value"]) if tree else None
+        except (KeyError, TypeError, ValueError):
+            return None
+
+    # --- commands --------------------------------------------------------------------
+    def move_absolute(self, x: float, y: float, z: float, speed: int = 100, timeout: Optional[float] = None) -> None:
+        self.request(celery.move_absolute(x, y, z, speed), timeout=timeout)
+
+    def find_home(self, axis: str = "all", speed: int = 100, timeout: Optional[float] = None) -> None:
+        self.request(celery.find_home(axis, speed), timeout=timeout)
+
+    def write_pin(self, pin: int, value: float, mode: int = celery.DIGITAL, timeout: Optional[float] = None) -> None:
+        self.request(celery.write_pin(pin, value, mode), timeout=timeout)
+
+    def read_pin(self, pin: int, mode: int = celery.DIGITAL, timeout: Optional[float] = None) -> float:
+        """Read a pin on the device: the value from the "Pin N is V" log line
+        or, failing that, from a status that arrives after the rpc_ok (status
+        and rpc_ok may come in either order; cached values are stale)."""
+        timeout = self.request_timeout if timeout is None else timeout
+        with self._cond:
+            log_seq = self._log_seq
+        self.request(celery.read_pin(pin, mode), timeout=timeout)
+        with self._cond:
+            status_seq = self._status_seq
+        deadline = time.monotonic() + timeout
+        prefix = f"Pin {pin} is "
+        with self._cond:
+            while True:
+                for seq, entry in self._logs:
+                    if seq > log_seq and str(entry.get("message", "")).startswith(prefix):
+                        meta = entry.get("meta") or {}
+                        if "pin_value" in meta:
+                            return float(meta["pin_value"])
+                        return float(str(entry["message"])[len(prefix):].split()[0])
+                if self._status_seq > status_seq:
+                    try:
+                        return float(self._status["pins"][str(pin)]["value"])
+                    except (KeyError, TypeError, ValueError):
+                        pass
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise DeviceError(f"{self.config.device} acknowledged read_pin {pin} but sent no value "
+                                      f"within {timeout:g} s")
+                self._cond.wait(left)
+
+    def wait(self, milliseconds: float, timeout: Optional[float] = None) -> None:
+        self.request(celery.wait(milliseconds), timeout=timeout)
+
+    def mount_tool(self, display_name: str, timeout: Optional[float] = None) -> None:
+        self.request(celery.mount_tool(display_name), timeout=timeout)
+
+    def dismount_tool(self, timeout: Optional[float] = None) -> None:
+        self.request(celery.dismount_tool(), timeout=timeout)
+
+    def take_photo(self, timeout: Optional[float] = None) -> None:
+        self.request(celery.take_photo(), timeout=timeout)
+
+    def detect_weeds(self, timeout: Optional[float] = None) -> Tuple[WeedPoint, ...]:
+        """Run plant-detection at the gantry's position; the weed points come
+        from the detector's log line (or the status's ``sim.detected_weeds``)."""
+        timeout = self.request_timeout if timeout is None else timeout
+        with self._cond:
+            log_seq = self._log_seq
+        self.request(celery.plant_detection(), timeout=timeout)
+        with self._cond:
+            status_seq = self._status_seq
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for seq, entry in self._logs:
+                    meta = entry.get("meta") or {}
+                    if seq > log_seq and isinstance(meta.get("weeds"), list):
+                        return _weed_points(meta["weeds"])
+                if self._status_seq > status_seq:
+                    weeds = ((self._status or {}).get("sim") or {}).get("detected_weeds")
+                    if isinstance(weeds, list):
+                        return _weed_points(weeds)
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise DeviceError(f"{self.config.device} ran plant-detection but reported no weed points "
+                                      f"within {timeout:g} s")
+                self._cond.wait(left)
+
+    def emergency_lock(self, timeout: Optional[float] = None) -> None:
+        self.request(celery.emergency_lock(), timeout=timeout, priority=celery.EMERGENCY_PRIORITY)
+
+    def emergency_unlock(self, timeout: Optional[float] = None) -> None:
+        self.request(celery.emergency_unlock(), timeout=timeout, priority=celery.EMERGENCY_PRIORITY)
+
+    def send_message(self, message: str, message_type: str = "info", timeout: Optional[float] = None) -> None:
+        self.request(celery.send_message(message, message_type), timeout=timeout)
+
+    def ping(self, timeout: float = 5.0) -> float:
+        """Round trip (s) of ping/<ts> -> pong/<ts>."""
+        ts = str(int(time.time() * 1000)) + uuid.uuid4().hex[:6]
+        start = time.monotonic()
+        self._client.publish(f"{self.topic}/ping/{ts}", ts, qos=0)
+        deadline = start + timeout
+        with self._cond:
+            while ts not in self._pongs:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise DeviceError(f"{self.config.device} did not answer ping within {timeout:g} s")
+                self._cond.wait(left)
+            return self._pongs.pop(ts) - start
+
+    def logs_since(self, seq: int = 0) -> List[dict]:
+        with self._cond:
+            return [e for s, e in self._logs if s > seq]
+
+    @property
+    def log_seq(self) -> int:
+        with self._cond:
+            return self._log_seq
+
+
+def _weed_points(items) -> Tuple[WeedPoint, ...]:
+    out = []
+    for item in items:
+        if isinstance(item, dict) and item.get("pointer_type", "Weed") == "Weed":
+            try:
+                out.append(WeedPoint(float(item["x"]), float(item["y"]), float(item.get("radius", 0.0)),
+                                     int(item["id"]) if item.get("id") is not None else None))
+            except (KeyError, TypeError, ValueError):
+                LOG.warning("ignored a malformed weed point %r", item)
+    return tuple(out)

@@ -1,0 +1,191 @@
+"""The simulated garden: plants with soil moisture (thesis VIII-B3) and weeds
+spawned around them (thesis VIII-B4, Algorithm 4). Pure and deterministic: it
+changes only through ``advance_to(sim_time)`` and the device's actions, and
+draws randomness from one seeded ``random.Random``.
+
+Moisture is a percentage (0-100). Through the soil sensor (analog pin 59) it
+reads as ``round(moisture / 100 * 1023)``: 0 = dry, 1023 = saturated; the
+FarmBot action interface turns the reading back into % with the same map.
+
+Algorithm 4 in the thesis spawns a weed when ``random > spawn_rate``, which
+would spawn with probability 0.9 for spawn_rate 0.1; the text means a
+probability, so a weed is spawned when ``random < spawn_probability``.
+"""
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+ANALOG_MAX = 1023
+
+
+@dataclass(frozen=True)
+class MoistureModel:
+    initial: float = 20.0          # % when a plant appears
+    loss_per_second: float = 0.02  # % lost per simulated second
+    threshold: float = 50.0        # below it a plant needs water
+    per_watering: float = 10.0     # % added by one watering
+    minimum: float = 0.0
+    maximum: float = 100.0
+
+    def __post_init__(self) -> None:
+        if not self.minimum <= self.initial <= self.maximum:
+            raise ValueError(f"initial moisture {self.initial} outside [{self.minimum}, {self.maximum}]")
+        if self.loss_per_second < 0 or self.per_watering < 0:
+            raise ValueError("moisture loss and watering gain must not be negative")
+
+
+@dataclass(frozen=True)
+class WeedModel:
+    period: float = 20.0              # simulated seconds between spawn rounds (3 per minute)
+    spawn_probability: float = 0.1    # per plant per round
+    spawn_radius: float = 100.0       # mm around the plant
+    weed_radius: float = 15.0         # mm, size reported with the weed point
+
+    def __post_init__(self) -> None:
+        if self.period <= 0 or not 0 <= self.spawn_probability <= 1 or self.spawn_radius < 0:
+            raise ValueError(f"bad weed model {self}")
+
+
+def moisture_to_analog(moisture: float) -> int:
+    return int(round(max(0.0, min(100.0, moisture)) / 100.0 * ANALOG_MAX))
+
+
+def analog_to_moisture(value: float) -> float:
+    return float(value) * 100.0 / ANALOG_MAX
+
+
+@dataclass
+class SimPlant:
+    id: int
+    x: float
+    y: float
+    moisture: float
+    weeds: List[int] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Weed:
+    id: int
+    x: float
+    y: float
+    radius: float
+    plant_id: int
+
+    def point(self) -> dict:
+        """As the web app stores a detected weed."""
+        return {"id": self.id, "pointer_type": "Weed", "x": round(self.x, 1), "y": round(self.y, 1),
+                "z": 0, "radius": self.radius, "plant_id": self.plant_id}
+
+
+class GardenState:
+    """Plants, their moisture, and weeds; time advances only through ``advance_to``."""
+
+    def __init__(self, moisture: MoistureModel = MoistureModel(), weeds: WeedModel = WeedModel(),
+                 seed: int = 0, bed: Optional[Tuple[float, float]] = None):
+        self.moisture_model = moisture
+        self.weed_model = weeds
+        self.rng = random.Random(seed)
+        self.bed = bed
+        self.time = 0.0
+        self.plants: Dict[int, SimPlant] = {}
+        self.weeds: Dict[int, Weed] = {}
+        self._next_plant = 1
+        self._next_weed = 1
+        self._rounds = 0
+
+    # --- changes -------------------------------------------------------------
+    def add_plant(self, x: float, y: float) -> SimPlant:
+        plant = SimPlant(self._next_plant, float(x), float(y), self.moisture_model.initial)
+        self.plants[plant.id] = plant
+        self._next_plant += 1
+        return plant
+
+    def advance_to(self, t: float) -> bool:
+        """Let simulated time run to ``t``: moisture drops, spawn rounds happen
+        at every multiple of the weed period. Returns True if weeds appeared."""
+        if t <= self.time:
+            return False
+        spawned = False
+        period = self.weed_model.period
+        while (self._rounds + 1) * period <= t:
+            round_time = (self._rounds + 1) * period
+            self._dry(round_time - self.time)
+            self.time = round_time
+            self._rounds += 1
+            spawned |= self._spawn_round()
+        self._dry(t - self.time)
+        self.time = t
+        return spawned
+
+    def water(self, x: float, y: float, radius: float) -> Optional[SimPlant]:
+        plant = self.plant_near(x, y, radius)
+        if plant is not None:
+            m = self.moisture_model
+            plant.moisture = min(m.maximum, plant.moisture + m.per_watering)
+        return plant
+
+    def remove_weed_near(self, x: float, y: float, reach: float) -> Optional[Weed]:
+        """The nearest weed whose circle is within ``reach`` of (x, y) is pulled out."""
+        best = None
+        for weed in self.weeds.values():
+            d = math.hypot(weed.x - x, weed.y - y)
+            if d <= reach + weed.radius and (best is None or d < best[0]):
+                best = (d, weed)
+        if best is None:
+            return None
+        weed = best[1]
+        del self.weeds[weed.id]
+        plant = self.plants.get(weed.plant_id)
+        if plant is not None and weed.id in plant.weeds:
+            plant.weeds.remove(weed.id)
+        return weed
+
+    # --- queries -------------------------------------------------------------
+    def plant_near(self, x: float, y: float, radius: float) -> Optional[SimPlant]:
+        best = None
+        for plant in self.plants.values():
+            d = math.hypot(plant.x - x, plant.y - y)
+            if d <= radius and (best is None or d < best[0]):
+                best = (d, plant)
+        return best[1] if best else None
+
+    def weeds_near(self, x: float, y: float, radius: float) -> Tuple[Weed, ...]:
+        return tuple(sorted((w for w in self.weeds.values() if math.hypot(w.x - x, w.y - y) <= radius),
+                            key=lambda w: w.id))
+
+    def snapshot(self) -> dict:
+        return {
+            "plants": [{"id": p.id, "x": p.x, "y": p.y, "moisture": round(p.moisture, 3),
+                        "weeds": list(p.weeds)} for p in self.plants.values()],
+            "weeds": [w.point() for w in self.weeds.values()],
+        }
+
+    # --- internals -----------------------------------------------------------
+    def _dry(self, dt: float) -> None:
+        if dt <= 0:
+            return
+        m = self.moisture_model
+        for plant in self.plants.values():
+            plant.moisture = max(m.minimum, plant.moisture - m.loss_per_second * dt)
+
+    def _spawn_round(self) -> bool:
+        spawned = False
+        wm = self.weed_model
+        for plant in sorted(self.plants.values(), key=lambda p: p.id):
+            if self.rng.random() < wm.spawn_probability:
+                # uniform in the disc (Unity's Random.insideUnitCircle * r)
+                r = wm.spawn_radius * math.sqrt(self.rng.random())
+                a = self.rng.uniform(0.0, 2.0 * math.pi)
+                x, y = plant.x + r * math.cos(a), plant.y + r * math.sin(a)
+                if self.bed is not None:
+                    x = min(max(x, 0.0), self.bed[0])
+                    y = min(max(y, 0.0), self.bed[1])
+                weed = Weed(self._next_weed, x, y, wm.weed_radius, plant.id)
+                self._next_weed += 1
+                self.weeds[weed.id] = weed
+                plant.weeds.append(weed.id)
+                spawned = True
+        return spawned
