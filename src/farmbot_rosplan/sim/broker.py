@@ -3,6 +3,7 @@ started and stopped by PID. Used by tests, benchmarks and the mqtt_broker node."
 from __future__ import annotations
 
 import logging
+import os
 import shutil
 import socket
 import subprocess
@@ -66,6 +67,8 @@ class MosquittoBroker:
             conf = tmp / "mosquitto.conf"
             lines = [f"listener {port} {self.host}", "persistence false", "log_dest stderr",
                      "log_type error", "log_type warning", "max_queued_messages 10000"]
+            if os.geteuid() == 0:  # else mosquitto drops to user "mosquitto", who cannot read our temp dir
+                lines.append("user root")
             if self._users:
                 pw = tmp / "passwd"
                 pw.write_text("")

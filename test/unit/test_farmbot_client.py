@@ -1,0 +1,259 @@
+"""FarmbotClient and CeleryScript encoding: envelopes, label matching amid
+replies to other clients, timeouts on a silent device, read_pin from the log,
+login refused, and the web-API token login against a local HTTP server."""
+import base64
+import http.server
+import json
+import threading
+import time
+import uuid
+
+import paho.mqtt.client as mqtt
+import pytest
+
+from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.farmbot import celery
+from farmbot_rosplan.farmbot.account import (AccountError, Credentials, credentials_from_env, fetch_token, login,
+                                             token_from_jwt)
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.sim.broker import MosquittoBroker
+
+
+# --- encoding ----------------------------------------------------------------------
+def test_rpc_request_envelope():
+    req = celery.rpc_request(celery.move_absolute(100, 200, -50))
+    assert req["kind"] == "rpc_request"
+    assert req["args"]["priority"] == 600
+    assert uuid.UUID(req["args"]["label"]).version == 4
+    assert req["body"] == [{"kind": "move_absolute", "args": {
+        "location": {"kind": "coordinate", "args": {"x": 100.0, "y": 200.0, "z": -50.0}},
+        "offset": {"kind": "coordinate", "args": {"x": 0.0, "y": 0.0, "z": 0.0}}, "speed": 100}}]
+    assert json.loads(json.dumps(req)) == req
+    assert celery.rpc_request(celery.wait(1), label="x")["args"]["label"] == "x"
+    with pytest.raises(ValueError):
+        celery.rpc_request()
+
+
+def test_command_builders_match_the_reference_wire_format():
+    assert celery.write_pin(8, 1) == {"kind": "write_pin", "args": {"pin_number": 8, "pin_value": 1, "pin_mode": 0}}
+    assert celery.read_pin(59, celery.ANALOG, "soil") == {
+        "kind": "read_pin", "args": {"pin_number": 59, "label": "soil", "pin_mode": 1}}
+    assert celery.find_home() == {"kind": "find_home", "args": {"axis": "all", "speed": 100}}
+    assert celery.wait(1000) == {"kind": "wait", "args": {"milliseconds": 1000}}
+    assert celery.mount_tool("Watering Nozzle") == {"kind": "lua", "args": {"lua": 'mount_tool("Watering Nozzle")'}}
+    assert celery.dismount_tool() == {"kind": "lua", "args": {"lua": "dismount_tool()"}}
+    assert celery.plant_detection() == {"kind": "execute_script", "args": {"label": "plant-detection"}}
+    assert celery.take_photo() == {"kind": "take_photo", "args": {}}
+    assert celery.read_status() == {"kind": "read_status", "args": {}}
+    assert celery.emergency_lock() == {"kind": "emergency_lock", "args": {}}
+    assert celery.emergency_unlock() == {"kind": "emergency_unlock", "args": {}}
+    m = celery.move(x=1, dz=-2, speed=50, safe_z=True)
+    kinds = [i["kind"] for i in m["body"]]
+    assert kinds == ["axis_overwrite", "axis_addition"] + ["speed_overwrite"] * 3 + ["safe_z"]
+    with pytest.raises(ValueError):
+        celery.move_absolute(0, 0, 0, speed=0)
+
+
+def test_parse_reply():
+    assert celery.parse_reply(json.dumps(celery.rpc_ok("a")).encode()) == celery.Reply("a", True)
+    err = celery.parse_reply(json.dumps(celery.rpc_error("b", 'Movement failed. "Device is locked."')).encode())
+    assert err == celery.Reply("b", False, 'Movement failed. "Device is locked."')
+    assert celery.parse_reply(b"{bad") is None
+    assert celery.parse_reply(json.dumps({"kind": "sync", "args": {}}).encode()) is None
+    assert celery.parse_reply(json.dumps({"kind": "rpc_ok", "args": {}}).encode()) is None
+
+
+# --- a scripted device on a real broker ------------------------------------------------
+@pytest.fixture(scope="module")
+def broker():
+    b = MosquittoBroker().start()
+    yield b
+    b.stop()
+
+
+class ScriptedDevice:
+    """Answers each request with ``script(request) -> list of (topic suffix, payload)``."""
+
+    def __init__(self, broker, script, device="device_7"):
+        self.requests = []
+        self.script = script
+        self.device = device
+        self.c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2)
+        ready = threading.Event()
+        self.c.on_connect = lambda c, *a: (c.subscribe(f"bot/{device}/from_clients"), ready.set())
+        self.c.on_message = self._on_message
+        self.c.connect("127.0.0.1", broker.port)
+        self.c.loop_start()
+        assert ready.wait(30)
+        time.sleep(0.2)
+
+    def _on_message(self, _c, _u, msg):
+        req = json.loads(msg.payload)
+        self.requests.append(req)
+        for suffix, payload in self.script(req):
+            self.c.publish(f"bot/{self.device}/{suffix}", json.dumps(payload))
+
+    def close(self):
+        self.c.loop_stop()
+        self.c.disconnect()
+
+
+def connect(broker, device="device_7", timeout=30.0):
+    return FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=timeout).connect()
+
+
+def test_label_matching_amid_replies_to_other_clients(broker):
+    def script(req):
+        label = req["args"]["label"]
+        return [("from_device", celery.rpc_error(str(uuid.uuid4()), "not yours")),
+                ("from_device", {"kind": "sync", "args": {"label": "x"}}),
+                ("from_device", celery.rpc_ok(str(uuid.uuid4()))),
+                ("from_device", celery.rpc_ok(label))]
+
+    dev = ScriptedDevice(broker, script)
+    client = connect(broker)
+    try:
+        reply = client.request(celery.wait(0))
+        assert reply.ok and reply.label == dev.requests[0]["args"]["label"]
+    finally:
+        client.close()
+        dev.close()
+
+
+def test_rpc_error_becomes_device_error_with_the_explanation(broker):
+    dev = ScriptedDevice(broker, lambda r: [("from_device", celery.rpc_error(r["args"]["label"],
+                                                                          'Movement failed. "Emergency locked"'))])
+    client = connect(broker)
+    try:
+        with pytest.raises(DeviceError, match='refused move_absolute: Movement failed. "Emergency locked"'):
+            client.move_absolute(1, 2, 3)
+    finally:
+        client.close()
+        dev.close()
+
+
+def test_timeout_on_a_silent_device(broker):
+    dev = ScriptedDevice(broker, lambda r: [])
+    client = connect(broker)
+    try:
+        with pytest.raises(DeviceError, match=r"sent no reply to find_home within 1 s \(label "):
+            client.find_home(timeout=1.0)
+        assert len(dev.requests) == 1          # sent once, not retried
+    finally:
+        client.close()
+        dev.close()
+
+
+def test_read_pin_takes_the_value_from_the_next_log_not_the_stale_status(broker):
+    def script(req):
+        label = req["args"]["label"]
+        if req["body"][0]["kind"] == "read_pin":
+            return [("logs", {"message": "Pin 59 is 700 (analog)", "type": "info", "meta": {}}),
+                    ("from_device", celery.rpc_ok(label))]
+        return [("status", {"pins": {"59": {"mode": 1, "value": 3.0}}}), ("from_device", celery.rpc_ok(label))]
+
+    dev = ScriptedDevice(broker, script)
+    client = connect(broker)
+    try:
+        client.read_status()
+        assert client.pin_value(59) == 3.0                      # the cached, stale value
+        assert client.read_pin(59, celery.ANALOG) == 700.0      # the fresh one
+    finally:
+        client.close()
+        dev.close()
+
+
+def test_not_connected_and_refused_login_are_device_errors():
+    with MosquittoBroker(users={"device_7": "s3cret-pass"}) as secured:
+        bad = FarmbotClient(BrokerConfig(port=secured.port, device="device_7", username="device_7",
+                                         password="wrong-pass"))
+        with pytest.raises(DeviceError, match="could not connect") as err:
+            bad.connect(timeout=5)
+        assert "wrong-pass" not in str(err.value) and "wrong-pass" not in repr(bad)
+        good = FarmbotClient(BrokerConfig(port=secured.port, device="device_7", username="device_7",
+                                          password="s3cret-pass")).connect(timeout=30)
+        assert good.connected
+        good.close()
+    idle = FarmbotClient(BrokerConfig(port=1, device="device_7"))
+    with pytest.raises(DeviceError, match="not connected"):
+        idle.submit(celery.wait(0))
+
+
+# --- the web API (a local HTTP server, never my.farm.bot) ---------------------------------
+def _jwt(claims):
+    enc = lambda d: base64.urlsafe_b64encode(json.dumps(d).encode()).rstrip(b"=").decode()
+    return f"{enc({'alg': 'RS256'})}.{enc(claims)}.signature"
+
+
+@pytest.fixture
+def web_api():
+    seen = []
+    claims = {"bot": "device_456", "mqtt": "mqtt.example.test", "mqtt_ws": "wss://mqtt.example.test/ws/mqtt",
+              "exp": 1900000000}
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def do_POST(self):
+            body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+            seen.append((self.path, body))
+            user = body.get("user", {})
+            if self.path == "/api/tokens" and user == {"email": "me@example.test", "password": "hunter22"}:
+                data = json.dumps({"token": {"unencoded": claims, "encoded": _jwt(claims)}}).encode()
+                self.send_response(200)
+            else:
+                data = json.dumps({"auth": "Bad email or password."}).encode()
+                self.send_response(422)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(len(data)))
+            self.end_headers()
+            self.wfile.write(data)
+
+        def log_message(self, *a):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}", seen
+    server.shutdown()
+    server.server_close()
+
+
+def test_token_login_and_broker_config(web_api):
+    url, seen = web_api
+    token = fetch_token("me@example.test", "hunter22", server=url)
+    assert seen == [("/api/tokens", {"user": {"email": "me@example.test", "password": "hunter22"}})]
+    assert (token.bot, token.mqtt, token.expires) == ("device_456", "mqtt.example.test", 1900000000)
+    cfg = BrokerConfig.from_token(token)
+    assert (cfg.host, cfg.port, cfg.tls, cfg.device, cfg.username) == ("mqtt.example.test", 8883, True,
+                                                                       "device_456", "device_456")
+    assert cfg.password == token.encoded
+    assert token.encoded not in repr(cfg) and token.encoded not in repr(token)
+    plain = BrokerConfig.from_token(token_from_jwt(_jwt({"bot": "device_9", "mqtt": "h", "mqtt_ws": "ws://h"})))
+    assert (plain.port, plain.tls) == (1883, False)
+
+
+def test_bad_login_says_so_without_the_password(web_api):
+    url, _ = web_api
+    with pytest.raises(AccountError, match="HTTP 422") as err:
+        fetch_token("me@example.test", "wrong-hunter", server=url)
+    assert "wrong-hunter" not in str(err.value)
+    with pytest.raises(AccountError, match="cannot reach"):
+        fetch_token("me@example.test", "x", server="http://127.0.0.1:1", timeout=5)
+
+
+def test_credentials_from_the_environment(tmp_path, web_api):
+    url, _ = web_api
+    env = {"FARMBOT_EMAIL": "me@example.test", "FARMBOT_PASSWORD": "hunter22", "FARMBOT_SERVER": url}
+    creds = credentials_from_env(env)
+    assert "hunter22" not in repr(creds)
+    assert login(creds).bot == "device_456"
+    jwt = _jwt({"bot": "device_3", "mqtt": "broker.test"})
+    assert login(credentials_from_env({"FARMBOT_TOKEN": jwt})).bot == "device_3"
+    f = tmp_path / "farmbot.json"
+    f.write_text(json.dumps({"email": "me@example.test", "password": "hunter22", "server": url}))
+    assert login(credentials_from_env({"FARMBOT_CREDENTIALS": str(f)})).mqtt == "mqtt.example.test"
+    with pytest.raises(AccountError, match="no FarmBot credentials"):
+        credentials_from_env({})
+    f.write_text("[]")
+    with pytest.raises(AccountError, match="expected a JSON object"):
+        credentials_from_env({"FARMBOT_CREDENTIALS": str(f)})
+    assert isinstance(creds, Credentials)
