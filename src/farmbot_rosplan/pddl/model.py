@@ -1,0 +1,437 @@
+"""Frozen values for PDDL domains, problems and ground operators.
+
+Names are kept lower-case (PDDL is case-insensitive). Parameters are written
+without the leading '?'. Every value checks itself when built and raises
+``PddlError`` naming what is wrong.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
+
+from farmbot_rosplan.errors import PddlError
+
+NUMERIC_OPS = ("increase", "decrease", "assign", "scale-up", "scale-down")
+OBJECT = "object"
+
+
+def _name(value: object, what: str) -> str:
+    if not isinstance(value, str) or not value or any(c.isspace() or c in "()?;" for c in value):
+        raise PddlError(f"bad {what} {value!r}: a non-empty PDDL name without spaces, brackets, '?' or ';'")
+    if value != value.lower():
+        raise PddlError(f"{what} {value!r} must be lower-case")
+    return value
+
+
+def _names(values: Iterable[object], what: str) -> Tuple[str, ...]:
+    values = tuple(values)
+    for v in values:
+        _name(v, what)
+    return values
+
+
+@dataclass(frozen=True)
+class TypedName:
+    """``?x - position`` as ``TypedName("x", "position")``; also (type, supertype)."""
+
+    name: str
+    type: str = OBJECT
+
+    def __post_init__(self):
+        _name(self.name, "name")
+        _name(self.type, "type")
+
+
+@dataclass(frozen=True)
+class Signature:
+    """A predicate or function declaration: ``(plant-at ?x - position ?p - plant)``."""
+
+    name: str
+    parameters: Tuple[TypedName, ...] = ()
+
+    def __post_init__(self):
+        _name(self.name, "symbol")
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+        if len({p.name for p in self.parameters}) != len(self.parameters):
+            raise PddlError(f"{self.name}: parameter names repeat")
+
+    @property
+    def arity(self) -> int:
+        return len(self.parameters)
+
+
+@dataclass(frozen=True)
+class Atom:
+    """``(plant-at position1 plant1)``; inside operators args are parameter names."""
+
+    predicate: str
+    args: Tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.predicate != "=":
+            _name(self.predicate, "predicate")
+        object.__setattr__(self, "args", _names(self.args, f"argument of {self.predicate}"))
+        if self.predicate == "=" and len(self.args) != 2:
+            raise PddlError(f"equality needs two arguments, got {self.args}")
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.predicate,) + self.args) + ")"
+
+
+@dataclass(frozen=True)
+class Literal:
+    atom: Atom
+    negated: bool = False
+
+    def __post_init__(self):
+        if not isinstance(self.atom, Atom):
+            raise PddlError(f"a literal needs an Atom, got {self.atom!r}")
+        object.__setattr__(self, "negated", bool(self.negated))
+
+    def __str__(self) -> str:
+        return f"(not {self.atom})" if self.negated else str(self.atom)
+
+
+@dataclass(frozen=True)
+class FunctionTerm:
+    """``(move-distance home position1)``; ``(total-cost)`` has no args."""
+
+    name: str
+    args: Tuple[str, ...] = ()
+
+    def __post_init__(self):
+        _name(self.name, "function")
+        object.__setattr__(self, "args", _names(self.args, f"argument of {self.name}"))
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name,) + self.args) + ")"
+
+
+@dataclass(frozen=True)
+class NumericEffect:
+    """``(increase (total-cost) (move-distance ?x ?y))``."""
+
+    op: str
+    fluent: FunctionTerm
+    value: Union[FunctionTerm, float]
+
+    def __post_init__(self):
+        if self.op not in NUMERIC_OPS:
+            raise PddlError(f"unknown numeric effect {self.op!r}; expected one of {', '.join(NUMERIC_OPS)}")
+        if not isinstance(self.fluent, FunctionTerm):
+            raise PddlError(f"{self.op}: the fluent must be a FunctionTerm, got {self.fluent!r}")
+        if isinstance(self.value, bool) or not isinstance(self.value, (FunctionTerm, int, float)):
+            raise PddlError(f"{self.op}: the value must be a FunctionTerm or a number, got {self.value!r}")
+        if isinstance(self.value, int):
+            object.__setattr__(self, "value", float(self.value))
+
+    def __str__(self) -> str:
+        value = self.value if isinstance(self.value, FunctionTerm) else _number(self.value)
+        return f"({self.op} {self.fluent} {value})"
+
+
+def _number(value: float) -> str:
+    """Integers as integers: FD wants integer costs."""
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
+
+
+def _substitute(args: Sequence[str], binding: Mapping[str, str]) -> Tuple[str, ...]:
+    return tuple(binding.get(a, a) for a in args)
+
+
+@dataclass(frozen=True)
+class GroundOperator:
+    """An operator with its parameters replaced by objects, as dispatched."""
+
+    name: str
+    args: Tuple[str, ...]
+    precondition: Tuple[Literal, ...] = ()
+    add_effects: Tuple[Atom, ...] = ()
+    del_effects: Tuple[Atom, ...] = ()
+    numeric_effects: Tuple[NumericEffect, ...] = ()
+
+    def __post_init__(self):
+        _name(self.name, "operator")
+        for attr in ("args", "precondition", "add_effects", "del_effects", "numeric_effects"):
+            object.__setattr__(self, attr, tuple(getattr(self, attr)))
+        _names(self.args, f"argument of {self.name}")
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name,) + self.args) + ")"
+
+
+@dataclass(frozen=True)
+class Operator:
+    name: str
+    parameters: Tuple[TypedName, ...] = ()
+    precondition: Tuple[Literal, ...] = ()  # conjunction; equality as Atom("=", (a, b))
+    add_effects: Tuple[Atom, ...] = ()
+    del_effects: Tuple[Atom, ...] = ()
+    numeric_effects: Tuple[NumericEffect, ...] = ()
+
+    def __post_init__(self):
+        _name(self.name, "operator")
+        for attr in ("parameters", "precondition", "add_effects", "del_effects", "numeric_effects"):
+            object.__setattr__(self, attr, tuple(getattr(self, attr)))
+        if len({p.name for p in self.parameters}) != len(self.parameters):
+            raise PddlError(f"operator {self.name}: parameter names repeat")
+
+    @property
+    def parameter_names(self) -> Tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def ground(self, args: Sequence[str]) -> GroundOperator:
+        """Substitute ``args`` for the parameters, in order; constants stay."""
+        args = tuple(a.lower() for a in args)
+        if len(args) != len(self.parameters):
+            raise PddlError(
+                f"operator {self.name} takes {len(self.parameters)} arguments "
+                f"({' '.join('?' + p.name for p in self.parameters)}), got {len(args)}: {' '.join(args)}"
+            )
+        binding = dict(zip(self.parameter_names, args))
+
+        def atom(a: Atom) -> Atom:
+            return Atom(a.predicate, _substitute(a.args, binding))
+
+        def term(t):
+            return FunctionTerm(t.name, _substitute(t.args, binding)) if isinstance(t, FunctionTerm) else t
+
+        return GroundOperator(
+            name=self.name,
+            args=args,
+            precondition=tuple(Literal(atom(l.atom), l.negated) for l in self.precondition),
+            add_effects=tuple(atom(a) for a in self.add_effects),
+            del_effects=tuple(atom(a) for a in self.del_effects),
+            numeric_effects=tuple(NumericEffect(e.op, term(e.fluent), term(e.value)) for e in self.numeric_effects),
+        )
+
+
+@dataclass(frozen=True)
+class Domain:
+    name: str
+    requirements: Tuple[str, ...] = ()
+    types: Tuple[TypedName, ...] = ()  # (type, supertype); supertype "object" at the top
+    constants: Tuple[TypedName, ...] = ()
+    predicates: Tuple[Signature, ...] = ()
+    functions: Tuple[Signature, ...] = ()
+    operators: Tuple[Operator, ...] = ()
+    source: Optional[str] = field(default=None, compare=False)
+
+    def __post_init__(self):
+        for attr in ("requirements", "types", "constants", "predicates", "functions", "operators"):
+            object.__setattr__(self, attr, tuple(getattr(self, attr)))
+        _name(self.name, "domain name")
+        where = self.source or f"domain {self.name}"
+        for req in self.requirements:
+            if not (isinstance(req, str) and req.startswith(":")):
+                raise PddlError(f"requirement {req!r} must start with ':'", where)
+        parents: Dict[str, str] = {OBJECT: ""}
+        for t in self.types:
+            if t.name in parents:
+                raise PddlError(f"type {t.name} declared twice", where)
+            parents[t.name] = t.type
+        for t in self.types:
+            if t.type not in parents:
+                raise PddlError(f"type {t.name}: unknown supertype {t.type}", where)
+        object.__setattr__(self, "_parents", parents)
+        self._unique((c.name for c in self.constants), "constant", where)
+        for c in self.constants:
+            self._check_type(c.type, f"constant {c.name}", where)
+        self._unique((p.name for p in self.predicates), "predicate", where)
+        self._unique((f.name for f in self.functions), "function", where)
+        self._unique((o.name for o in self.operators), "operator", where)
+        for sig in self.predicates + self.functions:
+            for p in sig.parameters:
+                self._check_type(p.type, f"{sig.name} ?{p.name}", where)
+        object.__setattr__(self, "_predicates", {p.name: p for p in self.predicates})
+        object.__setattr__(self, "_functions", {f.name: f for f in self.functions})
+        object.__setattr__(self, "_operators", {o.name: o for o in self.operators})
+        object.__setattr__(self, "_constants", {c.name: c.type for c in self.constants})
+        for op in self.operators:
+            self._check_operator(op, where)
+
+    @staticmethod
+    def _unique(names: Iterable[str], what: str, where: str) -> None:
+        seen = set()
+        for n in names:
+            if n in seen:
+                raise PddlError(f"{what} {n} declared twice", where)
+            seen.add(n)
+
+    def _check_type(self, type_name: str, what: str, where: str) -> None:
+        if type_name not in self._parents:
+            raise PddlError(f"{what}: unknown type {type_name}", where)
+
+    def _check_operator(self, op: Operator, where: str) -> None:
+        params = {p.name: p.type for p in op.parameters}
+        for p in op.parameters:
+            self._check_type(p.type, f"operator {op.name} ?{p.name}", where)
+
+        def arg_type(arg: str) -> str:
+            if arg in params:
+                return params[arg]
+            if arg in self._constants:
+                return self._constants[arg]
+            raise PddlError(f"operator {op.name}: {arg} is neither a parameter nor a constant", where)
+
+        def check(sig: Optional[Signature], symbol: str, args: Tuple[str, ...], kind: str) -> None:
+            if sig is None:
+                raise PddlError(f"operator {op.name}: unknown {kind} {symbol}", where)
+            if len(args) != sig.arity:
+                raise PddlError(f"operator {op.name}: {symbol} takes {sig.arity} arguments, got {len(args)}", where)
+            for arg, p in zip(args, sig.parameters):
+                t = arg_type(arg)
+                if not (self.is_subtype(t, p.type) or self.is_subtype(p.type, t)):
+                    raise PddlError(f"operator {op.name}: {symbol} wants a {p.type} for ?{p.name}, got {arg} ({t})", where)
+
+        for lit in op.precondition:
+            if lit.atom.predicate == "=":
+                for a in lit.atom.args:
+                    arg_type(a)
+            else:
+                check(self._predicates.get(lit.atom.predicate), lit.atom.predicate, lit.atom.args, "predicate")
+        for a in op.add_effects + op.del_effects:
+            check(self._predicates.get(a.predicate), a.predicate, a.args, "predicate")
+        for e in op.numeric_effects:
+            for t in (e.fluent, e.value):
+                if isinstance(t, FunctionTerm):
+                    check(self._functions.get(t.name), t.name, t.args, "function")
+
+    def operator(self, name: str) -> Operator:
+        try:
+            return self._operators[name.lower()]
+        except KeyError:
+            raise PddlError(f"domain {self.name} has no operator {name}", self.source) from None
+
+    def predicate(self, name: str) -> Signature:
+        try:
+            return self._predicates[name.lower()]
+        except KeyError:
+            raise PddlError(f"domain {self.name} has no predicate {name}", self.source) from None
+
+    def function(self, name: str) -> Signature:
+        try:
+            return self._functions[name.lower()]
+        except KeyError:
+            raise PddlError(f"domain {self.name} has no function {name}", self.source) from None
+
+    def has_type(self, name: str) -> bool:
+        return name in self._parents
+
+    def is_subtype(self, t: str, super_type: str) -> bool:
+        """True when ``t`` is ``super_type`` or below it (everything is below "object")."""
+        seen = set()
+        while t and t not in seen:
+            if t == super_type:
+                return True
+            seen.add(t)
+            t = self._parents.get(t, "")
+        return super_type == OBJECT
+
+    def constant_type(self, name: str) -> Optional[str]:
+        return self._constants.get(name)
+
+
+def _group_by_type(objects: Sequence[TypedName]) -> Tuple[TypedName, ...]:
+    """Objects grouped by type, types in order of first appearance (stable)."""
+    order: Dict[str, list] = {}
+    for o in objects:
+        order.setdefault(o.type, []).append(o)
+    return tuple(o for group in order.values() for o in group)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A PDDL problem. ``objects`` never repeat the domain's constants.
+
+    Built values are normalised so that a written and re-read problem is equal:
+    objects grouped by type (first-appearance order), function values sorted.
+    """
+
+    name: str
+    domain_name: str
+    objects: Tuple[TypedName, ...] = ()
+    init: frozenset = frozenset()
+    functions: Tuple[Tuple[FunctionTerm, float], ...] = ()
+    goal: Tuple[Literal, ...] = ()
+    metric: Optional[Tuple[str, FunctionTerm]] = None  # ("minimize", FunctionTerm("total-cost", ()))
+
+    def __post_init__(self):
+        _name(self.name, "problem name")
+        _name(self.domain_name, "domain name")
+        objects = _group_by_type(tuple(self.objects))
+        names = [o.name for o in objects]
+        if len(set(names)) != len(names):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            raise PddlError(f"problem {self.name}: objects declared twice: {' '.join(dup)}")
+        object.__setattr__(self, "objects", objects)
+        init = frozenset(self.init)
+        for a in init:
+            if not isinstance(a, Atom) or a.predicate == "=":
+                raise PddlError(f"problem {self.name}: bad init fact {a!r}")
+        object.__setattr__(self, "init", init)
+        values: Dict[FunctionTerm, float] = {}
+        for term, value in self.functions:
+            if not isinstance(term, FunctionTerm):
+                raise PddlError(f"problem {self.name}: bad function term {term!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise PddlError(f"problem {self.name}: {term} = {value!r} is not a number")
+            if term in values and values[term] != float(value):
+                raise PddlError(f"problem {self.name}: {term} given two values")
+            values[term] = float(value)
+        object.__setattr__(
+            self, "functions", tuple(sorted(values.items(), key=lambda kv: (kv[0].name, kv[0].args)))
+        )
+        goal = tuple(self.goal)
+        for lit in goal:
+            if not isinstance(lit, Literal):
+                raise PddlError(f"problem {self.name}: bad goal {lit!r}")
+        object.__setattr__(self, "goal", goal)
+        if self.metric is not None:
+            sense, term = self.metric
+            if sense not in ("minimize", "maximize") or not isinstance(term, FunctionTerm):
+                raise PddlError(f"problem {self.name}: bad metric {self.metric!r}")
+            object.__setattr__(self, "metric", (sense, term))
+
+    def object_type(self, name: str) -> Optional[str]:
+        for o in self.objects:
+            if o.name == name:
+                return o.type
+        return None
+
+    def function_value(self, term: FunctionTerm) -> Optional[float]:
+        for t, v in self.functions:
+            if t == term:
+                return v
+        return None
+
+    def check(self, domain: Domain, source: Optional[str] = None) -> None:
+        """Raise ``PddlError`` when a fact, value or goal does not fit ``domain``."""
+        where = source or f"problem {self.name}"
+        types: Dict[str, str] = {c.name: c.type for c in domain.constants}
+        for o in self.objects:
+            if not domain.has_type(o.type):
+                raise PddlError(f"object {o.name}: unknown type {o.type}", where)
+            if o.name in types:
+                raise PddlError(f"object {o.name} repeats a constant of domain {domain.name}", where)
+            types[o.name] = o.type
+
+        def check_args(sig: Signature, args: Tuple[str, ...], what: str) -> None:
+            if len(args) != sig.arity:
+                raise PddlError(f"{what}: {sig.name} takes {sig.arity} arguments, got {len(args)}", where)
+            for arg, p in zip(args, sig.parameters):
+                if arg not in types:
+                    raise PddlError(f"{what}: unknown object {arg}", where)
+                if not domain.is_subtype(types[arg], p.type):
+                    raise PddlError(f"{what}: {arg} is a {types[arg]}, ?{p.name} wants a {p.type}", where)
+
+        for a in sorted(self.init, key=lambda a: (a.predicate, a.args)):
+            check_args(domain.predicate(a.predicate), a.args, f"init {a}")
+        for term, _ in self.functions:
+            check_args(domain.function(term.name), term.args, f"init {term}")
+        for lit in self.goal:
+            if lit.atom.predicate == "=":
+                continue
+            check_args(domain.predicate(lit.atom.predicate), lit.atom.args, f"goal {lit}")
+        if self.metric is not None:
+            domain.function(self.metric[1].name)

@@ -1,0 +1,65 @@
+"""The plan model shared by every planner, the dispatcher and VAL."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Iterable, Tuple
+
+from farmbot_rosplan.errors import PddlError
+from farmbot_rosplan.pddl.model import _name
+
+
+@dataclass(frozen=True)
+class PlanAction:
+    """One step: ``(move home position1)``; times for temporal plans (0 here)."""
+
+    name: str
+    args: Tuple[str, ...] = ()
+    start_time: float = 0.0
+    duration: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "name", _name(str(self.name).lower(), "action name"))
+        object.__setattr__(self, "args", tuple(_name(str(a).lower(), f"argument of {self.name}") for a in self.args))
+        if self.start_time < 0 or self.duration < 0:
+            raise PddlError(f"{self}: negative start time or duration")
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name,) + self.args) + ")"
+
+
+@dataclass(frozen=True)
+class Plan:
+    actions: Tuple[PlanAction, ...] = ()
+
+    def __post_init__(self):
+        actions = tuple(self.actions)
+        for a in actions:
+            if not isinstance(a, PlanAction):
+                raise PddlError(f"a plan holds PlanAction values, got {a!r}")
+        object.__setattr__(self, "actions", actions)
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def __iter__(self):
+        return iter(self.actions)
+
+    def to_text(self) -> str:
+        """One ``(name a b)`` per line, as VAL reads a sequential plan."""
+        return "".join(f"{a}\n" for a in self.actions)
+
+    @classmethod
+    def from_steps(cls, steps: Iterable[Tuple[str, ...]]) -> "Plan":
+        """``Plan.from_steps([("move", "home", "position1"), ...])``."""
+        return cls(tuple(PlanAction(s[0], tuple(s[1:])) for s in steps))
+
+
+def move_cost(plan: Plan, distance: Callable[[str, str], float]) -> float:
+    """Sum of ``distance(x, y)`` over the plan's ``(move x y)`` actions."""
+    total = 0.0
+    for a in plan.actions:
+        if a.name == "move":
+            if len(a.args) != 2:
+                raise PddlError(f"{a}: move takes two positions")
+            total += distance(a.args[0], a.args[1])
+    return total

@@ -1,0 +1,426 @@
+"""Read PDDL domains and problems into ``farmbot_rosplan.pddl.model`` values.
+
+Parsing is tarski 0.9.1's (the parser LAPKT uses too). A small subclass of its
+visitor records what tarski's language does not keep: the order of
+requirements and declarations, predicate parameter names (the KB and the APP
+address facts by them), and the ``(increase (total-cost) ...)`` effect that
+tarski moves into ``action.cost`` (restored here as a ``NumericEffect``).
+Errors become ``PddlError("file:line: reason")``.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import re
+from pathlib import Path
+from typing import List, Optional, Tuple, Union
+
+from farmbot_rosplan.errors import PddlError
+from farmbot_rosplan.pddl.model import (
+    OBJECT,
+    Atom,
+    Domain,
+    FunctionTerm,
+    Literal,
+    NumericEffect,
+    Operator,
+    Problem,
+    Signature,
+    TypedName,
+)
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+_BUILTIN_SORTS = {"object", "Real", "Integer", "Natural", "number"}
+_ASSIGN_OPS = {"increase", "decrease", "assign", "scale-up", "scale-down"}
+
+
+def _tarski():
+    """Import tarski lazily: only this module needs it."""
+    try:
+        from tarski.io._fstrips import reader as treader  # noqa: F401
+        from tarski.io.fstrips import FstripsReader
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise PddlError(f"tarski is not installed ({exc}); run tools/setup.sh") from exc
+    return FstripsReader, treader
+
+
+def _make_reader():
+    FstripsReader, treader = _tarski()
+
+    class _Recorder(treader.FStripsParser):
+        """tarski's visitor, also recording declarations in file order."""
+
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.req_order: List[str] = []
+            self.type_decls: List[Tuple[str, str]] = []
+            self.constant_decls: List[Tuple[str, str]] = []
+            self.object_decls: List[Tuple[str, str]] = []
+            self.predicate_decls: List[Signature] = []
+            self.function_decls: List[Signature] = []
+            self.actions: List[dict] = []
+            self.init_atoms: List[Atom] = []
+            self.init_values: List[Tuple[FunctionTerm, float]] = []
+            self.fast_values: List[Tuple[FunctionTerm, float, int]] = []
+            self.domain_ref: Optional[str] = None
+            self._numeric: Optional[list] = None
+            self.error_line: Optional[int] = None
+
+        # Remember the innermost grammar rule that failed, for "file:line".
+        def visit(self, tree):
+            try:
+                return super().visit(tree)
+            except Exception:
+                if self.error_line is None and getattr(tree, "start", None) is not None:
+                    self.error_line = tree.start.line
+                raise
+
+        def visitRequireDef(self, ctx):
+            for req in ctx.REQUIRE_KEY():
+                name = req.getText().lower()
+                if name not in self.req_order:
+                    self.req_order.append(name)
+            return super().visitRequireDef(ctx)
+
+        def visitDeclaration_of_types(self, ctx):
+            decls = self.visit(ctx.possibly_typed_type_list())
+            self.type_decls.extend((t.lower(), b.lower()) for t, b in decls)
+            return super().visitDeclaration_of_types(ctx)
+
+        def visitConstant_declaration(self, ctx):
+            self.constant_decls.extend(self.visit(ctx.possibly_typed_name_list()))
+            return super().visitObject_declaration(ctx)
+
+        def visitObject_declaration(self, ctx):
+            self.object_decls.extend(self.visit(ctx.possibly_typed_name_list()))
+            return super().visitObject_declaration(ctx)
+
+        def _params(self, ctx) -> Tuple[TypedName, ...]:
+            return tuple(TypedName(_var(v), v.sort.name) for v in self.visit(ctx))
+
+        def visitSingle_predicate_definition(self, ctx):
+            name = ctx.predicate().getText().lower()
+            self.predicate_decls.append(Signature(name, self._params(ctx.possibly_typed_variable_list())))
+            return super().visitSingle_predicate_definition(ctx)
+
+        def visitTyped_function_definition(self, ctx, return_type=None):
+            name = ctx.logical_symbol_name().getText().lower()
+            self.function_decls.append(Signature(name, self._params(ctx.possibly_typed_variable_list())))
+            return super().visitTyped_function_definition(ctx, return_type)
+
+        def visitActionDef(self, ctx):
+            name = ctx.actionName().getText().lower()
+            self.actions.append({"name": name, "params": self._params(ctx.possibly_typed_variable_list()),
+                                 "line": ctx.start.line})
+            self._numeric = []
+            try:
+                result = super().visitActionDef(ctx)
+            finally:
+                self.actions[-1]["numeric"], self._numeric = self._numeric, None
+            return result
+
+        def visitAssignEffect(self, ctx):
+            if self._numeric is not None:
+                op = ctx.assignOp().getText().lower()
+                self._numeric.append((op, self.visit(ctx.functionTerm()), self.visit(ctx.term())))
+            return super().visitAssignEffect(ctx)
+
+        def visitProblemDomain(self, ctx):
+            self.domain_ref = ctx.NAME().getText().lower()
+            return super().visitProblemDomain(ctx)
+
+        def visitInitPositiveLiteral(self, ctx):
+            predicate, subterms = self.visit(ctx.flat_atom())
+            self.init.add(predicate, *subterms)
+            self.init_atoms.append(Atom(predicate.name, tuple(_const(t) for t in subterms)))
+
+        def visitInitFunctionAssignment(self, ctx):
+            fun, subterms = self.visit(ctx.flat_term())
+            text = self.visit(ctx.constant_name())
+            try:
+                value = float(text)
+            except (TypeError, ValueError):
+                raise PddlError(f"value of ({fun.name} ...) must be a number, got {text}") from None
+            if len(fun.domain) != len(subterms):
+                raise PddlError(f"{fun.name} takes {len(fun.domain)} arguments, got {len(subterms)}")
+            # Checked by tarski's language (types), not stored in its Model:
+            # tarski's Model.set costs ~10x the parse on 2,500 distances.
+            for sort, const in zip(fun.domain, subterms):
+                sort.to_constant(const)
+            self.init_values.append((FunctionTerm(fun.name, tuple(_const(t) for t in subterms)), value))
+
+    return FstripsReader, _Recorder, treader
+
+
+def _var(v) -> str:
+    return str(v.symbol).lstrip("?").lower()
+
+
+def _const(c) -> str:
+    return str(getattr(c, "name", c)).lower()
+
+
+def _term_name(t, params) -> str:
+    from tarski.syntax import Constant, Variable
+
+    if isinstance(t, Variable):
+        return _var(t)
+    if isinstance(t, Constant):
+        return _const(t)
+    raise PddlError(f"unsupported term {t}")
+
+
+def _function_term(t, params) -> Union[FunctionTerm, float]:
+    from tarski.syntax import CompoundTerm, Constant
+
+    if isinstance(t, CompoundTerm):
+        return FunctionTerm(t.symbol.name.lower(), tuple(_term_name(s, params) for s in t.subterms))
+    if isinstance(t, Constant):
+        try:
+            return float(t.name)
+        except (TypeError, ValueError):
+            pass
+    raise PddlError(f"unsupported numeric expression {t}")
+
+
+def _atom(formula, params) -> Atom:
+    from tarski.syntax import Atom as TAtom
+    from tarski.syntax.builtins import BuiltinPredicateSymbol
+
+    if not isinstance(formula, TAtom):
+        raise PddlError(f"unsupported formula {formula}: only atoms, negations and conjunctions")
+    symbol = formula.predicate.name
+    if symbol == BuiltinPredicateSymbol.EQ:
+        name = "="
+    elif isinstance(symbol, BuiltinPredicateSymbol):
+        raise PddlError(f"unsupported built-in predicate {symbol.value} in {formula}")
+    else:
+        name = symbol.lower()
+    return Atom(name, tuple(_term_name(s, params) for s in formula.subterms))
+
+
+def _literals(formula, params) -> Tuple[Literal, ...]:
+    """A conjunction of literals (what STRIPS + negative preconditions allow)."""
+    from tarski.syntax import CompoundFormula, Connective, Tautology
+    from tarski.syntax.builtins import BuiltinPredicateSymbol
+
+    if formula is None or isinstance(formula, Tautology):
+        return ()
+    if isinstance(formula, CompoundFormula) and formula.connective == Connective.And:
+        out: Tuple[Literal, ...] = ()
+        for sub in formula.subformulas:
+            out += _literals(sub, params)
+        return out
+    if isinstance(formula, CompoundFormula) and formula.connective == Connective.Not:
+        (inner,) = formula.subformulas
+        return (Literal(_atom(inner, params), True),)
+    from tarski.syntax import Atom as TAtom
+
+    if isinstance(formula, TAtom) and formula.predicate.name == BuiltinPredicateSymbol.NE:
+        return (Literal(Atom("=", tuple(_term_name(s, params) for s in formula.subterms)), True),)
+    return (Literal(_atom(formula, params), False),)
+
+
+def _where(path: Path, recorder, exc: Exception) -> Tuple[str, Optional[int]]:
+    import re
+
+    message = str(exc) or exc.__class__.__name__
+    line = None
+    match = re.match(r"line (\d+):(\d+) (.*)", message)
+    if match:
+        line, message = int(match.group(1)), match.group(3)
+    elif isinstance(exc, PddlError) and exc.line:
+        line, message = exc.line, exc.reason
+    elif recorder is not None and recorder.error_line:
+        line = recorder.error_line
+    if isinstance(exc, PddlError):
+        message = exc.reason
+    message = message.replace(" (error msg: None)", "")
+    return message, line
+
+
+def _parse(path: Path, rule: str, reader, recorder):
+    if not path.is_file():
+        raise PddlError("no such file" if not path.exists() else "not a file", str(path))
+    try:
+        # Lower-cased here: tarski's lower-casing stream wrapper costs a
+        # third of the parse time on big problems.
+        text = path.read_text(encoding="utf-8").lower()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PddlError(f"cannot read: {exc}", str(path)) from None
+    if rule == "problem":
+        text = _take_function_values(text, recorder)
+    try:
+        tree, _ = recorder.parse_string(text, rule)
+        recorder.visit(tree)
+    except PddlError as exc:
+        message, line = _where(path, recorder, exc)
+        raise PddlError(message, str(path), line) from None
+    except Exception as exc:  # tarski raises many kinds; say where and what
+        message, line = _where(path, recorder, exc)
+        if exc.__class__.__name__ != "ParsingError":
+            message = f"{exc.__class__.__name__}: {message}"
+        raise PddlError(message, str(path), line) from None
+    if rule == "domain":
+        from tarski.io._fstrips.common import uniformize_costs
+
+        uniformize_costs(reader.problem)
+
+
+_VALUE = re.compile(r"\(\s*=\s*\(\s*([^\s()]+)((?:\s+[^\s()]+)*)\s*\)\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?)\s*\)")
+
+
+def _take_function_values(text: str, recorder) -> str:
+    """Read ``(= (f a b) N)`` of the init section here and blank them out.
+
+    tarski's ANTLR parser needs ~0.3 ms per value: 1 s for a 50-position
+    garden's 3,000 move-distances, 4 s at 100. The values are checked against
+    the domain afterwards (``_check_values``) with their line numbers.
+    """
+    start = text.find("(:init")
+    if start < 0:
+        return text
+    end = text.find("(:goal", start)
+    end = len(text) if end < 0 else end
+    section = text[start:end]
+    pieces, last = [], 0
+    line = text.count("\n", 0, start) + 1
+    for match in _VALUE.finditer(section):
+        line += section.count("\n", last, match.start())
+        recorder.fast_values.append(
+            (FunctionTerm(match.group(1), tuple(match.group(2).split())), float(match.group(3)), line)
+        )
+        pieces.append(section[last:match.start()])
+        pieces.append(re.sub(r"[^\n]", " ", match.group(0)))
+        line += match.group(0).count("\n")
+        last = match.end()
+    pieces.append(section[last:])
+    return text[:start] + "".join(pieces) + text[end:]
+
+
+def _check_values(recorder, domain: Domain, source: str) -> None:
+    types = {c.name: c.type for c in domain.constants}
+    types.update((n.lower(), t.lower()) for n, t in recorder.object_decls)
+    for term, value, line in recorder.fast_values:
+        try:
+            sig = domain.function(term.name)
+        except PddlError:
+            raise PddlError(f"unknown function {term.name}", source, line) from None
+        if len(term.args) != sig.arity:
+            raise PddlError(f"{term.name} takes {sig.arity} arguments, got {len(term.args)}", source, line)
+        for arg, p in zip(term.args, sig.parameters):
+            if arg not in types:
+                raise PddlError(f"{term}: unknown object {arg}", source, line)
+            if not domain.is_subtype(types[arg], p.type):
+                raise PddlError(f"{term}: {arg} is a {types[arg]}, ?{p.name} wants a {p.type}", source, line)
+        recorder.init_values.append((term, value))
+
+
+def _new_reader():
+    FstripsReader, Recorder, _ = _make_reader()
+    reader = FstripsReader(raise_on_error=True, case_insensitive=True)
+    recorder = Recorder(reader.problem, True, True)
+    reader.parser = recorder
+    return reader, recorder
+
+
+def _domain_from(reader, recorder, source: str) -> Domain:
+    problem = reader.problem
+    types = tuple(TypedName(t, b or OBJECT) for t, b in recorder.type_decls if t != OBJECT)
+    constants = tuple(TypedName(n.lower(), t.lower()) for n, t in recorder.constant_decls)
+    operators = []
+    for info in recorder.actions:
+        action = problem.get_action(info["name"]) if info["name"] in problem.actions else None
+        if action is None:  # tarski keeps the name as written
+            action = next(a for a in problem.actions.values() if a.name.lower() == info["name"])
+        params = info["params"]
+        try:
+            precondition = _literals(action.precondition, params)
+            adds, dels = [], []
+            for eff in action.effects:
+                from tarski.fstrips import AddEffect, DelEffect
+                from tarski.syntax import Tautology
+
+                if not isinstance(getattr(eff, "condition", Tautology()), Tautology):
+                    raise PddlError(f"operator {info['name']}: conditional effects are not supported")
+                if isinstance(eff, AddEffect):
+                    adds.append(_atom(eff.atom, params))
+                elif isinstance(eff, DelEffect):
+                    dels.append(_atom(eff.atom, params))
+                # functional effects are taken from the recorded numeric list below
+            numeric = tuple(
+                NumericEffect(op, _function_term(lhs, params), _function_term(rhs, params))
+                for op, lhs, rhs in info["numeric"]
+            )
+            operators.append(Operator(info["name"], params, precondition, tuple(adds), tuple(dels), numeric))
+        except PddlError as exc:
+            raise PddlError(exc.reason, source, info["line"]) from None
+    try:
+        return Domain(
+            name=(problem.domain_name or "").lower(),
+            requirements=tuple(recorder.req_order),
+            types=types,
+            constants=constants,
+            predicates=tuple(recorder.predicate_decls),
+            functions=tuple(recorder.function_decls),
+            operators=tuple(operators),
+            source=source,
+        )
+    except PddlError as exc:
+        raise PddlError(exc.reason, source) from None
+
+
+def load_domain(path: PathLike) -> Domain:
+    """Read a PDDL domain file; ``PddlError("file:line: reason")`` when it is bad."""
+    path = Path(path)
+    reader, recorder = _new_reader()
+    _parse(path, "domain", reader, recorder)
+    return _domain_from(reader, recorder, str(path))
+
+
+def load_problem(path: PathLike, domain: Domain) -> Problem:
+    """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first)."""
+    path = Path(path)
+    reader, recorder = _new_reader()
+    if domain.source and Path(domain.source).is_file():
+        _parse(Path(domain.source), "domain", reader, recorder)
+    else:
+        from farmbot_rosplan.pddl.writer import format_domain
+
+        try:
+            tree, _ = recorder.parse_string(format_domain(domain).lower(), "domain")
+            recorder.visit(tree)
+        except Exception as exc:
+            raise PddlError(f"cannot re-read domain {domain.name}: {exc}") from None
+    _parse(path, "problem", reader, recorder)
+    _check_values(recorder, domain, str(path))
+    tproblem = reader.problem
+    if recorder.domain_ref and recorder.domain_ref != domain.name:
+        logging.getLogger(__name__).warning(
+            "%s: problem is for domain %s, read with domain %s", path, recorder.domain_ref, domain.name
+        )
+    objects = tuple(TypedName(n.lower(), t.lower()) for n, t in recorder.object_decls)
+    metric = None
+    if tproblem.plan_metric is not None:
+        sense = str(tproblem.plan_metric.opt_type).split(".")[-1].lower()
+        sense = "minimize" if "min" in sense else "maximize"
+        term = _function_term(tproblem.plan_metric.opt_expression, ())
+        if not isinstance(term, FunctionTerm):
+            raise PddlError("the metric must be a function term such as (total-cost)", str(path))
+        metric = (sense, term)
+    try:
+        goal = _literals(tproblem.goal, ())
+        problem = Problem(
+            name=(tproblem.name or "").lower(),
+            domain_name=recorder.domain_ref or domain.name,
+            objects=objects,
+            init=frozenset(recorder.init_atoms),
+            functions=tuple(recorder.init_values),
+            goal=goal,
+            metric=metric,
+        )
+        problem.check(domain, str(path))
+    except PddlError as exc:
+        raise PddlError(exc.reason, str(path), exc.line) from None
+    return problem
