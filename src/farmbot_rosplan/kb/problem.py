@@ -1,0 +1,45 @@
+"""Problem generation from a knowledge base's state, as ROSPlan's problem interface does.
+
+``problem_from_state`` rebuilds a Problem from what the KB services return
+(instances with types, facts, functions, goals, metric), checking it against
+the domain on the way, so a generated problem always fits the domain.
+"""
+from __future__ import annotations
+
+from typing import Iterable, Optional, Sequence, Tuple
+
+from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.kb.knowledge_base import KnowledgeBase
+
+
+def problem_from_state(domain, instances: Iterable[Tuple[str, str]], facts: Sequence[KnowledgeItem],
+                       functions: Sequence[KnowledgeItem], goals: Sequence[KnowledgeItem],
+                       metric: Optional[KnowledgeItem], name: str = "task"):
+    """A Problem named ``name`` (ROSPlan writes ``task``); KnowledgeError if the state does not fit."""
+    kb = KnowledgeBase(domain)
+    kinds, items = [], []
+    for obj, type_name in instances:
+        kinds.append(UpdateKind.ADD_KNOWLEDGE)
+        items.append(KnowledgeItem(ItemKind.INSTANCE, name=obj, type=type_name))
+    for item in facts:
+        if not item.negated:      # closed world: explicitly false facts are simply absent
+            kinds.append(UpdateKind.ADD_KNOWLEDGE)
+            items.append(item)
+    for item in functions:
+        kinds.append(UpdateKind.ADD_KNOWLEDGE)
+        items.append(KnowledgeItem(ItemKind.FUNCTION, name=item.name, values=item.values,
+                                   function_value=item.function_value))
+    for item in goals:
+        kinds.append(UpdateKind.ADD_GOAL)
+        items.append(item)
+    if metric is not None:
+        kinds.append(UpdateKind.ADD_METRIC)
+        items.append(metric)
+    kb.update_array(kinds, items)
+    return kb.to_problem(name)
+
+
+def generate_problem_text(kb: KnowledgeBase, name: str = "task") -> str:
+    """The KB's state as PDDL text (the writer of farmbot_rosplan.pddl)."""
+    from farmbot_rosplan.pddl.writer import format_problem
+    return format_problem(kb.to_problem(name), kb.domain)
