@@ -13,6 +13,7 @@ our broker's free port; everything else -- message wrapping, labels,
 listening, reply matching -- is the library's own code, unchanged.
 """
 import math
+import warnings
 
 import paho.mqtt.client as mqtt
 import pytest
@@ -43,7 +44,6 @@ def broker_connections(obj, seen=None):
 
 
 @pytest.fixture
-@pytest.mark.filterwarnings("ignore:Callback API version 1 is deprecated")
 def bot():
     with MosquittoBroker() as broker:
         sim = SimulatedFarmbot(SimConfig(device=DEVICE, time_scale=math.inf), port=broker.port).start()
@@ -54,7 +54,9 @@ def bot():
         fb.set_token(token)
         clients = []
         for conn in broker_connections(fb):
-            c = mqtt.Client()            # as BrokerConnect.connect() builds it (paho's default API)
+            with warnings.catch_warnings():  # paho's default (v1) callback API, as the library uses
+                warnings.simplefilter("ignore", DeprecationWarning)
+                c = mqtt.Client()            # as BrokerConnect.connect() builds it
             c.username_pw_set(username=DEVICE, password=token["token"]["encoded"])
             c.connect("127.0.0.1", port=broker.port, keepalive=60)
             conn.client = c
