@@ -1,0 +1,138 @@
+"""Dispatch actions and feedback values, and parsing a plan into them.
+
+A ``DispatchAction`` is ROSPlan's ActionDispatch without ROS: ``action_id``
+0, 1, 2 … in plan order, parameter keys the operator's parameter names
+without ``?``.
+"""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+from farmbot_rosplan.errors import InputError
+from farmbot_rosplan.pddl.plan import Plan
+
+
+class PlanParseError(InputError):
+    """A plan that does not fit the domain (unknown operator, wrong arity)."""
+
+
+class FeedbackStatus(enum.IntEnum):
+    """ActionFeedback.status (ROSPlan's integer constants)."""
+    ACTION_PRECONDITION_FALSE = 0
+    ACTION_ENABLED = 1
+    ACTION_SUCCEEDED_TO_GOAL_STATE = 2
+    ACTION_DISPATCHED_TO_START_STATE = 3
+    ACTION_SUCCEEDED_TO_START_STATE = 4
+    ACTION_FAILED = 10
+
+    # ROSPlan gives the value 1 two names
+    ACTION_DISPATCHED_TO_GOAL_STATE = 1
+
+
+@dataclass(frozen=True)
+class DispatchAction:
+    action_id: int
+    plan_id: int
+    name: str
+    parameters: Tuple[Tuple[str, str], ...]
+    duration: float = 0.0
+    dispatch_time: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "name", self.name.lower())
+        object.__setattr__(self, "parameters", tuple((k.lower(), v.lower()) for k, v in self.parameters))
+
+    @property
+    def args(self) -> Tuple[str, ...]:
+        return tuple(v for _, v in self.parameters)
+
+    def arg(self, key: str) -> str:
+        for k, v in self.parameters:
+            if k == key.lower().lstrip("?"):
+                return v
+        raise KeyError(f"action {self} has no parameter {key!r}")
+
+    def with_plan_id(self, plan_id: int) -> "DispatchAction":
+        return DispatchAction(self.action_id, plan_id, self.name, self.parameters, self.duration, self.dispatch_time)
+
+    def __str__(self) -> str:
+        return f"[{self.action_id}] ({' '.join([self.name, *self.args])})"
+
+
+@dataclass(frozen=True)
+class ActionFeedback:
+    action_id: int
+    plan_id: int
+    status: FeedbackStatus
+    information: Tuple[Tuple[str, str], ...] = ()
+
+    @property
+    def reason(self) -> str:
+        for key, value in self.information:
+            if key in ("reason", "message", "error"):
+                return value
+        return ""
+
+
+def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ...]:
+    """The plan's actions as DispatchActions, checked against the domain.
+
+    ``domain`` is anything with ``operator(name) -> Operator`` (a Domain, a
+    KnowledgeBase, or the ROS knowledge-base client); an unknown operator or a
+    wrong number of arguments raises PlanParseError naming the action.
+    """
+    out = []
+    for index, action in enumerate(plan.actions):
+        label = f"({' '.join([action.name, *action.args])})"
+        try:
+            op = domain.operator(action.name)
+        except (KeyError, InputError) as err:
+            raise PlanParseError(f"plan action {index} {label}: unknown operator {action.name!r}"
+                                 f" ({getattr(err, 'reason', err)})") from None
+        if len(op.parameters) != len(action.args):
+            raise PlanParseError(f"plan action {index} {label}: operator {op.name} takes "
+                                 f"{len(op.parameters)} argument(s), got {len(action.args)}")
+        keys = tuple(p.name.lstrip("?").lower() for p in op.parameters)
+        out.append(DispatchAction(index, plan_id, action.name, tuple(zip(keys, action.args)),
+                                  duration=float(action.duration), dispatch_time=float(action.start_time)))
+    return tuple(out)
+
+
+def ground(action: DispatchAction, operator):
+    """The operator grounded with the action's objects, taken by parameter name
+    (ROSPlan's keys), or by position where the keys are absent."""
+    keys = [p.name.lstrip("?").lower() for p in operator.parameters]
+    given = dict(action.parameters)
+    if all(k in given for k in keys):
+        args = [given[k] for k in keys]
+    elif len(action.parameters) == len(keys):
+        args = list(action.args)
+    else:
+        missing = [k for k in keys if k not in given]
+        raise PlanParseError(f"action {action}: no value for parameter(s) {', '.join(missing)} of {operator.name}")
+    return operator.ground(args)
+
+
+def plan_text(actions, with_times: bool = True) -> str:
+    """ROSPlan's planner-output lines ``t: (name args)  [d]``."""
+    actions = list(actions)
+    # a sequential plan has no times: number the steps, as ROSPlan's FF interface does
+    sequential = all(a.start_time == 0 for a in actions)
+    lines = []
+    for index, a in enumerate(actions):
+        body = f"({' '.join([a.name, *a.args])})"
+        if with_times:
+            start = float(index) if sequential else a.start_time
+            lines.append(f"{start:.3f}: {body}  [{a.duration or 1.0:.3f}]")
+        else:
+            lines.append(body)
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
+def find_action(actions, action_id: int) -> Optional[DispatchAction]:
+    for a in actions:
+        if a.action_id == action_id:
+            return a
+    return None
