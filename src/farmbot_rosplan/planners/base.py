@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from farmbot_rosplan.errors import PlannerError
+from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError
 from farmbot_rosplan.pddl.plan import Plan, move_cost
 from farmbot_rosplan.planners import parsers, tools, val
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
@@ -157,7 +157,7 @@ class ExternalPlanner(Planner):
 
     def solve(self, domain: PathLike, problem: PathLike, time_limit: float, *,
               validate: bool = True, distance: Optional[Distance] = None) -> PlanResult:
-        domain, problem = Path(domain), Path(problem)
+        domain, problem = Path(domain).absolute(), Path(problem).absolute()
         if time_limit <= 0:
             raise ValueError(f"time_limit must be positive, not {time_limit}")
         for path in (domain, problem):
@@ -170,7 +170,7 @@ class ExternalPlanner(Planner):
         with tempfile.TemporaryDirectory(prefix=f"farmbot_rosplan-{self.name}-") as tmp:
             workdir = Path(tmp)
             try:
-                argv = [str(a) for a in self.command(domain.resolve(), problem.resolve(), workdir, time_limit)]
+                argv = [str(a) for a in self.command(domain, problem, workdir, time_limit)]
             except PlannerError as err:
                 return self._result(PlanStatus.NOT_INSTALLED, message=str(err))
             try:
@@ -239,7 +239,12 @@ class ExternalPlanner(Planner):
                     validation = val.validate(domain, problem, plan, val=val_binary)
                 except PlannerError as err:
                     notes.append(str(err))
-            moves = move_cost(plan, distance) if distance is not None else None
+            moves = None
+            if distance is not None:
+                try:
+                    moves = move_cost(plan, distance)
+                except (FarmbotRosplanError, KeyError, ValueError) as err:
+                    notes.append(f"no move cost: {err}")
             if metric:
                 cost = validation.value if validation is not None and validation.valid else None
             else:

@@ -26,8 +26,8 @@ import sys
 from typing import Callable, Sequence
 
 # Run as a script, sys.path[0] is this directory, whose lapkt.py would hide the real lapkt.
-if sys.path and os.path.abspath(sys.path[0] or ".") == os.path.dirname(os.path.abspath(__file__)):
-    del sys.path[0]
+_HERE = os.path.dirname(os.path.realpath(__file__))
+sys.path[:] = [p for p in sys.path if os.path.realpath(p or ".") != _HERE]
 
 
 def keep_action_costs(process_problem: Callable) -> Callable:

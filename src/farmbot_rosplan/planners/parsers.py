@@ -18,7 +18,7 @@ from __future__ import annotations
 import re
 from typing import List, Optional, Tuple
 
-from farmbot_rosplan.errors import InputError
+from farmbot_rosplan.errors import InputError, PddlError
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
 
 
@@ -45,7 +45,10 @@ def _action(body: str, source: Optional[str], line: int, time: float = 0.0, dura
     for token in tokens:
         if not re.fullmatch(r"[a-z_][\w\-.@]*", token):
             raise PlanParseError(f"'{token}' is not a PDDL name in action '({body})'", source, line)
-    return PlanAction(tokens[0], tuple(tokens[1:]), start_time=time, duration=duration)
+    try:
+        return PlanAction(tokens[0], tuple(tokens[1:]), start_time=time, duration=duration)
+    except PddlError as err:
+        raise PlanParseError(f"{err.reason} in action '({body})'", source, line) from None
 
 
 def _strip_comment(text: str) -> str:

@@ -29,7 +29,8 @@ def interpret_val_output(output: str, exit_code: int) -> Validation:
 
 
 def _failure_reason(output: str, exit_code: int) -> str:
-    for marker in ("Bad plan description!", "Problem in domain definition!", "Problem in problem definition!"):
+    for marker in ("Bad plan description!", "Problem in domain definition!", "Problem in problem definition!",
+                   "Bad domain file!", "Bad problem file!"):
         if marker in output:
             return marker.rstrip("!").lower().capitalize()
     verdict = next(
@@ -64,7 +65,7 @@ def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Pl
             plan_path = Path(plan)
         try:
             run = subprocess.run(
-                [str(binary), "-v", str(domain), str(problem), str(plan_path)],
+                [str(binary), "-v", str(Path(domain).resolve()), str(Path(problem).resolve()), str(plan_path.resolve())],
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                 timeout=timeout, cwd=tmp, check=False,
             )
