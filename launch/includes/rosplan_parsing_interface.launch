@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<!-- The plan parser: planner_output -> complete_plan (parameter keys from the KB's operator details). -->
+<launch>
+  <arg name="knowledge_base" default="rosplan_knowledge_base" />
+  <node name="rosplan_parsing_interface" pkg="farmbot_rosplan" type="rosplan_parsing_interface" respawn="false" output="screen">
+    <param name="knowledge_base" value="$(arg knowledge_base)" />
+    <param name="planner_topic" value="/rosplan_planner_interface/planner_output" />
+  </node>
+</launch>

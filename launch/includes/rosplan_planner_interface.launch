@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<!-- The planner interface: a planner adapter by name, or ROSPlan's planner_command (DOMAIN, PROBLEM). -->
+<launch>
+  <arg name="domain_path" />
+  <arg name="problem_path" />
+  <arg name="data_path" default="/tmp/farmbot_rosplan/" />
+  <arg name="use_problem_topic" default="true" />
+  <arg name="planner" default="lama-first" />
+  <arg name="planner_command" default="" />
+  <arg name="planner_time_limit" default="30" />
+  <arg name="validate" default="true" />
+  <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" output="screen">
+    <param name="domain_path" value="$(arg domain_path)" />
+    <param name="problem_path" value="$(arg problem_path)" />
+    <param name="data_path" value="$(arg data_path)" />
+    <param name="use_problem_topic" value="$(arg use_problem_topic)" />
+    <param name="problem_topic" value="/rosplan_problem_interface/problem_instance" />
+    <param name="planner" value="$(arg planner)" />
+    <param name="planner_command" value="$(arg planner_command)" />
+    <param name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <param name="validate" value="$(arg validate)" />
+  </node>
+</launch>

@@ -1,0 +1,12 @@
+<?xml version="1.0"?>
+<!-- The problem interface: writes the KB's state to problem_path and publishes it latched. -->
+<launch>
+  <arg name="domain_path" />
+  <arg name="problem_path" />
+  <arg name="knowledge_base" default="rosplan_knowledge_base" />
+  <node name="rosplan_problem_interface" pkg="farmbot_rosplan" type="rosplan_problem_interface" respawn="false" output="screen">
+    <param name="domain_path" value="$(arg domain_path)" />
+    <param name="problem_path" value="$(arg problem_path)" />
+    <param name="knowledge_base" value="$(arg knowledge_base)" />
+  </node>
+</launch>

@@ -1,0 +1,79 @@
+"""Small helpers the planning-system nodes share: logging to rosout, guarded
+service handlers (a node never dies on a bad request), reading ~params."""
+from __future__ import annotations
+
+import functools
+import logging
+
+import rospy
+
+
+class RosoutHandler(logging.Handler):
+    """Routes the core's ``logging`` records to rosout."""
+
+    def emit(self, record):
+        try:
+            text = self.format(record)
+            if record.levelno >= logging.ERROR:
+                rospy.logerr(text)
+            elif record.levelno >= logging.WARNING:
+                rospy.logwarn(text)
+            elif record.levelno >= logging.INFO:
+                rospy.loginfo(text)
+            else:
+                rospy.logdebug(text)
+        except Exception:  # logging must never take a node down
+            pass
+
+
+def route_logging_to_rosout(level=logging.INFO) -> None:
+    logger = logging.getLogger("farmbot_rosplan")
+    if not any(isinstance(h, RosoutHandler) for h in logger.handlers):
+        handler = RosoutHandler()
+        handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+        logger.addHandler(handler)
+    logger.setLevel(level)
+    logger.propagate = False
+
+
+def param(name: str, default):
+    """A ~private parameter, converted to the type of ``default``."""
+    value = rospy.get_param("~" + name, default)
+    if isinstance(default, bool):
+        if isinstance(value, str):
+            return value.strip().lower() in ("1", "true", "yes", "on")
+        return bool(value)
+    if isinstance(default, float):
+        return float(value)
+    if isinstance(default, int):
+        return int(value)
+    if isinstance(default, str):
+        return "" if value is None else str(value)
+    return value
+
+
+def guarded(failure):
+    """Decorate a service handler: any exception is logged and answered by
+    ``failure(reason)`` (a response with success false and the reason), or,
+    when ``failure`` is None, by a ServiceException carrying the reason (the
+    only way an Empty service can fail)."""
+    def wrap(handler):
+        @functools.wraps(handler)
+        def run(*args, **kwargs):
+            try:
+                return handler(*args, **kwargs)
+            except rospy.ServiceException:
+                raise
+            except Exception as err:  # the node must answer and stay up
+                reason = str(err) or type(err).__name__
+                rospy.logerr("%s: %s", handler.__name__, reason)
+                if failure is None:
+                    raise rospy.ServiceException(reason)
+                return failure(reason)
+        return run
+    return wrap
+
+
+def caller_of(request) -> str:
+    header = getattr(request, "_connection_header", None) or {}
+    return header.get("callerid", "")

@@ -1,0 +1,199 @@
+"""Conversion between farmbot_rosplan messages and the core values. Nothing else."""
+from __future__ import annotations
+
+from typing import Iterable, List, Sequence
+
+from diagnostic_msgs.msg import KeyValue
+
+from farmbot_rosplan import msg as fm
+from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus
+from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.kb.items import Comparison, Expression, ExprToken, Inequality, ItemKind, KnowledgeItem
+from farmbot_rosplan.pddl.model import Atom, FunctionTerm, Literal, NumericEffect, Operator, TypedName
+
+_OPS = {fm.ExprBase.ADD: "+", fm.ExprBase.SUB: "-", fm.ExprBase.MUL: "*", fm.ExprBase.DIV: "/",
+        fm.ExprBase.UMINUS: "uminus"}
+_OPS_BACK = {v: k for k, v in _OPS.items()}
+_ASSIGN = {"assign": fm.DomainAssignment.ASSIGN, "increase": fm.DomainAssignment.INCREASE,
+           "decrease": fm.DomainAssignment.DECREASE, "scale-up": fm.DomainAssignment.SCALE_UP,
+           "scale-down": fm.DomainAssignment.SCALE_DOWN}
+_ASSIGN_BACK = {v: k for k, v in _ASSIGN.items()}
+_ASSIGN_BACK[fm.DomainAssignment.ASSIGN_CTS] = "assign"
+
+
+def kv(pairs: Iterable) -> List[KeyValue]:
+    return [KeyValue(str(k), str(v)) for k, v in pairs]
+
+
+def pairs(kvs: Sequence[KeyValue]):
+    return tuple((p.key, p.value) for p in kvs)
+
+
+# ---------------------------------------------------------------- expressions
+
+def expr_from_msg(msg: fm.ExprComposite) -> Expression:
+    tokens = []
+    for t in msg.tokens:
+        if t.expr_type == fm.ExprBase.CONSTANT:
+            tokens.append(ExprToken("constant", constant=t.constant))
+        elif t.expr_type == fm.ExprBase.FUNCTION:
+            tokens.append(ExprToken("function", function=t.function.name,
+                                    args=tuple(p.value for p in t.function.typed_parameters)))
+        elif t.expr_type == fm.ExprBase.OPERATOR:
+            if t.op not in _OPS:
+                raise KnowledgeError(f"expression operator {t.op} is not one of ADD SUB MUL DIV UMINUS")
+            tokens.append(ExprToken("operator", op=_OPS[t.op]))
+        else:
+            raise KnowledgeError(f"expression token type {t.expr_type} (SPECIAL) is not supported")
+    return Expression(tuple(tokens))
+
+
+def expr_to_msg(expr: Expression) -> fm.ExprComposite:
+    out = fm.ExprComposite()
+    for t in expr.tokens if expr else ():
+        base = fm.ExprBase()
+        if t.kind == "constant":
+            base.expr_type, base.constant = fm.ExprBase.CONSTANT, t.constant
+        elif t.kind == "function":
+            base.expr_type = fm.ExprBase.FUNCTION
+            base.function = fm.DomainFormula(t.function, [KeyValue("", a) for a in t.args])
+        else:
+            base.expr_type, base.op = fm.ExprBase.OPERATOR, _OPS_BACK[t.op]
+        out.tokens.append(base)
+    return out
+
+
+# ---------------------------------------------------------------- knowledge items
+
+def item_from_msg(msg: fm.KnowledgeItem) -> KnowledgeItem:
+    kind = msg.knowledge_type
+    if kind == ItemKind.INSTANCE:
+        return KnowledgeItem(ItemKind.INSTANCE, name=msg.instance_name, type=msg.instance_type,
+                             negated=msg.is_negative)
+    if kind in (ItemKind.FACT, ItemKind.FUNCTION):
+        return KnowledgeItem(ItemKind(kind), name=msg.attribute_name, values=pairs(msg.values),
+                             negated=msg.is_negative, function_value=msg.function_value, assign_op=msg.assign_op)
+    if kind == ItemKind.EXPRESSION:
+        return KnowledgeItem(ItemKind.EXPRESSION, optimization=msg.optimization, expression=expr_from_msg(msg.expr))
+    if kind == ItemKind.INEQUALITY:
+        try:
+            comparison = Comparison(msg.ineq.comparison_type)
+        except ValueError:
+            raise KnowledgeError(f"comparison_type {msg.ineq.comparison_type} is not one of "
+                                 f"GREATER GREATEREQ LESS LESSEQ EQUALS") from None
+        return KnowledgeItem(ItemKind.INEQUALITY, negated=msg.is_negative, inequality=Inequality(
+            comparison, expr_from_msg(msg.ineq.LHS), expr_from_msg(msg.ineq.RHS)))
+    # let the core value say what is wrong
+    return KnowledgeItem(kind)
+
+
+def item_to_msg(item: KnowledgeItem) -> fm.KnowledgeItem:
+    msg = fm.KnowledgeItem()
+    msg.knowledge_type = int(item.kind)
+    msg.is_negative = item.negated
+    if item.kind == ItemKind.INSTANCE:
+        msg.instance_name, msg.instance_type = item.name, item.type
+    elif item.kind in (ItemKind.FACT, ItemKind.FUNCTION):
+        msg.attribute_name = item.name
+        msg.values = kv(item.values)
+        msg.function_value = item.function_value
+        msg.assign_op = item.assign_op
+    elif item.kind == ItemKind.EXPRESSION:
+        msg.optimization = item.optimization
+        msg.expr = expr_to_msg(item.expression)
+    elif item.kind == ItemKind.INEQUALITY and item.inequality is not None:
+        msg.ineq = fm.DomainInequality(int(item.inequality.comparison), expr_to_msg(item.inequality.lhs),
+                                       expr_to_msg(item.inequality.rhs), True)
+    return msg
+
+
+# ---------------------------------------------------------------- domain
+
+def signature_to_msg(sig) -> fm.DomainFormula:
+    return fm.DomainFormula(sig.name, kv((p.name, p.type) for p in sig.parameters))
+
+
+def _atom_formula(atom_name: str, args: Sequence[str], types: dict) -> fm.DomainFormula:
+    return fm.DomainFormula(atom_name, [KeyValue(a, types.get(a, "")) for a in args])
+
+
+def operator_to_msg(op: Operator, constants: dict) -> fm.DomainOperator:
+    """``constants``: constant name -> type, so that condition parameters carry a type."""
+    types = dict(constants)
+    types.update({p.name: p.type for p in op.parameters})
+    msg = fm.DomainOperator()
+    msg.formula = fm.DomainFormula(op.name, kv((p.name, p.type) for p in op.parameters))
+    for lit in op.precondition:
+        formula = _atom_formula(lit.atom.predicate, lit.atom.args, types)
+        (msg.at_start_neg_condition if lit.negated else msg.at_start_simple_condition).append(formula)
+    msg.at_end_add_effects = [_atom_formula(a.predicate, a.args, types) for a in op.add_effects]
+    msg.at_end_del_effects = [_atom_formula(a.predicate, a.args, types) for a in op.del_effects]
+    for effect in op.numeric_effects:
+        assignment = fm.DomainAssignment()
+        assignment.assign_type = _ASSIGN[effect.op]
+        assignment.LHS = _atom_formula(effect.fluent.name, effect.fluent.args, types)
+        if isinstance(effect.value, (int, float)):
+            assignment.RHS = expr_to_msg(Expression.constant(effect.value))
+        else:
+            base = fm.ExprBase(expr_type=fm.ExprBase.FUNCTION,
+                               function=_atom_formula(effect.value.name, effect.value.args, types))
+            assignment.RHS = fm.ExprComposite([base])
+        assignment.grounded = False
+        msg.at_end_assign_effects.append(assignment)
+    return msg
+
+
+def operator_from_msg(msg: fm.DomainOperator) -> Operator:
+    """The inverse of operator_to_msg: condition keys are parameter names or constants."""
+    def atom(f):
+        return Atom(f.name.lower(), tuple(p.key.lower() for p in f.typed_parameters))
+
+    precondition = tuple(Literal(atom(f), False) for f in msg.at_start_simple_condition) + \
+        tuple(Literal(atom(f), True) for f in msg.at_start_neg_condition)
+    numeric = []
+    for a in msg.at_end_assign_effects:
+        fluent = FunctionTerm(a.LHS.name.lower(), tuple(p.key.lower() for p in a.LHS.typed_parameters))
+        tokens = a.RHS.tokens
+        if len(tokens) == 1 and tokens[0].expr_type == fm.ExprBase.FUNCTION:
+            f = tokens[0].function
+            value = FunctionTerm(f.name.lower(), tuple(p.key.lower() for p in f.typed_parameters))
+        elif len(tokens) == 1 and tokens[0].expr_type == fm.ExprBase.CONSTANT:
+            value = float(tokens[0].constant)
+        else:
+            raise KnowledgeError(f"operator {msg.formula.name}: only a function or a constant on the "
+                                 f"right of a numeric effect is supported")
+        numeric.append(NumericEffect(_ASSIGN_BACK.get(a.assign_type, "assign"), fluent, value))
+    return Operator(
+        name=msg.formula.name.lower(),
+        parameters=tuple(TypedName(p.key.lower(), p.value.lower()) for p in msg.formula.typed_parameters),
+        precondition=precondition,
+        add_effects=tuple(atom(f) for f in msg.at_end_add_effects + msg.at_start_add_effects),
+        del_effects=tuple(atom(f) for f in msg.at_end_del_effects + msg.at_start_del_effects),
+        numeric_effects=tuple(numeric))
+
+
+# ---------------------------------------------------------------- dispatch
+
+def dispatch_to_msg(action: DispatchAction) -> fm.ActionDispatch:
+    return fm.ActionDispatch(action_id=action.action_id, plan_id=action.plan_id, name=action.name,
+                             parameters=kv(action.parameters), duration=action.duration,
+                             dispatch_time=action.dispatch_time)
+
+
+def dispatch_from_msg(msg: fm.ActionDispatch) -> DispatchAction:
+    return DispatchAction(msg.action_id, msg.plan_id, msg.name, pairs(msg.parameters),
+                          duration=msg.duration, dispatch_time=msg.dispatch_time)
+
+
+def feedback_to_msg(fb: ActionFeedback) -> fm.ActionFeedback:
+    return fm.ActionFeedback(action_id=fb.action_id, plan_id=fb.plan_id, status=int(fb.status),
+                             information=kv(fb.information))
+
+
+def feedback_from_msg(msg: fm.ActionFeedback):
+    """None for a status this package does not know (logged by the caller)."""
+    try:
+        status = FeedbackStatus(msg.status)
+    except ValueError:
+        return None
+    return ActionFeedback(msg.action_id, msg.plan_id, status, pairs(msg.information))

@@ -1,0 +1,92 @@
+"""rosplan_parsing_interface: turns the planner's output into a CompletePlan.
+
+Parameters (read once):
+  ~knowledge_base  KB node whose domain/operator_details give the parameter names
+                   (default rosplan_knowledge_base)
+  ~planner_topic   default /rosplan_planner_interface/planner_output
+
+Services: ~parse_plan (std_srvs/Empty; fails with the reason),
+          ~parse_plan_from_file (ParsingService, with a trailing message)
+Topics:   ~complete_plan (CompletePlan, latched): action_id 0, 1, ...; parameter
+          keys are the operator's parameter names without '?'
+"""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import rospy
+from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
+
+from farmbot_rosplan import msg as fm
+from farmbot_rosplan import srv as fs
+from farmbot_rosplan.dispatch.actions import parse_plan
+from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.ros import convert
+from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+
+
+@dataclass(frozen=True)
+class ParsingConfig:
+    knowledge_base: str = "rosplan_knowledge_base"
+    planner_topic: str = "/rosplan_planner_interface/planner_output"
+
+    @staticmethod
+    def from_params() -> "ParsingConfig":
+        d = ParsingConfig()
+        return ParsingConfig(param("knowledge_base", d.knowledge_base), param("planner_topic", d.planner_topic))
+
+
+class ParsingInterfaceNode:
+    def __init__(self, config: ParsingConfig, kb: KnowledgeServiceClient):
+        self.config, self.kb = config, kb
+        self.planner_output: Optional[str] = None
+        self.lock = threading.Lock()
+        self.pub = None
+
+    def setup(self) -> None:
+        self.pub = rospy.Publisher("~complete_plan", fm.CompletePlan, queue_size=1, latch=True)
+        rospy.Subscriber(self.config.planner_topic, String, self._on_output, queue_size=1)
+        rospy.Service("~parse_plan", Empty, self.parse_default)
+        rospy.Service("~parse_plan_from_file", fs.ParsingService, self.parse_file)
+
+    def _on_output(self, msg: String) -> None:
+        self.planner_output = msg.data
+
+    def parse_text(self, text: str, source: str) -> int:
+        from farmbot_rosplan.planners.parsers import parse_plan_file
+        with self.lock:
+            plan = parse_plan_file(text, source)
+            actions = parse_plan(plan, self.kb)
+            self.pub.publish(fm.CompletePlan([convert.dispatch_to_msg(a) for a in actions]))
+        rospy.loginfo("plan parsed from %s: %d actions", source, len(actions))
+        return len(actions)
+
+    @guarded(None)
+    def parse_default(self, req):
+        if self.planner_output is None:
+            raise rospy.ServiceException(f"no planner output received on {self.config.planner_topic} yet: "
+                                         "call planning_server first")
+        self.parse_text(self.planner_output, self.config.planner_topic)
+        return EmptyResponse()
+
+    @guarded(lambda reason: fs.ParsingServiceResponse(False, reason))
+    def parse_file(self, req):
+        try:
+            text = Path(req.plan_path).read_text()
+            self.parse_text(text, req.plan_path)
+        except (FarmbotRosplanError, OSError) as err:
+            return fs.ParsingServiceResponse(False, str(err))
+        return fs.ParsingServiceResponse(True, "")
+
+
+def main(argv=None) -> None:
+    rospy.init_node("rosplan_parsing_interface", argv=argv)
+    route_logging_to_rosout()
+    config = ParsingConfig.from_params()
+    ParsingInterfaceNode(config, KnowledgeServiceClient(config.knowledge_base)).setup()
+    rospy.spin()

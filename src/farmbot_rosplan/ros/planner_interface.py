@@ -1,0 +1,198 @@
+"""rosplan_planner_interface: runs a planner on the generated problem.
+
+Parameters (read once):
+  ~planner             adapter name (farmbot_rosplan.planners.PLANNER_NAMES; default lama-first)
+  ~planner_command     ROSPlan's command with DOMAIN and PROBLEM; when set it wins over ~planner
+  ~planner_time_limit  seconds (default 30)
+  ~domain_path, ~problem_path, ~data_path (plan.pddl is written there)
+  ~use_problem_topic   take the problem from ~problem_topic (default true, as ROSPlan)
+  ~problem_topic       default /rosplan_problem_interface/problem_instance
+  ~validate            check plans with VAL (default true)
+
+Services: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
+          ~planning_server_params (PlanningService, with a trailing message)
+Actions:  ~start_planning (Plan.action)
+Topics:   ~planner_output (std_msgs/String, latched, only when a plan is found: one
+          ``t: (action args)  [d]`` line per action), ~planner_status (PlannerStatus,
+          latched, after every run: solved / unsolvable / timeout / error / not-installed,
+          the exit status and the reason)
+"""
+from __future__ import annotations
+
+import math
+import os
+import threading
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Optional, Tuple
+
+import actionlib
+import rospy
+from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
+
+from farmbot_rosplan import msg as fm
+from farmbot_rosplan import srv as fs
+from farmbot_rosplan.dispatch.actions import plan_text
+from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    planner: str = "lama-first"
+    planner_command: str = ""
+    planner_time_limit: float = 30.0
+    domain_path: str = ""
+    problem_path: str = ""
+    data_path: str = "/tmp/"
+    use_problem_topic: bool = True
+    problem_topic: str = "/rosplan_problem_interface/problem_instance"
+    validate: bool = True
+
+    @staticmethod
+    def from_params() -> "PlannerConfig":
+        d = PlannerConfig()
+        return PlannerConfig(param("planner", d.planner), param("planner_command", d.planner_command),
+                             param("planner_time_limit", d.planner_time_limit), param("domain_path", ""),
+                             param("problem_path", ""), param("data_path", d.data_path),
+                             param("use_problem_topic", d.use_problem_topic),
+                             param("problem_topic", d.problem_topic), param("validate", d.validate))
+
+
+@dataclass(frozen=True)
+class PlanningOutcome:
+    plan_found: bool
+    status: str
+    message: str
+    plan_text: str = ""
+    exit_code: Optional[int] = None
+    wall_time: float = 0.0
+    cost: Optional[float] = None
+    planner: str = ""
+
+
+def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
+    """One planning run (no ROS): write the problem if given, solve, write plan.pddl."""
+    from farmbot_rosplan.planners import command_planner, make_planner
+    try:
+        planner = command_planner(config.planner_command) if config.planner_command.strip() \
+            else make_planner(config.planner)
+    except FarmbotRosplanError as err:
+        return PlanningOutcome(False, "not-installed", str(err))
+    if not config.domain_path:
+        return PlanningOutcome(False, "error", "no domain_path is set", planner=planner.name)
+    if not config.problem_path:
+        return PlanningOutcome(False, "error", "no problem_path is set", planner=planner.name)
+    if problem_text is not None:
+        Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(config.problem_path).write_text(problem_text)
+    result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
+                           validate=config.validate)
+    best = result.best
+    if best is None:
+        message = result.message or f"{planner.name}: {result.status.value}"
+        if result.exit_code is not None and "exit" not in message:
+            message += f" (exit status {result.exit_code})"
+        return PlanningOutcome(False, result.status.value, message, exit_code=result.exit_code,
+                               wall_time=result.wall_time, planner=planner.name)
+    text = plan_text(best.plan.actions)
+    if config.data_path:
+        Path(config.data_path).mkdir(parents=True, exist_ok=True)
+        (Path(config.data_path) / "plan.pddl").write_text(text)
+    cost = best.cost
+    return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
+                           cost, planner.name)
+
+
+class PlannerInterfaceNode:
+    def __init__(self, config: PlannerConfig):
+        self.config = config
+        self.lock = threading.Lock()
+        self.problem_text: Optional[str] = None
+        self.output_pub = self.status_pub = None
+        self.action_server = None
+
+    def setup(self) -> None:
+        self.output_pub = rospy.Publisher("~planner_output", String, queue_size=1, latch=True)
+        self.status_pub = rospy.Publisher("~planner_status", fm.PlannerStatus, queue_size=1, latch=True)
+        rospy.Subscriber(self.config.problem_topic, String, self._on_problem, queue_size=1)
+        rospy.Service("~planning_server", Empty, self.plan_default)
+        rospy.Service("~planning_server_params", fs.PlanningService, self.plan_params)
+        self.action_server = actionlib.SimpleActionServer("~start_planning", fm.PlanAction,
+                                                          execute_cb=self.plan_action, auto_start=False)
+        self.action_server.start()
+        rospy.loginfo("planner interface ready: %s, time limit %g s",
+                      self.config.planner_command or self.config.planner, self.config.planner_time_limit)
+
+    def _on_problem(self, msg: String) -> None:
+        self.problem_text = msg.data
+
+    def plan(self, config: PlannerConfig) -> PlanningOutcome:
+        with self.lock:
+            problem_text = None
+            if config.use_problem_topic:
+                problem_text = self.problem_text
+                if problem_text is None:
+                    outcome = PlanningOutcome(False, "error", f"no problem received on {config.problem_topic} yet: "
+                                              "call problem_generation_server first, or set use_problem_topic false")
+                    self._publish_status(outcome)
+                    return outcome
+            start = time.monotonic()
+            try:
+                outcome = run_planner(config, problem_text)
+            except (FarmbotRosplanError, OSError, ValueError) as err:
+                outcome = PlanningOutcome(False, "error", str(err))
+            if outcome.plan_found:
+                self.output_pub.publish(String(outcome.plan_text))
+                rospy.loginfo("plan found by %s in %.2f s (%d actions)", outcome.planner,
+                              time.monotonic() - start, outcome.plan_text.count("\n"))
+            else:
+                rospy.logwarn("no plan: %s: %s", outcome.status, outcome.message)
+            self._publish_status(outcome)
+            return outcome
+
+    def _publish_status(self, o: PlanningOutcome) -> None:
+        self.status_pub.publish(fm.PlannerStatus(
+            planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
+            exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
+            plan_cost=o.cost if o.cost is not None else math.nan, message=o.message))
+
+    def _request_config(self, req) -> PlannerConfig:
+        c = self.config
+        return replace(c, domain_path=req.domain_path or c.domain_path, problem_path=req.problem_path or c.problem_path,
+                       data_path=req.data_path or c.data_path, planner_command=req.planner_command or c.planner_command,
+                       use_problem_topic=bool(req.use_problem_topic))
+
+    @guarded(None)
+    def plan_default(self, req):
+        outcome = self.plan(self.config)
+        if not outcome.plan_found:
+            raise rospy.ServiceException(f"no plan ({outcome.status}): {outcome.message}")
+        return EmptyResponse()
+
+    @guarded(lambda reason: fs.PlanningServiceResponse(False, reason))
+    def plan_params(self, req):
+        outcome = self.plan(self._request_config(req))
+        return fs.PlanningServiceResponse(outcome.plan_found, "" if outcome.plan_found else
+                                          f"{outcome.status}: {outcome.message}")
+
+    def plan_action(self, goal) -> None:
+        try:
+            self.action_server.publish_feedback(fm.PlanFeedback("planning", "running", 0))
+            outcome = self.plan(self._request_config(goal))
+        except Exception as err:  # the action server must always answer
+            outcome = PlanningOutcome(False, "error", str(err))
+        result = fm.PlanResult(result_status=outcome.status, plan_found=outcome.plan_found, message=outcome.message)
+        if outcome.plan_found:
+            self.action_server.set_succeeded(result)
+        else:
+            self.action_server.set_aborted(result, outcome.message)
+
+
+def main(argv=None) -> None:
+    rospy.init_node("rosplan_planner_interface", argv=argv)
+    route_logging_to_rosout()
+    PlannerInterfaceNode(PlannerConfig.from_params()).setup()
+    rospy.spin()

@@ -1,0 +1,109 @@
+"""rosplan_problem_interface: writes the KB's state as a PDDL problem.
+
+Parameters (read once):
+  ~domain_path     the domain (for the writer: types, constants not repeated)
+  ~problem_path    where problem_generation_server writes the problem
+  ~knowledge_base  name of the KB node (default rosplan_knowledge_base)
+  ~problem_name    the problem's name (default "task", as ROSPlan)
+
+Services: ~problem_generation_server (std_srvs/Empty; fails with the reason),
+          ~problem_generation_server_params (ProblemService, with a trailing message)
+Topics:   ~problem_instance (std_msgs/String, latched)
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import rospy
+from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
+
+from farmbot_rosplan import srv as fs
+from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.kb.problem import problem_from_state
+from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+
+
+@dataclass(frozen=True)
+class ProblemInterfaceConfig:
+    domain_path: str
+    problem_path: str
+    knowledge_base: str = "rosplan_knowledge_base"
+    problem_name: str = "task"
+
+    @staticmethod
+    def from_params() -> "ProblemInterfaceConfig":
+        return ProblemInterfaceConfig(param("domain_path", ""), param("problem_path", "/tmp/problem.pddl"),
+                                      param("knowledge_base", "rosplan_knowledge_base"),
+                                      param("problem_name", "task"))
+
+
+class ProblemGenerator:
+    """Reads the KB through its services and writes a problem (no rospy.Service here)."""
+
+    def __init__(self, domain, kb: KnowledgeServiceClient, name: str = "task"):
+        self.domain, self.kb, self.name = domain, kb, name
+
+    def generate(self) -> str:
+        from farmbot_rosplan.pddl.writer import format_problem
+        instances = []
+        types = {t.name.lower() for t in self.domain.types} | {t.type.lower() for t in self.domain.types} | {"object"}
+        for type_name in sorted(types):
+            for obj in self.kb.instances(type_name, include_constants=False, include_subtypes=False):
+                instances.append((obj, type_name))
+        problem = problem_from_state(self.domain, instances, self.kb.propositions(), self.kb.functions(),
+                                     self.kb.goals(), self.kb.metric(), self.name)
+        return format_problem(problem, self.domain)
+
+
+class ProblemInterfaceNode:
+    def __init__(self, config: ProblemInterfaceConfig, generator: ProblemGenerator):
+        self.config, self.generator = config, generator
+        self.pub = None
+
+    def setup(self) -> None:
+        self.pub = rospy.Publisher("~problem_instance", String, queue_size=1, latch=True)
+        rospy.Service("~problem_generation_server", Empty, self.generate_default)
+        rospy.Service("~problem_generation_server_params", fs.ProblemService, self.generate_params)
+
+    def _generate(self, path: str) -> str:
+        text = self.generator.generate()
+        if path:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            tmp = f"{path}.tmp{os.getpid()}"
+            Path(tmp).write_text(text)
+            os.replace(tmp, path)      # a planner never reads half a problem
+        self.pub.publish(String(text))
+        rospy.loginfo("problem generated%s (%d bytes)", f" to {path}" if path else "", len(text))
+        return text
+
+    @guarded(None)
+    def generate_default(self, req):
+        self._generate(self.config.problem_path)
+        return EmptyResponse()
+
+    @guarded(lambda reason: fs.ProblemServiceResponse(False, "", reason))
+    def generate_params(self, req):
+        try:
+            text = self._generate(req.problem_path or self.config.problem_path)
+        except FarmbotRosplanError as err:
+            return fs.ProblemServiceResponse(False, "", str(err))
+        return fs.ProblemServiceResponse(True, text if req.problem_string_response else "", "")
+
+
+def main(argv=None) -> None:
+    rospy.init_node("rosplan_problem_interface", argv=argv)
+    route_logging_to_rosout()
+    config = ProblemInterfaceConfig.from_params()
+    from farmbot_rosplan.pddl.reader import load_domain
+    try:
+        domain = load_domain(config.domain_path)
+    except (FarmbotRosplanError, OSError) as err:
+        rospy.logfatal("cannot start the problem interface: %s", err)
+        raise SystemExit(1)
+    kb = KnowledgeServiceClient(config.knowledge_base)
+    ProblemInterfaceNode(config, ProblemGenerator(domain, kb, config.problem_name)).setup()
+    rospy.spin()
