@@ -1,0 +1,162 @@
+"""Garden files (JSON in common/gardens/) to ``Garden`` values.
+
+Every error is a ``GardenError`` naming the file and the field, e.g.
+``common/gardens/small.json: positions[3].x: expected a number, got "a"``.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Dict, Union
+
+from farmbot_rosplan import paths
+from farmbot_rosplan.errors import GardenError
+from farmbot_rosplan.garden.model import Garden, Location, Point, Tool
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def garden_path(path_or_name: PathLike) -> Path:
+    """``"small"`` -> common/gardens/small.json; anything else is a path."""
+    text = str(path_or_name)
+    if os.sep not in text and "/" not in text and not text.endswith(".json"):
+        return paths.GARDENS_DIR / f"{text}.json"
+    return Path(text)
+
+
+def garden_names() -> tuple:
+    """The gardens shipped in common/gardens/."""
+    return tuple(sorted(p.stem for p in paths.GARDENS_DIR.glob("*.json")))
+
+
+class _Fields:
+    """Reads one JSON object, naming the field path in every error."""
+
+    def __init__(self, data: Any, where: str):
+        if not isinstance(data, dict):
+            raise GardenError(f"{where or 'top level'}: expected an object, got {type(data).__name__}")
+        self.data = data
+        self.where = where
+
+    def _field(self, key: str) -> str:
+        return f"{self.where}.{key}" if self.where else key
+
+    def get(self, key: str, kind, default=None, required=True):
+        if key not in self.data:
+            if required:
+                raise GardenError(f"{self._field(key)}: missing")
+            return default
+        value = self.data[key]
+        if kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise GardenError(f"{self._field(key)}: expected a number, got {json.dumps(value)}")
+            return float(value)
+        if kind is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise GardenError(f"{self._field(key)}: expected an integer, got {json.dumps(value)}")
+            return value
+        if not isinstance(value, kind):
+            raise GardenError(f"{self._field(key)}: expected {kind.__name__}, got {json.dumps(value)}")
+        return value
+
+    def sub(self, key: str) -> "_Fields":
+        return _Fields(self.get(key, dict), self._field(key))
+
+    def point(self, default_z: float = 0.0) -> Point:
+        try:
+            return Point(self.get("x", float), self.get("y", float), self.get("z", float, default_z, required=False))
+        except GardenError as exc:
+            if exc.reason.startswith(self.where):
+                raise
+            raise GardenError(f"{self.where}: {exc.reason}") from None
+
+    def location(self) -> Location:
+        try:
+            return Location(self.get("name", str).lower(), self.point())
+        except GardenError as exc:
+            if exc.reason.startswith(self.where):
+                raise
+            raise GardenError(f"{self.where}: {exc.reason}") from None
+
+
+def garden_from_dict(data: Dict[str, Any]) -> Garden:
+    """Build a ``Garden`` from the JSON structure (errors name the field)."""
+    top = _Fields(data, "")
+    positions = top.get("positions", list)
+    tools = top.get("tools", list)
+    return Garden(
+        name=top.get("name", str).lower(),
+        bed=top.sub("bed").point(),
+        home=top.sub("home").location(),
+        positions=tuple(_Fields(p, f"positions[{i}]").location() for i, p in enumerate(positions)),
+        tools=tuple(_tool(_Fields(t, f"tools[{i}]")) for i, t in enumerate(tools)),
+        seed_tray=top.sub("seed_tray").location(),
+        seed_bin=top.sub("seed_bin").location(),
+        distance_metric=top.get("distance_metric", str, "euclidean", required=False),
+        service_distance=top.get("service_distance", int, None, required=False),
+        description=top.get("description", str, "", required=False),
+    )
+
+
+def _tool(fields: _Fields) -> Tool:
+    try:
+        return Tool(
+            name=fields.get("name", str).lower(),
+            display_name=fields.get("display_name", str),
+            slot=fields.sub("slot").location(),
+            rack=fields.get("rack", str).lower(),
+        )
+    except GardenError as exc:
+        if exc.reason.startswith(fields.where):
+            raise
+        raise GardenError(f"{fields.where}: {exc.reason}") from None
+
+
+def garden_to_dict(garden: Garden) -> Dict[str, Any]:
+    """The JSON structure of a garden (``garden_from_dict`` reads it back equal)."""
+
+    def point(p: Point) -> Dict[str, float]:
+        return {"x": _num(p.x), "y": _num(p.y), "z": _num(p.z)}
+
+    def loc(l: Location) -> Dict[str, Any]:
+        return {"name": l.name, **point(l.point)}
+
+    out: Dict[str, Any] = {"name": garden.name}
+    if garden.description:
+        out["description"] = garden.description
+    out["distance_metric"] = garden.distance_metric
+    if garden.service_distance is not None:
+        out["service_distance"] = garden.service_distance
+    out["bed"] = point(garden.bed)
+    out["home"] = loc(garden.home)
+    out["tools"] = [
+        {"name": t.name, "display_name": t.display_name, "rack": t.rack, "slot": loc(t.slot)} for t in garden.tools
+    ]
+    out["seed_tray"] = loc(garden.seed_tray)
+    out["seed_bin"] = loc(garden.seed_bin)
+    out["positions"] = [loc(p) for p in garden.positions]
+    return out
+
+
+def _num(v: float):
+    return int(v) if float(v).is_integer() else v
+
+
+def load_garden(path_or_name: PathLike) -> Garden:
+    """Load ``"small"``, ``"large"`` (common/gardens/) or a garden JSON file."""
+    path = garden_path(path_or_name)
+    source = str(path)
+    if not path.is_file():
+        known = ", ".join(garden_names())
+        raise GardenError(f"no such garden file (shipped gardens: {known})", source)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise GardenError(f"invalid JSON: {exc.msg}", source, exc.lineno) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GardenError(f"cannot read: {exc}", source) from None
+    try:
+        return garden_from_dict(data)
+    except GardenError as exc:
+        raise GardenError(exc.reason, source) from None

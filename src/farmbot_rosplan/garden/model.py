@@ -1,0 +1,170 @@
+"""The garden as a value: the bed, home, the plant positions and the tool bay.
+
+Coordinates are millimetres from the home corner (0, 0) as FarmBot uses them:
+x runs along the 6 m length of the bed, y across its 1.8 m width, z is the
+tool-tip height (negative is down). Benchmark grids use grid units instead.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Optional, Tuple
+
+from farmbot_rosplan.errors import GardenError
+
+METRICS = ("euclidean", "manhattan")
+
+
+def _check_name(name: object, what: str) -> str:
+    if not isinstance(name, str) or not name or name != name.lower() or any(
+        c.isspace() or c in "()?;" for c in name
+    ):
+        raise GardenError(f"{what}: {name!r} is not a lower-case PDDL name")
+    return name
+
+
+@dataclass(frozen=True)
+class Point:
+    x: float
+    y: float
+    z: float = 0.0
+
+    def __post_init__(self):
+        for axis in ("x", "y", "z"):
+            v = getattr(self, axis)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise GardenError(f"{axis}: {v!r} is not a finite number")
+            object.__setattr__(self, axis, float(v))
+
+
+@dataclass(frozen=True)
+class Location:
+    """A PDDL position object and where it is."""
+
+    name: str
+    point: Point
+
+    def __post_init__(self):
+        _check_name(self.name, "location name")
+        if not isinstance(self.point, Point):
+            raise GardenError(f"location {self.name}: point must be a Point, got {self.point!r}")
+
+
+@dataclass(frozen=True)
+class Tool:
+    """A tool of the bay: its PDDL constant, FarmBot's name, its slot and rack."""
+
+    name: str  # PDDL constant, e.g. "wateringnozzle"
+    display_name: str  # FarmBot's tool name, e.g. "Watering Nozzle"
+    slot: Location  # its PDDL position, e.g. "wateringnozzlepos"
+    rack: str  # its PDDL toolholder, e.g. "wateringnozzlerack"
+
+    def __post_init__(self):
+        _check_name(self.name, "tool name")
+        _check_name(self.rack, f"tool {self.name} rack")
+        if not isinstance(self.display_name, str) or not self.display_name.strip():
+            raise GardenError(f"tool {self.name}: display_name must be a non-empty string")
+        if not isinstance(self.slot, Location):
+            raise GardenError(f"tool {self.name}: slot must be a Location")
+
+
+@dataclass(frozen=True)
+class Garden:
+    name: str
+    bed: Point  # size in mm (grid units for benchmark layouts)
+    home: Location
+    positions: Tuple[Location, ...]  # plant positions position1..positionN
+    tools: Tuple[Tool, ...]
+    seed_tray: Location
+    seed_bin: Location
+    distance_metric: str = "euclidean"
+    #: When set, every move to or from home, a tool slot, the seed tray or the
+    #: seed bin costs this much (the thesis's benchmark used 1, section VIII-A).
+    service_distance: Optional[int] = None
+    description: str = field(default="", compare=False)
+
+    def __post_init__(self):
+        _check_name(self.name, "garden name")
+        object.__setattr__(self, "positions", tuple(self.positions))
+        object.__setattr__(self, "tools", tuple(self.tools))
+        if self.distance_metric not in METRICS:
+            raise GardenError(f"distance_metric: {self.distance_metric!r}; expected one of {', '.join(METRICS)}")
+        if self.service_distance is not None and (
+            isinstance(self.service_distance, bool) or not isinstance(self.service_distance, int)
+            or self.service_distance < 0
+        ):
+            raise GardenError(f"service_distance: {self.service_distance!r} is not a non-negative integer")
+        if not self.positions:
+            raise GardenError("positions: a garden needs at least one plant position")
+        locations: Dict[str, Location] = {}
+        for loc in self.service_locations + self.positions:
+            if loc.name in locations:
+                raise GardenError(f"location {loc.name} appears twice")
+            locations[loc.name] = loc
+        tool_names = [t.name for t in self.tools]
+        if len(set(tool_names)) != len(tool_names):
+            raise GardenError("tools: a tool appears twice")
+        for loc in locations.values():
+            p = loc.point
+            if not (0 <= p.x <= self.bed.x and 0 <= p.y <= self.bed.y):
+                raise GardenError(
+                    f"location {loc.name} ({p.x:g}, {p.y:g}) is outside the bed (0..{self.bed.x:g}, 0..{self.bed.y:g})"
+                )
+        object.__setattr__(self, "_locations", locations)
+        object.__setattr__(self, "_service", {l.name for l in self.service_locations})
+
+    @property
+    def service_locations(self) -> Tuple[Location, ...]:
+        """Home, the tool slots, the seed tray and the seed bin."""
+        return (self.home,) + tuple(t.slot for t in self.tools) + (self.seed_tray, self.seed_bin)
+
+    @property
+    def locations(self) -> Tuple[Location, ...]:
+        """Every PDDL position object: home, plant positions, then the bay."""
+        return (self.home,) + self.positions + tuple(t.slot for t in self.tools) + (self.seed_tray, self.seed_bin)
+
+    @property
+    def position_names(self) -> Tuple[str, ...]:
+        return tuple(p.name for p in self.positions)
+
+    def location(self, name: str) -> Location:
+        """Any PDDL position object of the garden, by name."""
+        try:
+            return self._locations[name.lower()]
+        except KeyError:
+            raise GardenError(f"garden {self.name} has no location {name}") from None
+
+    def tool(self, name: str) -> Tool:
+        for t in self.tools:
+            if t.name == name.lower():
+                return t
+        raise GardenError(f"garden {self.name} has no tool {name}")
+
+    def distance(self, a: str, b: str) -> int:
+        """The ``(move-distance a b)`` value: Euclidean mm in the bed's plane,
+        rounded, or Manhattan grid steps; ``service_distance`` when set and
+        either end is home or in the tool bay."""
+        if a.lower() == b.lower():
+            self.location(a)
+            return 0
+        pa, pb = self.location(a).point, self.location(b).point
+        if self.service_distance is not None and (a.lower() in self._service or b.lower() in self._service):
+            return self.service_distance
+        if self.distance_metric == "manhattan":
+            return int(round(abs(pa.x - pb.x) + abs(pa.y - pb.y)))
+        # The thesis's d = sqrt((x2-x1)^2 + (y2-y1)^2) (section VIII-A): z is not travel.
+        return int(round(math.hypot(pa.x - pb.x, pa.y - pb.y)))
+
+    def plant_name(self, position: str) -> str:
+        """The plant grown at a plant position: plantI at positionI."""
+        return "plant" + str(self._index(position))
+
+    def seed_name(self, position: str) -> str:
+        """The seed for a plant position: seedI for positionI (it grows plantI)."""
+        return "seed" + str(self._index(position))
+
+    def _index(self, position: str) -> int:
+        for i, p in enumerate(self.positions, 1):
+            if p.name == position.lower():
+                return i
+        raise GardenError(f"garden {self.name} has no plant position {position}")
