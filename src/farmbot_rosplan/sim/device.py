@@ -182,6 +182,22 @@ class SimulatedFarmbot:
         self._publish_status()
         return plant.id
 
+    def set_moisture(self, x: float, y: float, moisture: float) -> None:
+        """Set the soil moisture (%) of the plant at (x, y), e.g. to stage a test."""
+        with self._lock:
+            self._advance()
+            plant = self.garden.plant_near(x, y, self.config.reach)
+            if plant is None:
+                raise DeviceError(f"simulated garden has no plant within {self.config.reach:g} mm of ({x:g}, {y:g})")
+            plant.moisture = float(moisture)
+        self._publish_status()
+
+    def plant_moisture(self) -> Dict[Tuple[float, float], float]:
+        """{(x, y): moisture %} of every plant, now."""
+        with self._lock:
+            self._advance()
+            return {(p.x, p.y): p.moisture for p in self.garden.plants.values()}
+
     # --- MQTT callbacks --------------------------------------------------------
     def _on_connect(self, client, _userdata, _flags, reason_code, _props=None) -> None:
         if reason_code.is_failure:

@@ -1,0 +1,226 @@
+"""The FarmBot action interface, end to end without ROS: the in-process KB,
+the simple dispatcher, FarmbotActionInterface, the client, a real mosquitto
+and the simulated FarmBot (event clock unless a move must be in progress)."""
+import math
+import threading
+import time
+
+import pytest
+
+from farmbot_rosplan import paths
+from farmbot_rosplan.dispatch import DispatchAction, SimpleDispatcher, parse_plan
+from farmbot_rosplan.dispatch.dispatcher import DispatchStatus
+from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.garden import load_garden
+from farmbot_rosplan.kb.knowledge_base import KnowledgeBase
+from farmbot_rosplan.pddl.plan import Plan
+from farmbot_rosplan.pddl.reader import load_domain, load_problem
+from farmbot_rosplan.sim.broker import MosquittoBroker
+from farmbot_rosplan.sim.config import SimConfig
+from farmbot_rosplan.sim.device import SimulatedFarmbot
+from farmbot_rosplan.sim.garden_state import WeedModel
+
+PLANTS = ("posa", "posb", "posc", "posd")
+SCENARIO2_PLAN = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos wateringnozzlepos)
+(pick_up_tool wateringnozzlepos wateringnozzle)
+(move wateringnozzlepos posd)
+(water_plant posd d)
+(move posd posc)
+(water_plant posc c)
+(move posc posb)
+(water_plant posb b)
+(move posb posa)
+(water_plant posa a)"""
+SOIL_CHECK_PLAN = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos soilsensorpos)
+(pick_up_tool soilsensorpos soilsensor)
+(move soilsensorpos posa)
+(check_need_water posa a)
+(move posa posb)
+(check_need_water posb b)
+(move posb posc)
+(check_need_water posc c)
+(move posc posd)
+(check_need_water posd d)
+(move posd home)"""
+
+
+def plan_of(text):
+    return Plan.from_steps(tuple(line.strip("()").split()) for line in text.splitlines())
+
+
+@pytest.fixture(scope="module")
+def broker():
+    b = MosquittoBroker().start()
+    yield b
+    b.stop()
+
+
+@pytest.fixture(scope="module")
+def garden():
+    return load_garden("scenarios")
+
+
+@pytest.fixture(scope="module")
+def domain():
+    return load_domain(paths.domain_path("classical"))
+
+
+class Rig:
+    def __init__(self, broker, garden, domain, scenario, time_scale=math.inf, **sim):
+        self.kb = KnowledgeBase(domain)
+        self.kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / f"{scenario}.pddl", domain))
+        cfg = SimConfig.from_garden(garden, plants=PLANTS, mounted_tool="Weeder", time_scale=time_scale, **sim)
+        self.sim = SimulatedFarmbot(cfg, port=broker.port).start()
+        self.client = FarmbotClient(BrokerConfig(port=broker.port), request_timeout=60).connect()
+        self.interface = FarmbotActionInterface(self.client, garden, domain, FarmbotActionConfig(watering_ms=1000))
+        self.feedback = []
+        self.dispatcher = SimpleDispatcher(self.kb, self._run, self._record, action_timeout=300)
+
+    def _record(self, fb):
+        self.feedback.append(fb)
+        self.dispatcher.on_feedback(fb)
+
+    def _run(self, action):
+        self.interface.handle(action, self.kb, self._record)
+
+    def dispatch(self, text):
+        return self.dispatcher.dispatch(parse_plan(plan_of(text), self.kb))
+
+    def close(self):
+        self.client.close()
+        self.sim.stop()
+
+
+@pytest.fixture
+def rig(broker, garden, domain):
+    rigs = []
+
+    def make(scenario, **kw):
+        r = Rig(broker, garden, domain, scenario, **kw)
+        rigs.append(r)
+        return r
+
+    yield make
+    for r in rigs:
+        r.close()
+
+
+def test_scenario2_plan_waters_every_plant_and_leaves_the_nozzle_mounted(rig, garden):
+    r = rig("scenario2")
+    result = r.dispatch(SCENARIO2_PLAN)
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    assert result.goal_achieved
+    assert r.sim.mounted_tool == "Watering Nozzle"
+    assert r.client.read_pin(63) == 0.0
+    tree = r.sim.state_tree()
+    assert tree["sim"]["mounted_tool"] == "Watering Nozzle"       # so the weeder is back in its slot
+    moisture = r.sim.plant_moisture()
+    t = r.sim.sim_time()
+    for name in PLANTS:
+        p = garden.location(name).point
+        # without watering it would be 20 - 0.02 t
+        assert moisture[(p.x, p.y)] == pytest.approx(20.0 - 0.02 * t + 10.0, abs=0.1)
+    assert r.sim.pin(8) == 0.0
+
+
+def test_soil_check_puts_sensed_need_water_in_the_kb(rig, garden):
+    r = rig("scenario3")
+    for name, moisture in (("posb", 75.0), ("posd", 60.0)):
+        p = garden.location(name).point
+        r.sim.set_moisture(p.x, p.y, moisture)
+    result = r.dispatch(SOIL_CHECK_PLAN)
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    assert result.goal_achieved
+    need = {i.args for i in r.kb.propositions("need-water")}
+    dry = {i.args for i in r.kb.propositions("not-need-water")}
+    assert need == {("posa", "a"), ("posc", "c")}
+    assert dry == {("posb", "b"), ("posd", "d")}
+    assert {i.args for i in r.kb.propositions("checked-moisture")} == {(p, p[-1]) for p in PLANTS}
+
+
+def test_detected_weeds_become_objects_and_the_weeder_removes_them(rig, garden, domain):
+    r = rig("scenario4", weeds=WeedModel(spawn_probability=1.0, period=20.0), seed=3)
+    r.client.wait(20_000)                                   # one spawn round: a weed near each plant
+    steps = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos posa)
+(detect_weed posa a)"""
+    result = r.dispatch(steps)
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    weeds = r.kb.instances("weed")
+    assert len(weeds) >= 1
+    weed_at = r.kb.propositions("weed-at")
+    assert {i.args[1] for i in weed_at} == set(weeds)
+    assert all(i.args[2] == "a" for i in weed_at)
+    k = len(weeds)
+    assert {i.args for i in r.kb.propositions("weeds-left")} == {("posa", f"weeds{k}")}
+    assert ("posa",) not in {i.args for i in r.kb.propositions("no-weed-at")}
+    # remove them all with the weeder, as a planner would
+    lines = ["(move posa weederpos)", "(pick_up_tool weederpos weeder)"]
+    here = "weederpos"
+    for n, item in enumerate(sorted(weed_at, key=lambda i: i.args[1])):
+        wpos, weed = item.args[0], item.args[1]
+        lines += [f"(move {here} {wpos})", f"(remove_weed {wpos} {weed} a posa weeds{k - n} weeds{k - n - 1})"]
+        here = wpos
+    lines.append("(finish_removing_weeds posa)")
+    result = r.dispatch("\n".join(lines))
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    left = {w["id"] for w in r.sim.state_tree()["sim"]["weeds"]}
+    removed = {int(w[len("weed"):]) for w in weeds}
+    assert not (removed & left)
+    assert ("posa",) in {i.args for i in r.kb.propositions("weed-removed")}
+    # a plant with no weed near it: no-weed-at
+    r2 = rig("scenario4")
+    result = r2.dispatch(steps)
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    assert ("posa",) in {i.args for i in r2.kb.propositions("no-weed-at")}
+    assert r2.kb.instances("weed") == ()
+
+
+def test_unknown_position_fails_without_a_device_command(rig):
+    r = rig("scenario2")
+    before = r.interface.device_commands
+    outcome = r.interface.execute(DispatchAction(0, 0, "move", (("x", "home"), ("y", "nowhere"))), r.kb)
+    assert not outcome.success
+    assert "unknown position 'nowhere'" in outcome.reason
+    assert r.interface.device_commands == before
+
+
+def test_skip_actions_send_nothing(rig):
+    r = rig("scenario2")
+    moves = r.sim.moves
+    for name, params in (("skip_watering_plant", (("x", "posa"), ("p", "a"))),
+                         ("skip_removing_weed", (("x", "posa"),)), ("finish_removing_weeds", (("x", "posa"),))):
+        assert r.interface.execute(DispatchAction(0, 0, name, params), r.kb).success
+    assert r.interface.device_commands == 0 and r.sim.moves == moves
+
+
+def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
+    r = rig("scenario2", time_scale=1.0, status_interval=0.2)
+    plan = "(move home posd)\n(water_plant posd d)"   # 4 m: about 26 s
+    result = {}
+    t = threading.Thread(target=lambda: result.update(r=r.dispatch(plan)))
+    t.start()
+    deadline = time.monotonic() + 60
+    while not r.sim.state_tree()["informational_settings"]["busy"]:
+        assert time.monotonic() < deadline, "the move never started"
+        time.sleep(0.05)
+    sent = r.interface.device_commands
+    with FarmbotClient(BrokerConfig(port=broker.port), request_timeout=30) as stop:
+        stop.emergency_lock()
+    t.join(timeout=120)
+    res = result["r"]
+    assert res.status == DispatchStatus.ACTION_FAILED
+    assert "Emergency locked" in res.message and "e-stop" in res.message
+    assert res.failed_action.name == "move" and res.completed == ()
+    assert r.interface.device_commands == sent          # nothing more sent for it, nor the next action
+    assert r.sim.pin(8) == 0.0
+    failed = [f for f in r.feedback if f.status == 10]
+    assert len(failed) == 1 and "Emergency locked" in failed[0].reason
+    # the KB did not get the move's effects
+    assert ("home",) in {i.args for i in r.kb.propositions("farmbot-at")}
