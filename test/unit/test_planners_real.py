@@ -40,7 +40,7 @@ def test_unsolvable_problems_are_reported_as_unsolvable(name, problem):
     assert result.message.startswith(name + ":")
 
 
-@pytest.mark.parametrize("name", ["lama", "dual-bfws"])
+@pytest.mark.parametrize("name", ["lama", "dual-bfws", "lama-fd26"])
 def test_anytime_planners_improve_to_the_cheap_detour(name):
     result = installed(make_planner(name)).solve(*DETOUR, time_limit=5)
     assert result.status is PlanStatus.SOLVED, result.message
