@@ -31,7 +31,7 @@ import rospy
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan.dispatch.action_interface import ActionInterface
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import await_subscriber, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
@@ -69,6 +69,8 @@ class RosActionInterface:
             self._queue.put(action)
 
     def _publish(self, feedback) -> None:
+        # a result published before the dispatcher's subscriber connected would be lost
+        await_subscriber(self.pub, 10.0)
         self.pub.publish(convert.feedback_to_msg(feedback))
 
     def _work(self) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import time
 
 import rospy
 
@@ -77,3 +78,13 @@ def guarded(failure):
 def caller_of(request) -> str:
     header = getattr(request, "_connection_header", None) or {}
     return header.get("callerid", "")
+
+
+def await_subscriber(pub, timeout: float) -> bool:
+    """Wait until ``pub`` has a subscriber connected (False after ``timeout`` s)."""
+    deadline = time.monotonic() + timeout
+    while pub.get_num_connections() == 0:
+        if time.monotonic() >= deadline or rospy.is_shutdown():
+            return False
+        time.sleep(0.01)
+    return True

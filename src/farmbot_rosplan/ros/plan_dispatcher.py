@@ -28,7 +28,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.dispatch.dispatcher import DispatchResult, DispatchStatus, SimpleDispatcher
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import await_subscriber, guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 
@@ -57,7 +57,7 @@ class PlanDispatcherNode:
         self.dispatch_pub = rospy.Publisher("~action_dispatch", fm.ActionDispatch, queue_size=100)
         self.feedback_pub = rospy.Publisher("~action_feedback", fm.ActionFeedback, queue_size=100)
         self.dispatcher = SimpleDispatcher(
-            self.kb, lambda a: self.dispatch_pub.publish(convert.dispatch_to_msg(a)),
+            self.kb, self._publish_action,
             lambda fb: self.feedback_pub.publish(convert.feedback_to_msg(fb)),
             action_timeout=self.config.action_timeout)
         rospy.Subscriber("~action_feedback", fm.ActionFeedback, self._on_feedback, queue_size=100)
@@ -68,6 +68,12 @@ class PlanDispatcherNode:
                                                           execute_cb=self.dispatch_action, auto_start=False)
         self.action_server.register_preempt_callback(self.dispatcher.cancel)
         self.action_server.start()
+
+    def _publish_action(self, action) -> None:
+        if self.dispatch_pub.get_num_connections() == 0:
+            # nobody listens yet: give action interfaces a moment to connect rather than lose the action
+            await_subscriber(self.dispatch_pub, 10.0)
+        self.dispatch_pub.publish(convert.dispatch_to_msg(action))
 
     def _on_plan(self, msg) -> None:
         with self.plan_lock:

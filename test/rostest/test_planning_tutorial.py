@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""The ROSPlan tutorial sequence, as a user types it, on thesis scenario 2.
+
+Load scenario 2's world (the KB's problem_path), replace its goals with update_array,
+problem_generation_server, planning_server, parse_plan, dispatch_plan -> success and
+goal_achieved; every plant watered and the weeder back in its rack. Then the same
+with dispatch_plan_action through actionlib, after a reset.
+"""
+import unittest
+
+import actionlib
+import rospy
+import rostest
+
+from farmbot_rosplan.msg import NonBlockingDispatchAction, NonBlockingDispatchGoal
+from test_planning_helpers import (ALL_SERVICES, WATERED_GOALS, fact_yaml, propositions, rosservice, sim_ready,
+                                   update_array_yaml, wait_for_services)
+
+ADD_GOAL, REMOVE_GOAL = 1, 3
+
+
+class TutorialSequence(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("planning_test", anonymous=True)
+        wait_for_services(ALL_SERVICES)
+        assert sim_ready(), "the simulated action interface did not subscribe"
+
+    def plan(self):
+        for service in ("/rosplan_problem_interface/problem_generation_server",
+                        "/rosplan_planner_interface/planning_server", "/rosplan_parsing_interface/parse_plan"):
+            code, out = rosservice(service)
+            self.assertEqual(code, 0, f"{service}: {out}")
+
+    def check_garden_done(self):
+        watered = {args for _, args, neg in propositions("watered") if not neg}
+        self.assertEqual(watered, {("posa", "a"), ("posb", "b"), ("posc", "c"), ("posd", "d")})
+        self.assertIn(("tool-at", ("weederpos", "weeder"), False), propositions("tool-at"))
+        self.assertNotIn(("carry-tool", ("weeder",), False), propositions("carry-tool"))
+
+    def test_1_rosservice_sequence(self):
+        code, out = rosservice("/rosplan_knowledge_base/update_array",
+                               update_array_yaml([REMOVE_GOAL], ["{knowledge_type: 1, attribute_name: ''}"]))
+        self.assertEqual((code, out["success"]), (0, True), out)
+        code, out = rosservice("/rosplan_knowledge_base/state/goals", "predicate_name: ''")
+        self.assertEqual(out["attributes"], [])
+        goals = [fact_yaml(name, *pairs) for name, *pairs in WATERED_GOALS]
+        code, out = rosservice("/rosplan_knowledge_base/update_array", update_array_yaml([ADD_GOAL] * 4, goals))
+        self.assertEqual((code, out["success"], out["message"]), (0, True, ""), out)
+        code, out = rosservice("/rosplan_knowledge_base/state/goals", "predicate_name: ''")
+        self.assertEqual(len(out["attributes"]), 4)
+
+        self.plan()
+        code, out = rosservice("/rosplan_plan_dispatcher/dispatch_plan")
+        self.assertEqual(code, 0, out)
+        self.assertTrue(out["success"], out)
+        self.assertTrue(out["goal_achieved"], out)
+        self.check_garden_done()
+
+    def test_2_dispatch_plan_action(self):
+        code, out = rosservice("/rosplan_knowledge_base/reset")
+        self.assertTrue(out["success"], out)
+        self.assertEqual({args for _, args, neg in propositions("watered") if not neg}, set())
+        self.assertIn(("carry-tool", ("weeder",), False), propositions("carry-tool"))
+        self.plan()
+        client = actionlib.SimpleActionClient("/rosplan_plan_dispatcher/dispatch_plan_action",
+                                              NonBlockingDispatchAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(60)))
+        client.send_goal(NonBlockingDispatchGoal())
+        self.assertTrue(client.wait_for_result(rospy.Duration(240)), "no result from dispatch_plan_action")
+        result = client.get_result()
+        self.assertTrue(result.success, result.message)
+        self.assertTrue(result.goal_achieved, result.message)
+        self.assertEqual(client.get_state(), actionlib.GoalStatus.SUCCEEDED)
+        self.check_garden_done()
+
+    def test_3_generated_problem_has_the_kb_state(self):
+        code, out = rosservice("/rosplan_problem_interface/problem_generation_server_params",
+                               "{problem_path: '', problem_string_response: true}")
+        self.assertTrue(out["problem_generated"], out)
+        text = out["problem_string"]
+        self.assertIn("(define (problem task) (:domain classical-domain-farmbot)", text)
+        self.assertIn("(watered posa a)", text)          # the state after the dispatch
+        self.assertNotIn("weeder -", text)                # constants are not repeated as objects
+
+
+if __name__ == "__main__":
+    rostest.rosrun("farmbot_rosplan", "planning_tutorial", TutorialSequence)
