@@ -1,0 +1,32 @@
+<?xml version="1.0"?>
+<!-- The FarmBot action interface: dispatched actions -> FarmBot commands over MQTT.
+     sim:=false logs in to a real FarmBot account with credentials from the environment
+     (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS): never here. -->
+<launch>
+  <arg name="garden" default="small" />
+  <arg name="domain_path" default="" />
+  <arg name="device" default="device_1" />
+  <arg name="sim" default="true" />
+  <arg name="mqtt_host" default="127.0.0.1" />
+  <arg name="mqtt_port" default="0" />
+  <arg name="knowledge_base" default="rosplan_knowledge_base" />
+  <arg name="moisture_threshold" default="50.0" />
+  <arg name="watering_ms" default="2000" />
+  <arg name="move_timeout" default="600.0" />
+  <arg name="command_timeout" default="60.0" />
+  <node name="farmbot_action_interface" pkg="farmbot_rosplan" type="farmbot_action_interface" respawn="false" output="screen">
+    <param name="garden" value="$(arg garden)" />
+    <param name="domain_path" value="$(arg domain_path)" />
+    <param name="device" value="$(arg device)" />
+    <param name="sim" value="$(arg sim)" />
+    <param name="mqtt_host" value="$(arg mqtt_host)" />
+    <param name="mqtt_port" value="$(arg mqtt_port)" />
+    <param name="knowledge_base" value="$(arg knowledge_base)" />
+    <param name="action_dispatch_topic" value="/rosplan_plan_dispatcher/action_dispatch" />
+    <param name="action_feedback_topic" value="/rosplan_plan_dispatcher/action_feedback" />
+    <param name="moisture_threshold" value="$(arg moisture_threshold)" />
+    <param name="watering_ms" value="$(arg watering_ms)" />
+    <param name="move_timeout" value="$(arg move_timeout)" />
+    <param name="command_timeout" value="$(arg command_timeout)" />
+  </node>
+</launch>

@@ -1,0 +1,75 @@
+"""The farmbot_action_interface node: FarmbotActionInterface on the dispatcher's topics.
+
+Parameters (read once):
+  ~garden        small, large, scenarios or a garden file (the position lookup table)
+  ~domain_path   the PDDL domain (for predicate parameter names and move-distance); optional
+  ~device        default device_1
+  ~sim           true (default): a local broker at ~mqtt_host:~mqtt_port, optional
+                 ~mqtt_username with the password from env FARMBOT_MQTT_PASSWORD;
+                 false: a real FarmBot account, credentials from the environment
+                 (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS)
+  ~mqtt_host     default 127.0.0.1; ~mqtt_port default 0 = the mqtt_broker node's port
+  ~broker_port_param  default /mqtt_broker/port
+  ~knowledge_base, ~action_dispatch_topic, ~action_feedback_topic  (as sim_action_interface)
+  ~safe_z, ~moisture_threshold, ~watering_ms, ~move_timeout, ~command_timeout
+Credentials are never read from parameters and never logged.
+"""
+from __future__ import annotations
+
+import os
+
+import rospy
+
+from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.ros.action_interface import FEEDBACK_TOPIC, DISPATCH_TOPIC, RosActionInterface
+from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+
+
+def broker_config() -> BrokerConfig:
+    device = param("device", "device_1")
+    if param("sim", True):
+        port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
+        return BrokerConfig(host=param("mqtt_host", "127.0.0.1"), port=port, device=device,
+                            username=param("mqtt_username", "") or None,
+                            password=os.environ.get("FARMBOT_MQTT_PASSWORD"))
+    from farmbot_rosplan.farmbot.account import credentials_from_env, login
+    return BrokerConfig.from_token(login(credentials_from_env()))
+
+
+def interface_config() -> FarmbotActionConfig:
+    d = FarmbotActionConfig()
+    return FarmbotActionConfig(safe_z=param("safe_z", d.safe_z),
+                               moisture_threshold=param("moisture_threshold", d.moisture_threshold),
+                               watering_ms=param("watering_ms", d.watering_ms),
+                               move_timeout=param("move_timeout", d.move_timeout),
+                               command_timeout=param("command_timeout", d.command_timeout))
+
+
+def main(argv=None) -> None:
+    rospy.init_node("farmbot_action_interface", argv=argv)
+    route_logging_to_rosout()
+    try:
+        from farmbot_rosplan.garden import load_garden
+        garden = load_garden(param("garden", "small"))
+        domain = None
+        if param("domain_path", ""):
+            from farmbot_rosplan.pddl.reader import load_domain
+            domain = load_domain(param("domain_path", ""))
+        config = interface_config()
+        client = FarmbotClient(broker_config(), request_timeout=config.command_timeout).connect(timeout=60)
+    except Exception as err:
+        rospy.logfatal("farmbot_action_interface: %s", err)
+        raise SystemExit(1)
+    rospy.on_shutdown(client.close)
+    core = FarmbotActionInterface(client, garden, domain, config)
+    kb = KnowledgeServiceClient(param("knowledge_base", "rosplan_knowledge_base"))
+    node = RosActionInterface(core, dispatch_topic=param("action_dispatch_topic", DISPATCH_TOPIC),
+                              feedback_topic=param("action_feedback_topic", FEEDBACK_TOPIC), kb=kb)
+    if not node.setup(timeout=60.0):
+        rospy.logfatal("farmbot_action_interface: no knowledge base")
+        raise SystemExit(1)
+    rospy.loginfo("farmbot_action_interface: garden %s, device %s", garden.name, client.config.device)
+    rospy.spin()

@@ -1,0 +1,64 @@
+"""The farmbot_sim node: a SimulatedFarmbot on the MQTT broker while the node runs.
+
+Parameters (read once):
+  ~garden        small, large, scenarios or a garden file ("" = Genesis defaults)
+  ~plants        pre-planted positions: all, none (default) or "posa,posb"
+  ~mounted_tool  a tool mounted at start ("" = none), e.g. "Weeder"
+  ~device        default device_1
+  ~mqtt_host     default 127.0.0.1
+  ~mqtt_port     default 0 = the port the mqtt_broker node published (~broker_port_param)
+  ~broker_port_param  default /mqtt_broker/port
+  ~mqtt_username optional; the password comes from env FARMBOT_SIM_MQTT_PASSWORD
+  ~time_scale    1 = real time, 100 = 100x faster, "inf" = event time
+  ~seed          random seed (weeds)
+  ~moisture_initial, ~moisture_loss_per_second, ~moisture_per_watering
+  ~weed_period, ~weed_spawn_probability, ~weed_spawn_radius
+The device publishes its simulated clock on MQTT (status ``sim.clock`` and
+``bot/<device>/sim_clock``); nothing is published on ROS topics.
+"""
+from __future__ import annotations
+
+import os
+
+import rospy
+
+from farmbot_rosplan.cli.farmbot_sim import build_config
+from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.sim.config import parse_time_scale
+from farmbot_rosplan.sim.device import SimulatedFarmbot
+from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
+
+
+def config_from_params():
+    m, w = MoistureModel(), WeedModel()
+    mounted = param("mounted_tool", "")
+    return build_config(
+        param("garden", ""), param("plants", "none"), device=param("device", "device_1"),
+        mounted_tool=mounted or None, time_scale=parse_time_scale(str(rospy.get_param("~time_scale", 1.0))),
+        seed=param("seed", 0),
+        moisture=MoistureModel(initial=param("moisture_initial", m.initial),
+                               loss_per_second=param("moisture_loss_per_second", m.loss_per_second),
+                               per_watering=param("moisture_per_watering", m.per_watering)),
+        weeds=WeedModel(period=param("weed_period", w.period),
+                        spawn_probability=param("weed_spawn_probability", w.spawn_probability),
+                        spawn_radius=param("weed_spawn_radius", w.spawn_radius)))
+
+
+def main(argv=None) -> None:
+    rospy.init_node("farmbot_sim", argv=argv)
+    route_logging_to_rosout()
+    try:
+        config = config_from_params()
+        host = param("mqtt_host", "127.0.0.1")
+        port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
+        username = param("mqtt_username", "") or None
+        sim = SimulatedFarmbot(config, host, port, username, os.environ.get("FARMBOT_SIM_MQTT_PASSWORD"))
+        sim.start(timeout=60)
+    except Exception as err:
+        rospy.logfatal("farmbot_sim: %s", err)
+        raise SystemExit(1)
+    rospy.on_shutdown(sim.stop)
+    rospy.loginfo("farmbot_sim: %s on %s:%d, time scale %g, %d plants", config.device, host, port,
+                  config.time_scale, len(config.plants))
+    rospy.spin()

@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""rostest node: a plan dispatched through the ROSPlan nodes and the FarmBot
+action interface to the simulated FarmBot on mosquitto.
+
+~case (private param) chooses the check:
+  scenario2   thesis scenario 2's plan: goal achieved, weeder back in its slot,
+              watering nozzle mounted (pin 63 reads 0), every plant's moisture raised
+  soil_check  a soil-check plan: the KB holds the sensed need-water / not-need-water
+  estop       an e-stop during a move: the dispatch fails cleanly with the reason
+"""
+import os
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from test_planning_helpers import propositions  # noqa: E402
+
+from farmbot_rosplan import srv as fs  # noqa: E402
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient  # noqa: E402
+
+TIMEOUT = 240.0
+SCENARIO2_PLAN = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos wateringnozzlepos)
+(pick_up_tool wateringnozzlepos wateringnozzle)
+(move wateringnozzlepos posd)
+(water_plant posd d)
+(move posd posc)
+(water_plant posc c)
+(move posc posb)
+(water_plant posb b)
+(move posb posa)
+(water_plant posa a)
+"""
+SOIL_CHECK_PLAN = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos soilsensorpos)
+(pick_up_tool soilsensorpos soilsensor)
+(move soilsensorpos posa)
+(check_need_water posa a)
+(move posa posb)
+(check_need_water posb b)
+(move posb posc)
+(check_need_water posc c)
+(move posc posd)
+(check_need_water posd d)
+(move posd home)
+"""
+ESTOP_PLAN = "(move home posd)\n(water_plant posd d)\n"
+PLANTS = {"posa": (1000.0, 450.0), "posb": (2000.0, 450.0), "posc": (3000.0, 450.0), "posd": (4000.0, 450.0)}
+
+
+class FarmbotDispatchTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("farmbot_dispatch_test")
+        deadline = time.monotonic() + TIMEOUT
+        while not rospy.get_param("/mqtt_broker/port", 0):
+            assert time.monotonic() < deadline, "the mqtt_broker node never published its port"
+            time.sleep(0.2)
+        cls.client = FarmbotClient(BrokerConfig(port=int(rospy.get_param("/mqtt_broker/port"))),
+                                   request_timeout=60).connect(timeout=60)
+        for name in ("/rosplan_parsing_interface/parse_plan_from_file", "/rosplan_plan_dispatcher/dispatch_plan"):
+            rospy.wait_for_service(name, timeout=TIMEOUT)
+        cls.parse = rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan_from_file", fs.ParsingService)
+        cls.dispatch = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", fs.DispatchService)
+        cls.wait_for_action_interface()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+
+    @staticmethod
+    def wait_for_action_interface():
+        import rosgraph
+        master = rosgraph.Master("/farmbot_dispatch_test")
+        deadline = time.monotonic() + TIMEOUT
+        while time.monotonic() < deadline:
+            _, subs, _ = master.getSystemState()
+            if any(t == "/rosplan_plan_dispatcher/action_dispatch" and any("farmbot_action" in n for n in nodes)
+                   for t, nodes in subs):
+                return
+            time.sleep(0.2)
+        raise AssertionError("farmbot_action_interface never subscribed to action_dispatch")
+
+    def run_plan(self, text):
+        with tempfile.NamedTemporaryFile("w", suffix=".plan", delete=False) as f:
+            f.write(text)
+        try:
+            answer = self.parse(f.name)
+            self.assertTrue(answer.plan_parsed, answer.message)
+        finally:
+            os.unlink(f.name)
+        deadline = time.monotonic() + 60
+        while True:  # the latched complete_plan may reach the dispatcher a moment later
+            result = self.dispatch()
+            if result.success or "no plan received" not in result.message or time.monotonic() > deadline:
+                return result
+            time.sleep(0.5)
+
+    def sim_tree(self):
+        return self.client.read_status()["sim"]
+
+    def test_case(self):
+        case = rospy.get_param("~case")
+        getattr(self, f"check_{case}")()
+
+    def check_scenario2(self):
+        before = {(p["x"], p["y"]): p["moisture"] for p in self.sim_tree()["plants"]}
+        self.assertEqual(set(before), set(PLANTS.values()))
+        result = self.run_plan(SCENARIO2_PLAN)
+        self.assertTrue(result.success, result.message)
+        self.assertTrue(result.goal_achieved, result.message)
+        tree = self.sim_tree()
+        self.assertEqual(tree["mounted_tool"], "Watering Nozzle")     # the weeder is in its slot
+        self.assertEqual(self.client.read_pin(63), 0.0)
+        after = {(p["x"], p["y"]): p["moisture"] for p in tree["plants"]}
+        for xy in PLANTS.values():
+            self.assertGreater(after[xy], before[xy] + 5.0, f"plant at {xy} was not watered")
+        watered = {args for name, args, neg in propositions("watered")}
+        self.assertEqual(watered, {("posa", "a"), ("posb", "b"), ("posc", "c"), ("posd", "d")})
+
+    def check_soil_check(self):
+        # Every plant starts at 20 % (< 50). Stage two wet plants through the
+        # device protocol itself, then put the weeder back as the KB expects.
+        c = self.client
+        c.dismount_tool(timeout=TIMEOUT)
+        c.mount_tool("Watering Nozzle", timeout=TIMEOUT)
+        for pos, waterings in (("posb", 5), ("posd", 4)):
+            x, y = PLANTS[pos]
+            c.move_absolute(x, y, 0, timeout=TIMEOUT)
+            for _ in range(waterings):
+                c.write_pin(8, 1)
+                c.write_pin(8, 0)
+        c.dismount_tool(timeout=TIMEOUT)
+        c.mount_tool("Weeder", timeout=TIMEOUT)
+        c.move_absolute(0, 0, 0, timeout=TIMEOUT)
+        result = self.run_plan(SOIL_CHECK_PLAN)
+        self.assertTrue(result.success, result.message)
+        self.assertTrue(result.goal_achieved, result.message)
+        need = {args for name, args, neg in propositions("need-water")}
+        dry = {args for name, args, neg in propositions("not-need-water")}
+        self.assertEqual(need, {("posa", "a"), ("posc", "c")})
+        self.assertEqual(dry, {("posb", "b"), ("posd", "d")})
+        readings = self.moisture_by_position()
+        self.assertTrue(readings["posa"] < 50 < readings["posd"] < readings["posb"], readings)
+
+    def moisture_by_position(self):
+        plants = {(p["x"], p["y"]): p["moisture"] for p in self.sim_tree()["plants"]}
+        return {pos: plants[xy] for pos, xy in PLANTS.items()}
+
+    def check_estop(self):
+        result = {}
+        t = threading.Thread(target=lambda: result.update(r=self.run_plan(ESTOP_PLAN)), daemon=True)
+        t.start()
+        deadline = time.monotonic() + TIMEOUT
+        while not (self.client.status() or {}).get("informational_settings", {}).get("busy"):
+            self.assertLess(time.monotonic(), deadline, "the move never started")
+            time.sleep(0.05)
+        self.client.emergency_lock()
+        t.join(timeout=TIMEOUT)
+        self.assertFalse(t.is_alive(), "dispatch_plan did not return after the e-stop")
+        r = result["r"]
+        self.assertFalse(r.success)
+        self.assertFalse(r.goal_achieved)
+        self.assertIn("Emergency locked", r.message)
+        tree = self.client.read_status()
+        self.assertTrue(tree["informational_settings"]["locked"])
+        self.assertEqual(tree["pins"]["8"]["value"], 0.0)            # the water never came on
+        at = {args for name, args, neg in propositions("farmbot-at")}
+        self.assertEqual(at, {("home",)})                             # the move's effects were not applied
+        self.client.emergency_unlock()
+
+
+if __name__ == "__main__":
+    rostest.rosrun("farmbot_rosplan", "farmbot_dispatch", FarmbotDispatchTest)
