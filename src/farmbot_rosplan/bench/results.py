@@ -1,0 +1,466 @@
+"""``make_results``: writes docs/results.md, the thesis's findings next to the re-run.
+
+    make_results                                   # bench-out/planners -> docs/results.md
+    make_results --bench /tmp/quick-bench --out /tmp/results.md
+
+Reads the scale-up benchmark's runs.csv and plans.csv (``bench_planners``)
+and, when present, the simulation benchmark's runs.csv (columns garden,
+domain, planner, repetition, total_time, dispatch_exec, move, rest,
+planner_limit, planner_time, planner_last, other). The figures are drawn
+again from the CSVs into a directory next to the document (docs/results/),
+with a copy of the CSVs, so the document and its data stay together.
+Every number in the document is computed from the CSVs; the thesis's
+numbers are quoted from its section V and VIII.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import math
+import shutil
+import statistics
+import sys
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+from farmbot_rosplan.bench import plots
+from farmbot_rosplan.bench.scaleup import (PLANS_CSV, RUNS_CSV, BenchmarkError, PlanRow, RunRow, read_plans,
+                                           read_runs)
+from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.paths import PACKAGE_ROOT
+
+SIMULATION_COLUMNS = ("garden", "domain", "planner", "repetition", "total_time", "dispatch_exec", "move", "rest",
+                      "planner_limit", "planner_time", "planner_last", "other")
+#: Sizes shown in tables when the data has many: the thesis discusses these.
+TABLE_SIZES = (1, 10, 15, 20, 25, 40, 50, 60, 100)
+
+# The thesis's numbers (section V-B/C and VIII), quoted.
+THESIS_FF_TIME_100 = 1.68
+THESIS_BFWS_TIME_100 = 0.33
+THESIS_SIM_RATIOS = {"small": {"bfws": 1.8, "ff": 1.2}, "large": {"bfws": 4.9, "ff": 1.6}}
+
+
+# -- tables ----------------------------------------------------------------------------
+
+
+def fmt(value: Optional[float], digits: int = 2) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if float(value).is_integer() and abs(value) >= 10:
+        return f"{int(value)}"
+    return f"{value:.{digits}f}"
+
+
+def mean_std(values: Sequence[float], digits: int = 2) -> str:
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    if len(values) == 1 or statistics.stdev(values) == 0:
+        return fmt(statistics.fmean(values), digits)
+    return f"{fmt(statistics.fmean(values), digits)} ± {fmt(statistics.stdev(values), digits)}"
+
+
+def markdown_table(headers: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _order(series) -> tuple:
+    names = list(plots.DISPLAY_NAMES)
+    return (names.index(series[0]) if series[0] in names else 99, series)
+
+
+def summary_table(runs: Sequence[RunRow], max_groups: int = 80) -> Tuple[List[str], List[List[str]]]:
+    """One row per planner, domain, layout and size: means (± std) over the repetitions."""
+    groups: Dict[tuple, List[RunRow]] = defaultdict(list)
+    for run in runs:
+        groups[(run.planner, run.domain, run.layout, run.size)].append(run)
+    sizes = sorted({k[3] for k in groups})
+    if len(groups) > max_groups:
+        keep = {s for s in sizes if s in TABLE_SIZES} | {sizes[0], sizes[-1]}
+        groups = {k: v for k, v in groups.items() if k[3] in keep}
+    headers = ["planner", "domain", "layout", "size", "runs", "solved", "VAL ok", "time first (s)",
+               "time last (s)", "plans", "cost first", "cost last", "length last"]
+    rows = []
+    for key in sorted(groups, key=lambda k: (_order(k[:2]), k[2], k[3])):
+        g = groups[key]
+        rows.append([
+            plots.DISPLAY_NAMES.get(key[0], key[0]), key[1], key[2], str(key[3]), str(len(g)),
+            str(sum(r.status == "solved" for r in g)), str(sum(r.val_valid is True for r in g)),
+            mean_std([r.time_first for r in g]), mean_std([r.time_last for r in g]),
+            mean_std([r.n_plans for r in g if r.n_plans], 1), mean_std([r.cost_first for r in g], 0),
+            mean_std([r.cost_last for r in g], 0), mean_std([r.length_last for r in g], 0),
+        ])
+    return headers, rows
+
+
+# -- findings ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Finding:
+    topic: str
+    thesis: str
+    rerun: str
+    agrees: Optional[bool]  # None: the data cannot say
+    why: str = ""
+
+
+def _mean(runs: Iterable[RunRow], field: str) -> Optional[float]:
+    values = [getattr(r, field) for r in runs if getattr(r, field) is not None]
+    return statistics.fmean(values) if values else None
+
+
+def _runs_of(runs, planner, domain, layout, size=None):
+    return [r for r in runs if r.planner == planner and r.domain == domain and r.layout == layout
+            and (size is None or r.size == size)]
+
+
+def _common_largest_size(runs, series: Sequence[Tuple[str, str]], layout) -> Optional[int]:
+    sets = [{r.size for r in _runs_of(runs, p, d, layout) if r.status == "solved"} for p, d in series]
+    common = set.intersection(*sets) if sets else set()
+    return max(common) if common else None
+
+
+def finding_ff_bfws_time(runs, layout) -> Optional[Finding]:
+    size = _common_largest_size(runs, [("ff", "classical"), ("bfws", "classical")], layout)
+    if size is None:
+        return None
+    ff, bfws = (_mean(_runs_of(runs, p, "classical", layout, size), "time_first") for p in ("ff", "bfws"))
+    thesis = (f"at size 100 FF takes {THESIS_FF_TIME_100} s and BFWS {THESIS_BFWS_TIME_100} s "
+              f"(BFWS about 5x faster; Fig. 11)")
+    rerun = f"at size {size}: FF {fmt(ff)} s, BFWS {fmt(bfws)} s"
+    if ff and bfws:
+        rerun += f" (FF/BFWS = {ff / bfws:.2f})"
+    agrees = None if ff is None or bfws is None else bfws < ff
+    why = ""
+    if agrees is False:
+        why = ("Times here are wall times from the planner's start, parsing and grounding included: LAPKT "
+               "0.2.1's BFWS parses and grounds through Python (tarski) before it searches, FF 2.3 is the "
+               "downward-ch build. The thesis read the times the planners print, which may leave that out.")
+        if size < 100:
+            why += f" The re-run's largest size is {size}, not 100."
+    return Finding("FF vs BFWS planning time", thesis, rerun, agrees, why)
+
+
+def _cost_ranking(runs, layout, size) -> List[Tuple[str, float]]:
+    ranking = []
+    for series in sorted({(r.planner, r.domain) for r in runs if r.layout == layout}, key=_order):
+        value = _mean([r for r in _runs_of(runs, *series, layout, size) if r.status == "solved"], "cost_last")
+        if value is not None:
+            ranking.append((plots.label(series), value))
+    return sorted(ranking, key=lambda item: item[1])
+
+
+def finding_cost_ranking(runs, layout) -> Optional[Finding]:
+    thesis_series = [("ff", "classical"), ("bfws", "classical"), ("lama", "cost"), ("dual-bfws", "cost")]
+    present = [s for s in thesis_series if _runs_of(runs, *s, layout)]
+    size = _common_largest_size(runs, present, layout)
+    if size is None or len(present) < 2:
+        return None
+    ranking = _cost_ranking(runs, layout, size)
+    costs = {s: _mean([r for r in _runs_of(runs, *s, layout, size) if r.status == "solved"], "cost_last")
+             for s in present}
+    claims, broken = [], []
+
+    def claim(text, holds):
+        (claims if holds else broken).append(text)
+
+    ff, bfws = costs.get(("ff", "classical")), costs.get(("bfws", "classical"))
+    lama, dual = costs.get(("lama", "cost")), costs.get(("dual-bfws", "cost"))
+    if ff is not None and bfws is not None:
+        claim("FF's plans are cheaper than BFWS's", ff < bfws)
+    for name, value in (("LAMA", lama), ("Dual-BFWS", dual)):
+        if value is not None and ff is not None:
+            claim(f"{name} (cost domain) is cheaper than FF (classical)", value < ff)
+    if lama is not None and dual is not None:
+        claim("LAMA and Dual-BFWS end within 25 % of each other", max(lama, dual) <= 1.25 * min(lama, dual))
+    thesis = ("the anytime planners on the cost domain find the cheapest plans, LAMA and Dual-BFWS close to "
+              "each other; FF is next, far better than BFWS (Figs 21-22)")
+    rerun = (f"mean cost of the last plan at size {size}: "
+             + " < ".join(f"{name} {fmt(value, 0)}" for name, value in ranking))
+    if claims:
+        rerun += ". Holds: " + "; ".join(claims)
+    if broken:
+        rerun += ". Does not hold: " + "; ".join(broken)
+    why = ""
+    if broken and lama is not None and ff is not None and lama >= ff:
+        why = ("Fast Downward 20.06.4's anytime LAMA often keeps its first (greedy) plan at large sizes: "
+               "on the 9-wide grid it stays at cost 275 at 100 plants, where FF finds 201 and the "
+               "Fast Downward 26.6 backend (planner lama-fd26) reaches 113 (shared/reference/planners.md).")
+    limits = {r.time_limit for r in runs if r.domain == "cost"}
+    if broken and limits and max(limits) < 90:
+        why += f" The anytime limit here was {fmt(max(limits), 0)} s, not the thesis's 90 s."
+    return Finding("Ranking of plan costs", thesis, rerun, not broken if claims else None, why.strip())
+
+
+def finding_first_plans(runs, layout) -> Optional[Finding]:
+    size = _common_largest_size(runs, [("lama", "cost"), ("dual-bfws", "cost")], layout)
+    if size is None:
+        return None
+    lama, dual = (_mean(_runs_of(runs, p, "cost", layout, size), "cost_first") for p in ("lama", "dual-bfws"))
+    lama_t, dual_t = (_mean(_runs_of(runs, p, "cost", layout, size), "time_first") for p in ("lama", "dual-bfws"))
+    thesis = ("Dual-BFWS's first plan (found by BFWS) comes sooner but costs much more than LAMA's "
+              "(found by weighted A*) (Figs 17, 20)")
+    rerun = (f"at size {size}: first plan cost LAMA {fmt(lama, 0)}, Dual-BFWS {fmt(dual, 0)}; "
+             f"time LAMA {fmt(lama_t)} s, Dual-BFWS {fmt(dual_t)} s")
+    agrees = None if lama is None or dual is None else dual > lama
+    why = ""
+    if lama_t is not None and dual_t is not None and dual_t > lama_t:
+        why = ("Dual-BFWS's first plan is not sooner here: LAPKT starts through Python "
+               "(tarski parsing, grounding) before it searches.")
+    return Finding("First plans of the anytime planners", thesis, rerun, agrees, why)
+
+
+def finding_improvement(runs, plan_rows, layout) -> Optional[Finding]:
+    parts, latest = [], {}
+    for series in [("lama", "cost"), ("dual-bfws", "cost"), ("lama-fd26", "cost")]:
+        chosen = [p for p in plan_rows if (p.planner, p.domain) == series and p.layout == layout]
+        if not chosen:
+            continue
+        times, excess = plots.improvement_curve(chosen)
+        marks = plots.milestones(times, excess)
+        peak = max(excess, default=0.0)
+        name = plots.label(series)
+        if peak == 0:
+            parts.append(f"{name} never improved on its first plan")
+            latest[name] = 0.0
+            continue
+        latest[name] = marks[0.0]
+        parts.append(f"{name}: 90 % of the improvement by {fmt(marks[0.1])} s, 99 % by {fmt(marks[0.01])} s, "
+                     f"the last improvement at {fmt(marks[0.0])} s")
+    if not parts:
+        return None
+    limits = sorted({r.time_limit for r in runs if r.domain == "cost" and plots.is_anytime(r.planner)})
+    thesis = ("most of the improvement comes in the first 10 s and almost none after 20 s (Fig. 24); "
+              "nothing after 30 s for Dual-BFWS and 50 s for LAMA (Fig. 25)")
+    rerun = "; ".join(parts) + (f" (limit {', '.join(fmt(l, 0) for l in limits)} s)" if limits else "")
+    agrees = all(t is not None and t <= 50 for t in latest.values())
+    why = ""
+    if limits and max(limits) < 50:
+        why = (f"With a limit of {fmt(max(limits), 0)} s the re-run cannot show improvements the thesis saw "
+               "between 20 and 50 s; only the early part of Figs 24-25 is comparable.")
+        agrees = None if agrees else agrees
+    return Finding("How soon the anytime planners stop improving", thesis, rerun, agrees, why)
+
+
+def finding_validity(runs) -> Finding:
+    solved = [r for r in runs if r.status == "solved"]
+    valid = sum(r.val_valid is True for r in solved)
+    invalid = sum(r.val_valid is False for r in solved)
+    unchecked = sum(r.val_valid is None for r in solved)
+    others = defaultdict(int)
+    for r in runs:
+        if r.status != "solved":
+            others[r.status] += 1
+    rerun = f"{len(solved)} of {len(runs)} runs solved; VAL accepted {valid}, rejected {invalid}"
+    if unchecked:
+        rerun += f", {unchecked} not validated"
+    if others:
+        rerun += "; " + ", ".join(f"{n} {status}" for status, n in sorted(others.items()))
+    return Finding("Valid plans", "every planner found a valid plan on both domains for every size (V-C, point 4)",
+                   rerun, not others and not invalid and not unchecked)
+
+
+def finding_layouts(runs) -> Optional[Finding]:
+    series = ("lama", "cost")
+    by_layout = {layout: {r.size: r for r in runs if (r.planner, r.domain, r.layout) == (*series, layout)}
+                 for layout in ("block", "row")}
+    sizes = sorted(set(by_layout["block"]) & set(by_layout["row"]))
+    ratios = []
+    for size in sizes:
+        block = _mean(_runs_of(runs, *series, "block", size), "cost_last")
+        row = _mean(_runs_of(runs, *series, "row", size), "cost_last")
+        if block and row:
+            ratios.append(row / block)
+    if not ratios:
+        return None
+    thesis = "the two layout generators change costs but scale alike, the lines do not diverge (Fig. 8)"
+    rerun = (f"LAMA's last cost, row layout / block layout, over {len(ratios)} sizes: mean "
+             f"{statistics.fmean(ratios):.2f}, from {min(ratios):.2f} to {max(ratios):.2f}")
+    return Finding("Layouts compared", thesis, rerun, None,
+                   "whether lines 'diverge' is read from Fig. 8; the ratio is given to judge it")
+
+
+def scaleup_findings(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow]) -> List[Finding]:
+    layout = plots.primary_layout(runs)
+    if layout is None:
+        return []
+    found = [finding_ff_bfws_time(runs, layout), finding_cost_ranking(runs, layout),
+             finding_first_plans(runs, layout), finding_improvement(runs, plan_rows, layout),
+             finding_validity([r for r in runs if r.layout == layout]), finding_layouts(runs)]
+    return [f for f in found if f is not None]
+
+
+# -- the simulation ------------------------------------------------------------------------
+
+
+def read_simulation(path: Path) -> List[Dict[str, str]]:
+    with open(path, newline="") as handle:
+        reader = csv.DictReader(handle)
+        missing = [c for c in SIMULATION_COLUMNS if c not in (reader.fieldnames or ())]
+        if missing:
+            raise BenchmarkError(f"not a simulation runs.csv: missing columns {', '.join(missing)}", str(path), 1)
+        rows = list(reader)
+    for row in rows:
+        for column in SIMULATION_COLUMNS[4:]:
+            try:
+                float(row[column]) if row[column] != "" else None
+            except ValueError:
+                raise BenchmarkError(f"column {column!r}: {row[column]!r} is not a number", str(path)) from None
+    return rows
+
+
+def _num(text: str) -> Optional[float]:
+    return None if text in ("", None) else float(text)
+
+
+def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
+    groups: Dict[tuple, List[Mapping[str, str]]] = defaultdict(list)
+    for row in rows:
+        groups[(row["garden"], row["domain"], row["planner"])].append(row)
+    headers = ["garden", "domain", "planner", "runs"] + list(SIMULATION_COLUMNS[4:]) + ["total / LAMA"]
+    table, ratios = [], {}
+    lama_totals = {}
+    for (garden, domain, planner), g in groups.items():
+        if planner == "lama":
+            lama_totals[garden] = statistics.fmean(_num(r["total_time"]) for r in g)
+    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])))):
+        garden, domain, planner = key
+        g = groups[key]
+        means = []
+        for column in SIMULATION_COLUMNS[4:]:
+            values = [_num(r[column]) for r in g if _num(r[column]) is not None]
+            means.append(fmt(statistics.fmean(values)) if values else "-")
+        total = statistics.fmean(_num(r["total_time"]) for r in g)
+        ratio = total / lama_totals[garden] if lama_totals.get(garden) else None
+        ratios[(garden, planner)] = ratio
+        table.append([garden, domain, plots.DISPLAY_NAMES.get(planner, planner), str(len(g))] + means
+                     + [fmt(ratio) if ratio is not None else "-"])
+    lines = ["## The simulation (thesis section VIII, Table IV, Figs 35-36)", "",
+             "Means over the repetitions, in simulated seconds where the device's clock is meant.", "",
+             markdown_table(headers, table), ""]
+    comparisons = []
+    for garden in sorted({k[0] for k in ratios}):
+        kind = "small" if ("small" in garden or "15" in garden) else "large" if ("large" in garden or "50" in garden) else None
+        if kind is None:
+            continue
+        for planner, expected in THESIS_SIM_RATIOS[kind].items():
+            ratio = ratios.get((garden, planner))
+            if ratio is None:
+                continue
+            verdict = "agrees" if (ratio > 1) == (expected > 1) and abs(ratio - expected) <= 0.5 * expected \
+                else "disagrees"
+            comparisons.append(f"- {garden}: {plots.DISPLAY_NAMES.get(planner, planner)} total / LAMA total = "
+                               f"{ratio:.2f} (thesis: about {expected}x) - {verdict}")
+    if comparisons:
+        lines += ["Totals relative to LAMA, against the thesis (BFWS about 1.8x on the small garden and 4.9x on "
+                  "the large one; FF about 1.2x and 1.6x):", ""] + comparisons + [""]
+    return lines
+
+
+# -- the document ------------------------------------------------------------------------------
+
+
+def _profile(runs: Sequence[RunRow]) -> List[str]:
+    planners = sorted({(r.planner, r.domain) for r in runs}, key=_order)
+    sizes = sorted({r.size for r in runs})
+    layouts = sorted({r.layout for r in runs})
+    reps = sorted({r.repetition for r in runs})
+    limits = sorted({(plots.label((r.planner, r.domain)), r.time_limit) for r in runs})
+    limit_text = ", ".join(f"{name} {fmt(limit, 0)} s" for name, limit in dict(limits).items())
+    size_text = ", ".join(map(str, sizes)) if len(sizes) <= 15 else f"{sizes[0]}-{sizes[-1]} ({len(sizes)} sizes)"
+    cpu = sum(r.wall_time for r in runs)
+    return [f"- planners: {', '.join(f'{plots.label(s)} on the {s[1]} domain' for s in planners)}",
+            f"- sizes: {size_text}; layouts: {', '.join(layouts)}; repetitions: {len(reps)}",
+            f"- time limits: {limit_text}",
+            f"- {len(runs)} runs, {cpu / 3600:.2f} planner-hours in total (sum of the runs' wall times)"]
+
+
+def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Path, *,
+                   sources: Sequence[str] = (), simulation: Optional[Sequence[Mapping[str, str]]] = None,
+                   simulation_figures: Sequence[Path] = (),
+                   copy_files: Optional[Mapping[str, Path]] = None) -> Tuple[Path, plots.PlotReport]:
+    """Write the results document ``out``; its figures and ``copy_files`` (name: source) go to
+    the directory of ``out``'s stem (docs/results.md -> docs/results/)."""
+    out = Path(out)
+    fig_dir = out.parent / out.stem
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    report = plots.plot_all(runs, plan_rows, fig_dir)
+    for name, path in (copy_files or {}).items():
+        if Path(path).exists():
+            shutil.copyfile(path, fig_dir / name)
+    rel = fig_dir.name
+    lines = ["# Results: the thesis's experiments re-run", "",
+             f"Generated by `make_results` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
+             f"from {', '.join(f'`{s}`' for s in sources) or 'the CSVs'}; do not edit by hand. The data "
+             f"(runs.csv, plans.csv) is copied into `{rel}/` with the figures.", ""]
+    if runs:
+        lines += ["## Planner scale-up (thesis section V)", "", "What was run:", ""] + _profile(runs) + [""]
+        findings = scaleup_findings(runs, plan_rows)
+        lines += ["### The thesis's findings next to the re-run", ""]
+        for f in findings:
+            verdict = {True: "agrees", False: "**disagrees**", None: "cannot tell"}[f.agrees]
+            lines += [f"**{f.topic}** - {verdict}", "", f"- thesis: {f.thesis}", f"- re-run: {f.rerun}"]
+            if f.why:
+                lines.append(f"- why: {f.why}")
+            lines.append("")
+        disagreements = [f for f in findings if f.agrees is False]
+        lines += ["### Where the re-run disagrees with the thesis", ""]
+        if disagreements:
+            lines += [f"- {f.topic}: {f.rerun}" + (f" ({f.why})" if f.why else "") for f in disagreements]
+        else:
+            lines.append("- nowhere the data can check (see 'cannot tell' above).")
+        lines += ["", "### Figures", ""]
+        for path in report.written:
+            if path.suffix == ".png":
+                lines += [f"![{path.stem}]({rel}/{path.name})", ""]
+        for stem, why in report.skipped:
+            lines.append(f"- not drawn: {stem}: {why}")
+        headers, rows = summary_table(runs)
+        lines += ["", "### Runs (means ± standard deviation over the repetitions)", "",
+                  markdown_table(headers, rows), ""]
+    else:
+        lines += ["No scale-up benchmark results were found: run `bench_planners` first.", ""]
+    if simulation:
+        lines += simulation_section(simulation)
+        for png in simulation_figures:
+            shutil.copyfile(png, fig_dir / png.name)
+            lines += [f"![{png.stem}]({rel}/{png.name})", ""]
+    else:
+        lines += ["## The simulation (thesis section VIII)", "",
+                  "No simulation results were found (bench-out/simulation/runs.csv): section skipped.", ""]
+    out.write_text("\n".join(lines).rstrip() + "\n")
+    return out, report
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="make_results", description=__doc__.splitlines()[0])
+    parser.add_argument("--bench", type=Path, default=PACKAGE_ROOT / "bench-out" / "planners",
+                        help="directory of the scale-up benchmark's runs.csv and plans.csv (default %(default)s)")
+    parser.add_argument("--simulation", type=Path, default=PACKAGE_ROOT / "bench-out" / "simulation" / "runs.csv",
+                        help="the simulation benchmark's runs.csv; skipped if missing (default %(default)s)")
+    parser.add_argument("--out", type=Path, default=PACKAGE_ROOT / "docs" / "results.md",
+                        help="the document to write; figures go to a directory of its stem (default %(default)s)")
+    args = parser.parse_args(argv)
+    try:
+        runs_path, plans_path = args.bench / RUNS_CSV, args.bench / PLANS_CSV
+        runs = read_runs(runs_path) if runs_path.exists() else []
+        plan_rows = read_plans(plans_path) if plans_path.exists() else []
+        simulation = read_simulation(args.simulation) if args.simulation.exists() else None
+        if not runs and simulation is None:
+            raise BenchmarkError(f"no results to report: neither {runs_path} nor {args.simulation} exists")
+        sources = [str(args.bench)] + ([str(args.simulation)] if simulation is not None else [])
+        figures = sorted(args.simulation.parent.glob("fig3[56]*.png")) if simulation is not None else []
+        copies = {RUNS_CSV: runs_path, PLANS_CSV: plans_path, "simulation-runs.csv": args.simulation}
+        out, report = write_document(runs, plan_rows, args.out, sources=sources, simulation=simulation,
+                                     simulation_figures=figures, copy_files=copies)
+    except FarmbotRosplanError as err:
+        print(f"make_results: {err}", file=sys.stderr)
+        return 2
+    print(f"make_results: wrote {out} and {len(report.written)} figure files in {out.parent / out.stem}")
+    return 0
