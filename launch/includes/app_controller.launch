@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<!-- The APP controller: goal reasoning and online plan realization over the planning system.
+     required: when it finishes (or dies) the whole launch ends. -->
+<launch>
+  <arg name="app_path" />
+  <arg name="domain_path" />
+  <arg name="problem_path" default="" />
+  <arg name="transitions" default="21" />
+  <arg name="planner" default="lama" />
+  <arg name="fallback_planner" default="lama-first" />
+  <arg name="planner_time_limit" default="5" />
+  <arg name="max_replans" default="2" />
+  <arg name="wait_for_applicable" default="0" />
+  <arg name="time_scale" default="1" />
+  <arg name="report_path" default="" />
+  <arg name="shutdown_on_finish" default="true" />
+  <node name="app_controller" pkg="farmbot_rosplan" type="app_controller" output="screen" required="true">
+    <param name="app_path" value="$(arg app_path)" />
+    <param name="domain_path" value="$(arg domain_path)" />
+    <param name="problem_path" value="$(arg problem_path)" />
+    <param name="transitions" value="$(arg transitions)" />
+    <param name="planner" value="$(arg planner)" />
+    <param name="fallback_planner" value="$(arg fallback_planner)" />
+    <param name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <param name="max_replans" value="$(arg max_replans)" />
+    <param name="wait_for_applicable" value="$(arg wait_for_applicable)" />
+    <param name="time_scale" value="$(arg time_scale)" />
+    <param name="report_path" value="$(arg report_path)" />
+    <param name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
+  </node>
+</launch>

@@ -1,0 +1,65 @@
+"""``prepare_world``: writes the files a farm run starts from and prints the path.
+
+    prepare_world --garden small --domain cost --what problem -o /tmp/farm/initial.pddl
+    prepare_world --garden large --what app --dir /tmp/farm
+
+``problem`` is the APP's initial world state (thesis section VII-C2) for the
+KB; ``app`` is the APP instantiated on the garden. farm.launch calls it from
+``<param command=...>`` so the files exist before any node starts, whatever
+garden (a name or a file) the user gave. It prints the path without a newline.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+from ..errors import FarmbotRosplanError
+from ..garden import load_garden
+from ..garden.generator import initial_world_problem
+from ..paths import domain_path
+from ..pddl.reader import load_domain
+from ..pddl.writer import format_problem
+from .generate_app import DEFAULT_TEMPLATE, build
+
+
+def _stem(garden: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_-]+", "_", Path(garden).stem)
+
+
+def write_problem(garden: str, domain: str, directory: Path, path: Path = None) -> Path:
+    dom = load_domain(domain_path(domain))
+    problem = initial_world_problem(load_garden(garden), dom)
+    path = path or directory / f"{_stem(garden)}-{domain}-initial.pddl"
+    path.write_text(format_problem(problem, dom))
+    return path
+
+
+def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None) -> Path:
+    path = path or directory / f"{_stem(garden)}-app.json"
+    path.write_text(json.dumps(build(garden, template), indent=1) + "\n")
+    return path
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="prepare_world", description=__doc__.splitlines()[0])
+    parser.add_argument("--garden", default="small")
+    parser.add_argument("--domain", choices=("classical", "cost"), default="cost")
+    parser.add_argument("--what", choices=("problem", "app"), required=True)
+    parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
+    parser.add_argument("--dir", type=Path, default=Path("/tmp/farmbot_rosplan"))
+    parser.add_argument("-o", "--output", type=Path, help="the file to write (default: a name in --dir)")
+    args = parser.parse_args(argv)
+    try:
+        (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
+        if args.what == "problem":
+            path = write_problem(args.garden, args.domain, args.dir, args.output)
+        else:
+            path = write_app(args.garden, args.dir, args.template, args.output)
+    except (FarmbotRosplanError, OSError) as err:
+        print(f"prepare_world: {err}", file=sys.stderr)
+        return 1
+    sys.stdout.write(str(path))
+    return 0

@@ -1,0 +1,298 @@
+"""The ``app_controller`` node: the APP controller over ROSPlan's services.
+
+Parameters (read once at start, ``~``):
+  app_path (str, required)      APP JSON in the thesis's format (common/apps/*.json)
+  domain_path, problem_path     the domain and the initial world the KB was loaded with (to validate the APP)
+  transitions (int, 21)         how many transitions; 0 = until shut down
+  planner (str, "lama")         adapter name passed to the planner interface
+  fallback_planner (str, "lama-first")  tried once when the planner finds no plan ("" = none)
+  planner_time_limit (float, 5)
+  max_replans (int, 2)          replans after an action failure
+  wait_for_applicable (float, 0)  seconds to keep retrying when nothing is applicable
+  time_scale (float, 1)         the simulated device's time scale, for actions that do not report device time
+  report_path (str, "")         where to write the JSON run report
+  shutdown_on_finish (bool, true) shut the whole launch down when the run ends
+
+Uses: /rosplan_knowledge_base/{query_state,update_array,state/goals,domain/predicates,state/instances},
+/rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
+(+ ~planner_status topic), /rosplan_parsing_interface/parse_plan (+ complete_plan),
+/rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
+Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, Optional, Sequence, Tuple
+
+import actionlib
+import rospy
+from diagnostic_msgs.msg import KeyValue
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+
+from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, KnowledgeItem,
+                                 NonBlockingDispatchAction, NonBlockingDispatchGoal, PlannerStatus)
+from farmbot_rosplan.srv import (GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray, PlanningService,
+                                 PlanningServiceRequest)
+
+from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome)
+from ..app.loader import load_program, vocabulary_from
+from ..pddl.reader import load_domain, load_problem
+from ..app.model import Proposition
+from ..app.report import progress_line, table, to_json
+from ..errors import FarmbotRosplanError
+from .common import route_logging_to_rosout
+
+KB = "/rosplan_knowledge_base"
+PI = "/rosplan_problem_interface"
+PL = "/rosplan_planner_interface"
+PA = "/rosplan_parsing_interface"
+DI = "/rosplan_plan_dispatcher"
+
+
+@dataclass(frozen=True)
+class NodeConfig:
+    app_path: str
+    domain_path: str
+    problem_path: str
+    controller: ControllerConfig
+    time_scale: float
+    report_path: str
+    shutdown_on_finish: bool
+    service_timeout: float
+
+    @classmethod
+    def from_params(cls) -> "NodeConfig":
+        transitions = int(rospy.get_param("~transitions", 21))
+        return cls(
+            app_path=str(rospy.get_param("~app_path")),
+            domain_path=str(rospy.get_param("~domain_path")),
+            problem_path=str(rospy.get_param("~problem_path", "")),
+            controller=ControllerConfig(
+                transitions=transitions,
+                planner=str(rospy.get_param("~planner", "lama")),
+                time_limit=float(rospy.get_param("~planner_time_limit", 5.0)),
+                fallback_planner=str(rospy.get_param("~fallback_planner", "lama-first")) or None,
+                max_replans=int(rospy.get_param("~max_replans", 2)),
+                wait_for_applicable=float(rospy.get_param("~wait_for_applicable", 0.0)),
+            ),
+            time_scale=float(rospy.get_param("~time_scale", 1.0)),
+            report_path=str(rospy.get_param("~report_path", "")),
+            shutdown_on_finish=bool(rospy.get_param("~shutdown_on_finish", True)),
+            service_timeout=float(rospy.get_param("~service_timeout", 60.0)),
+        )
+
+
+def _fact(p: Proposition) -> KnowledgeItem:
+    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=p.predicate,
+                         values=[KeyValue(k, v) for k, v in p.parameters])
+
+
+class RosKnowledge:
+    """KnowledgePort over the KB's query_state and update_array."""
+
+    def __init__(self):
+        self._query = rospy.ServiceProxy(f"{KB}/query_state", KnowledgeQueryService, persistent=True)
+        self._update = rospy.ServiceProxy(f"{KB}/update_array", KnowledgeUpdateServiceArray)
+        self._goals = rospy.ServiceProxy(f"{KB}/state/goals", GetAttributeService)
+
+    def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
+        if not props:
+            return ()
+        resp = self._query(knowledge=[_fact(p) for p in props])
+        return tuple(p for p, ok in zip(props, resp.results) if not ok)
+
+    def set_goals(self, props: Sequence[Proposition]) -> None:
+        old = self._goals(predicate_name="").attributes
+        kinds = [3] * len(old) + [1] * len(props)          # REMOVE_GOAL, then ADD_GOAL
+        resp = self._update(update_type=kinds, knowledge=list(old) + [_fact(p) for p in props])
+        if not resp.success:
+            raise FarmbotRosplanError(f"the KB refused the goals: {resp.message}")
+
+
+class RosPlanning:
+    """PlanningPort: problem generation, planning and parsing through the ROSPlan nodes."""
+
+    def __init__(self):
+        self._problem = rospy.ServiceProxy(f"{PI}/problem_generation_server", Empty)
+        self._plan = rospy.ServiceProxy(f"{PL}/planning_server_params", PlanningService)
+        self._parse = rospy.ServiceProxy(f"{PA}/parse_plan", Empty)
+        self._status: Optional[PlannerStatus] = None
+        self._plan_msg: Optional[CompletePlan] = None
+        self._cond = threading.Condition()
+        rospy.Subscriber(f"{PL}/planner_status", PlannerStatus, self._on_status)
+        rospy.Subscriber(f"{PA}/complete_plan", CompletePlan, self._on_plan)
+
+    def _on_status(self, msg):
+        with self._cond:
+            self._status = msg
+            self._cond.notify_all()
+
+    def _on_plan(self, msg):
+        with self._cond:
+            self._plan_msg = msg
+            self._cond.notify_all()
+
+    def plan(self, planner: str, time_limit: float) -> PlanOutcome:
+        start = time.monotonic()
+        try:
+            self._problem()
+            with self._cond:
+                self._status = None
+            # planner_command names an adapter (no DOMAIN/PROBLEM placeholders): the
+            # planner interface runs that adapter with its own time limit.
+            resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=True))
+            planning_time = time.monotonic() - start
+            status = self._wait(lambda: self._status, 5.0)
+            if not resp.plan_found:
+                return PlanOutcome(False, planner, planning_time, reason=resp.message or "no plan")
+            with self._cond:
+                self._plan_msg = None
+            self._parse()
+            plan = self._wait(lambda: self._plan_msg, 10.0)
+        except rospy.ServiceException as err:
+            return PlanOutcome(False, planner, time.monotonic() - start, reason=f"service call failed: {err}")
+        last = None
+        cost = None
+        if status is not None:
+            cost = status.plan_cost if status.plan_found else None
+            last = getattr(status, "last_plan_time", None)
+        return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
+                           cost=cost, last_plan_time=last)
+
+    def _wait(self, get, timeout):
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while get() is None and time.monotonic() < deadline and not rospy.is_shutdown():
+                self._cond.wait(0.05)
+            return get()
+
+
+class RosDispatch:
+    """DispatchPort over the dispatcher's action server, timing each action from its feedback."""
+
+    def __init__(self, time_scale: float):
+        self._time_scale = time_scale
+        self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
+        self._cancel = rospy.ServiceProxy(f"{DI}/cancel_dispatch", Empty)
+        self._lock = threading.Lock()
+        self._dispatched: Dict[int, Tuple[ActionDispatch, float]] = {}
+        self._records = []
+        self._hook: Optional[Callable[[ActionRecord], Optional[str]]] = None
+        self._abort_reason: Optional[str] = None
+        rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
+        rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
+
+    def wait_for_server(self, timeout: float) -> bool:
+        return self._client.wait_for_server(rospy.Duration(timeout))
+
+    def _on_dispatch(self, msg: ActionDispatch):
+        with self._lock:
+            self._dispatched[msg.action_id] = (msg, time.monotonic())
+
+    def _on_feedback(self, fb: ActionFeedback):
+        if fb.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
+            return
+        with self._lock:
+            entry = self._dispatched.pop(fb.action_id, None)
+            hook = self._hook
+        if entry is None:
+            return
+        msg, t0 = entry
+        wall = time.monotonic() - t0
+        info = {kv.key: kv.value for kv in fb.information}
+        try:
+            device = float(info["device_seconds"])
+        except (KeyError, ValueError):
+            device = wall * self._time_scale
+        rec = ActionRecord(fb.action_id, msg.name, tuple(kv.value for kv in msg.parameters), wall, device,
+                           fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
+                           tuple(sorted(info.items())))
+        with self._lock:
+            self._records.append(rec)
+        if rec.succeeded and hook is not None and self._abort_reason is None:
+            reason = hook(rec)
+            if reason:
+                self._abort_reason = reason
+                try:
+                    self._cancel()
+                except rospy.ServiceException:
+                    pass
+
+    def dispatch(self, after_action):
+        with self._lock:
+            self._records = []
+            self._dispatched = {}
+            self._hook = after_action
+            self._abort_reason = None
+        self._client.send_goal(NonBlockingDispatchGoal())
+        while not self._client.wait_for_result(rospy.Duration(0.5)):
+            if rospy.is_shutdown():
+                self._client.cancel_goal()
+                return DispatchOutcome(False, False, "shut down during dispatch", tuple(self._records))
+        result = self._client.get_result()
+        time.sleep(0.05)   # let the last feedback message arrive
+        with self._lock:
+            records = tuple(sorted(self._records, key=lambda r: r.action_id))
+            self._hook = None
+        if self._abort_reason:
+            return DispatchOutcome(False, False, self._abort_reason, records, aborted=True)
+        if result is None:
+            return DispatchOutcome(False, False, "the dispatcher returned no result", records)
+        return DispatchOutcome(bool(result.success), bool(result.goal_achieved),
+                               "" if result.success else (result.message or "dispatch failed"), records)
+
+
+def main() -> None:
+    rospy.init_node("app_controller")
+    route_logging_to_rosout()
+    cfg = NodeConfig.from_params()
+    progress = rospy.Publisher("~progress", String, queue_size=100)
+    report_pub = rospy.Publisher("~report", String, queue_size=1, latch=True)
+    for srv in (f"{KB}/query_state", f"{PI}/problem_generation_server", f"{PL}/planning_server_params",
+                f"{PA}/parse_plan", f"{DI}/cancel_dispatch"):
+        rospy.wait_for_service(srv, timeout=cfg.service_timeout)
+    dispatch = RosDispatch(cfg.time_scale)
+    if not dispatch.wait_for_server(cfg.service_timeout):
+        rospy.logfatal("app_controller: the dispatcher's action server did not come up")
+        return
+    try:
+        domain = load_domain(cfg.domain_path)
+        world = load_problem(cfg.problem_path, domain) if cfg.problem_path else None
+        program = load_program(cfg.app_path, vocabulary_from(domain, world))
+    except FarmbotRosplanError as err:
+        rospy.logfatal(f"app_controller: {err}")
+        report_pub.publish(json.dumps({"completed": False, "stop_reason": str(err)}))
+        if cfg.shutdown_on_finish:
+            rospy.signal_shutdown("invalid APP")
+        return
+
+    def on_transition(rec):
+        line = progress_line(rec)
+        rospy.loginfo(line)
+        progress.publish(line)
+
+    controller = AppController(program, RosKnowledge(), RosPlanning(), dispatch, cfg.controller,
+                               on_transition=on_transition)
+    rospy.on_shutdown(controller.request_stop)
+    rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "
+                  f"running {cfg.controller.transitions or 'until stopped'} transition(s) with {cfg.controller.planner}")
+    report = controller.run()
+    text = to_json(report, {"app_path": cfg.app_path, "planner": cfg.controller.planner,
+                            "planner_time_limit": cfg.controller.time_limit,
+                            "transitions": cfg.controller.transitions, "time_scale": cfg.time_scale})
+    if cfg.report_path:
+        Path(cfg.report_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(cfg.report_path).write_text(text)
+    report_pub.publish(text)
+    rospy.loginfo("app_controller: run report\n" + table(report))
+    if cfg.shutdown_on_finish:
+        rospy.sleep(1.0)
+        rospy.signal_shutdown("APP run finished")
+    else:
+        rospy.spin()
