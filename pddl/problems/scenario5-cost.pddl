@@ -217,8 +217,9 @@
     (= (total-cost) 0)
   )
   (:goal (and
-      (weed-removed pos1)
-      (weed-removed pos2)
-      (weed-removed pos3)))
+    (weed-removed pos1)
+    (weed-removed pos2)
+    (weed-removed pos3)
+  ))
   (:metric minimize (total-cost))
 )

@@ -102,7 +102,12 @@ def format_problem(problem: Problem, domain: Domain) -> str:
     for term, value in problem.functions:
         lines.append(f"    (= {_term_text(term)} {format_number(value)})")
     lines.append("  )")
-    lines.append("  (:goal " + _conjunction([_literal_text(l) for l in problem.goal], "  ") + ")")
+    if problem.goal:
+        lines.append("  (:goal (and")
+        lines.extend(f"    {_literal_text(l)}" for l in problem.goal)
+        lines.append("  ))")
+    else:
+        lines.append("  (:goal (and))")
     if problem.metric is not None:
         sense, term = problem.metric
         lines.append(f"  (:metric {sense} {_term_text(term)})")
