@@ -16,13 +16,14 @@ import json
 import logging
 import sys
 from pathlib import Path
+from types import MappingProxyType
 from typing import List, Optional, Sequence
 
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.planners import PLANNER_NAMES, PlanResult, PlanStatus, command_planner, make_planner
 
 PROG = "plan"
-EXIT_CODES = {
+EXIT_CODES = MappingProxyType({
     "solved": 0,
     "bad input": 2,  # usage, missing file, PDDL syntax error, unknown planner
     PlanStatus.NOT_INSTALLED: 3,
@@ -30,7 +31,7 @@ EXIT_CODES = {
     PlanStatus.TIMEOUT: 5,
     PlanStatus.ERROR: 6,
     "invalid plan": 7,  # plans were found but VAL rejected every one
-}
+})
 
 
 class _OneLineParser(argparse.ArgumentParser):

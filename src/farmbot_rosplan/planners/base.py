@@ -99,6 +99,9 @@ class Planner(abc.ABC):
               validate: bool = True, distance: Optional[Distance] = None) -> PlanResult:
         """Plan within ``time_limit`` seconds (wall time, translation included)."""
 
+    def check_installed(self) -> None:
+        """Raise PlannerError saying what is missing and how to install it (the default: nothing)."""
+
     def supports(self, domain_kind: str) -> bool:
         """Whether this planner is meant for the 'classical' or the 'cost' domain."""
         if domain_kind == "cost":
@@ -120,9 +123,6 @@ def problem_has_metric(problem: PathLike) -> bool:
 
 class ExternalPlanner(Planner):
     """A planner run as a subprocess; see the module docstring."""
-
-    def check_installed(self) -> None:
-        """Raise PlannerError saying what is missing (the default: nothing)."""
 
     @abc.abstractmethod
     def command(self, domain: Path, problem: Path, workdir: Path, time_limit: float) -> Sequence[str]:

@@ -5,6 +5,7 @@ import ast
 import re
 import sys
 from pathlib import Path
+from types import MappingProxyType
 from typing import List, Sequence, Tuple
 
 from farmbot_rosplan.planners import tools
@@ -12,14 +13,15 @@ from farmbot_rosplan.planners.base import ExternalPlanner, Run
 from farmbot_rosplan.planners.results import PlanStatus
 
 #: Fast Downward's exit codes (driver/returncodes.py) when no plan was written.
-_UNSOLVABLE = {10: "the translator proved the task unsolvable",
-               11: "the search proved the task unsolvable",
-               12: "the search ended without finding a plan"}
-_LIMITS = {20: "translator out of memory", 21: "translator out of time",
-           22: "search out of memory", 23: "search out of time", 24: "search out of memory and time"}
-_ERRORS = {30: "translator critical error", 31: "translator input error", 32: "search critical error",
-           33: "search input error", 34: "unsupported by the search", 35: "driver critical error",
-           36: "driver input error", 37: "unsupported by the driver"}
+_UNSOLVABLE = MappingProxyType({10: "the translator proved the task unsolvable",
+                                11: "the search proved the task unsolvable",
+                                12: "the search ended without finding a plan"})
+_LIMITS = MappingProxyType({20: "translator out of memory", 21: "translator out of time",
+                            22: "search out of memory", 23: "search out of time",
+                            24: "search out of memory and time"})
+_ERRORS = MappingProxyType({30: "translator critical error", 31: "translator input error",
+                            32: "search critical error", 33: "search input error", 34: "unsupported by the search",
+                            35: "driver critical error", 36: "driver input error", 37: "unsupported by the driver"})
 
 
 def _clean(line: str) -> str:
