@@ -40,16 +40,15 @@ def propositions(name=""):
 
 
 def state():
-    """Everything the KB holds, for 'nothing changed' checks."""
+    """Everything the KB holds, for 'nothing changed' checks (through rospy proxies: faster than the CLI)."""
+    from farmbot_rosplan import srv as fs
     out = {}
     for what in ("propositions", "functions", "goals"):
-        code, answer = rosservice(f"/rosplan_knowledge_base/state/{what}", "predicate_name: ''")
-        assert code == 0, answer
-        out[what] = sorted(str(a) for a in answer["attributes"] or [])
-    code, answer = rosservice("/rosplan_knowledge_base/state/instances",
-                              "{type_name: '', include_constants: true, include_subtypes: true}")
-    assert code == 0, answer
-    out["instances"] = sorted(answer["instances"] or [])
+        proxy = rospy.ServiceProxy(f"/rosplan_knowledge_base/state/{what}", fs.GetAttributeService)
+        out[what] = sorted(str(a) for a in proxy("").attributes)
+    proxy = rospy.ServiceProxy("/rosplan_knowledge_base/state/instances", fs.GetInstanceService)
+    out["instances"] = sorted(proxy("", True, True).instances)
+    out["metric"] = str(rospy.ServiceProxy("/rosplan_knowledge_base/state/metric", fs.GetMetricService)().metric)
     return out
 
 
