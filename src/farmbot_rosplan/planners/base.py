@@ -245,9 +245,9 @@ class ExternalPlanner(Planner):
                     moves = move_cost(plan, distance)
                 except (FarmbotRosplanError, KeyError, ValueError) as err:
                     notes.append(f"no move cost: {err}")
-            if metric:
-                cost = validation.value if validation is not None and validation.valid else None
-            else:
+            if metric and validation is not None:
+                cost = validation.value if validation.valid else None
+            else:  # no metric, or not validated: the move cost (total-cost is the move cost in our domain)
                 cost = moves
             found.append(FoundPlan(plan, when, validation, cost, moves))
         if run.timed_out:

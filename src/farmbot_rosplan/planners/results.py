@@ -30,10 +30,11 @@ class Validation:
 class FoundPlan:
     """One plan a planner wrote, ``time`` seconds after it started.
 
-    ``cost`` is VAL's value when the problem has a metric, else the move cost
-    from the garden distances when a ``distance`` was given to ``solve``
-    (None otherwise); ``move_cost`` is always the move cost when a distance
-    was given, so plans of both domains compare (thesis Fig. 13).
+    ``cost`` is VAL's value when the problem has a metric (None if VAL
+    rejected the plan), else -- or when the plan was not validated -- the
+    move cost from the garden distances when a ``distance`` was given to
+    ``solve`` (None otherwise); ``move_cost`` is always the move cost when a
+    distance was given, so plans of both domains compare (thesis Fig. 13).
     """
 
     plan: Plan
