@@ -71,12 +71,13 @@ def domain():
 
 
 class Rig:
-    def __init__(self, broker, garden, domain, scenario, time_scale=math.inf, **sim):
+    def __init__(self, broker, garden, domain, scenario, time_scale=math.inf, device="device_1", **sim):
         self.kb = KnowledgeBase(domain)
         self.kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / f"{scenario}.pddl", domain))
-        cfg = SimConfig.from_garden(garden, plants=PLANTS, mounted_tool="Weeder", time_scale=time_scale, **sim)
+        cfg = SimConfig.from_garden(garden, plants=PLANTS, mounted_tool="Weeder", time_scale=time_scale,
+                                    device=device, **sim)
         self.sim = SimulatedFarmbot(cfg, port=broker.port).start()
-        self.client = FarmbotClient(BrokerConfig(port=broker.port), request_timeout=60).connect()
+        self.client = FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=60).connect()
         self.interface = FarmbotActionInterface(self.client, garden, domain, FarmbotActionConfig(watering_ms=1000))
         self.feedback = []
         self.dispatcher = SimpleDispatcher(self.kb, self._run, self._record, action_timeout=300)
@@ -175,7 +176,7 @@ def test_detected_weeds_become_objects_and_the_weeder_removes_them(rig, garden, 
     assert not (removed & left)
     assert ("posa",) in {i.args for i in r.kb.propositions("weed-removed")}
     # a plant with no weed near it: no-weed-at
-    r2 = rig("scenario4")
+    r2 = rig("scenario4", device="device_2", weeds=WeedModel(spawn_probability=0.0))
     result = r2.dispatch(steps)
     assert result.status == DispatchStatus.COMPLETED, result.message
     assert ("posa",) in {i.args for i in r2.kb.propositions("no-weed-at")}

@@ -19,6 +19,7 @@ from __future__ import annotations
 import collections
 import json
 import logging
+import socket
 import ssl
 import threading
 import time
@@ -126,6 +127,7 @@ class FarmbotClient:
         self._client.on_connect = self._on_connect
         self._client.on_disconnect = self._on_disconnect
         self._client.on_message = self._on_message
+        self._client.on_socket_open = _no_delay
 
     def __repr__(self) -> str:
         return f"FarmbotClient({self.config!r}, connected={self._connected})"
@@ -426,6 +428,14 @@ class FarmbotClient:
     def log_seq(self) -> int:
         with self._cond:
             return self._log_seq
+
+
+def _no_delay(_client, _userdata, sock) -> None:
+    """paho leaves Nagle on, which delays back-to-back small requests by a delayed ACK (~40 ms)."""
+    try:
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    except (OSError, AttributeError):
+        pass
 
 
 def _weed_points(items) -> Tuple[WeedPoint, ...]:

@@ -66,7 +66,9 @@ class MosquittoBroker:
             port = self.port or free_port(self.host)
             conf = tmp / "mosquitto.conf"
             lines = [f"listener {port} {self.host}", "persistence false", "log_dest stderr",
-                     "log_type error", "log_type warning", "max_queued_messages 10000"]
+                     "log_type error", "log_type warning", "max_queued_messages 10000",
+                     # without it Nagle + delayed ACKs add ~40 ms when a device sends status then reply
+                     "set_tcp_nodelay true"]
             if os.geteuid() == 0:  # else mosquitto drops to user "mosquitto", who cannot read our temp dir
                 lines.append("user root")
             if self._users:

@@ -26,6 +26,7 @@ import logging
 import math
 import queue
 import re
+import socket
 import threading
 import time
 import uuid
@@ -113,6 +114,7 @@ class SimulatedFarmbot:
         client.on_connect = self._on_connect
         client.on_disconnect = self._on_disconnect
         client.on_message = self._on_message
+        client.on_socket_open = _no_delay
         client.reconnect_delay_set(min_delay=1, max_delay=30)
         self._client = client
         client.connect_async(self.host, self.port, keepalive=30)
@@ -624,6 +626,14 @@ class SimulatedFarmbot:
                  "x": x, "y": y, "z": z, "created_at": int(time.time()),
                  "major_version": major, "minor_version": minor, "patch_version": patch}
         self._publish(f"{self.topic}/logs", json.dumps(entry))
+
+
+def _no_delay(_client, _userdata, sock) -> None:
+    """paho leaves Nagle on: a status followed by a reply would wait ~40 ms for a delayed ACK."""
+    try:
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    except (OSError, AttributeError):
+        pass
 
 
 def _near(p: Vec, q: Vec, reach: float) -> bool:
