@@ -77,3 +77,22 @@ def test_fast_downward_syntax_error_names_the_file():
     assert result.status is PlanStatus.ERROR
     assert result.exit_code == 30
     assert "Could not parse domain file" in result.message and "broken-domain.pddl" in result.message
+
+
+def test_lama_stopped_by_the_time_limit_keeps_its_plans(tmp_path):
+    """At 50 plants LAMA is still improving when the limit kills its process group."""
+    from farmbot_rosplan import paths
+    from farmbot_rosplan.garden.generator import watering_problem
+    from farmbot_rosplan.garden.layouts import layout
+    from farmbot_rosplan.pddl.reader import load_domain
+    from farmbot_rosplan.pddl.writer import write_problem
+
+    planner = installed(make_planner("lama"))
+    domain = load_domain(paths.domain_path("cost"))
+    problem = write_problem(watering_problem(50, "block", domain), domain, tmp_path / "watering-50.pddl")
+    result = planner.solve(paths.domain_path("cost"), problem, time_limit=6, distance=layout("block", 50).distance)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.exit_code < 0 and "stopped at the time limit of 6 s" in result.message
+    assert all(p.validation.valid and p.cost == p.move_cost for p in result.plans)
+    assert result.best.cost == min(p.cost for p in result.plans)
+    assert all(p.time <= result.wall_time for p in result.plans)
