@@ -179,3 +179,19 @@ def test_cost_values_read_as_numbers(domains):
                 assert value is None
             else:
                 assert value is not None and value == problem.function_value(FunctionTerm("move-distance", (b, a)))
+
+
+def test_repeated_constants_dropped_and_names_lower_cased(domains, tmp_path):
+    """Thesis-style files: constants repeated as objects, mixed case (seederPos, posSeedTray, A)."""
+    src = paths.PDDL_DIR / "problems" / "scenario1.pddl"
+    text = src.read_text().replace("home posa posb", "home seederPos posA posb", 1)
+    text = text.replace("(container-at posseedtray", "(container-at posSeedTray").replace("(plant-at posa a)",
+                                                                                          "(plant-at posA A)")
+    thesis = tmp_path / "thesis.pddl"
+    thesis.write_text(text)
+    assert load_problem(thesis, domains["classical"]) == load_problem(src, domains["classical"])
+    clash = tmp_path / "clash.pddl"
+    clash.write_text(src.read_text().replace("    a b c d - plant", "    a b c d - plant\n    seeder - position"))
+    with pytest.raises(PddlError, match="repeats the domain constant seeder - tool") as err:
+        load_problem(clash, domains["classical"])
+    assert err.value.line is not None and err.value.source == str(clash)

@@ -93,8 +93,17 @@ def _make_reader():
             return super().visitObject_declaration(ctx)
 
         def visitObject_declaration(self, ctx):
-            self.object_decls.extend(self.visit(ctx.possibly_typed_name_list()))
-            return super().visitObject_declaration(ctx)
+            constants = {n.lower(): t.lower() for n, t in self.constant_decls}
+            for name, type_name in self.visit(ctx.possibly_typed_name_list()):
+                name, type_name = name.lower(), type_name.lower()
+                if name in constants:
+                    # Problem files often repeat the domain's constants: drop them (same type only).
+                    if constants[name] != type_name:
+                        raise PddlError(f"object {name} - {type_name} repeats the domain constant "
+                                        f"{name} - {constants[name]}", line=ctx.start.line)
+                    continue
+                self.object_decls.append((name, type_name))
+                self.language.constant(name, type_name)
 
         def _params(self, ctx) -> Tuple[TypedName, ...]:
             return tuple(TypedName(_var(v), v.sort.name) for v in self.visit(ctx))
