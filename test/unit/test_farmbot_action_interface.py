@@ -225,3 +225,31 @@ def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
     assert len(failed) == 1 and "Emergency locked" in failed[0].reason
     # the KB did not get the move's effects
     assert ("home",) in {i.args for i in r.kb.propositions("farmbot-at")}
+
+
+def test_detect_weed_in_the_cost_domain_adds_move_distances(broker, garden):
+    domain = load_domain(paths.domain_path("cost"))
+    kb = KnowledgeBase(domain)
+    kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / "scenario4-cost.pddl", domain))
+    cfg = SimConfig.from_garden(garden, plants=PLANTS, device="device_3", time_scale=math.inf,
+                                weeds=WeedModel(spawn_probability=1.0))
+    with SimulatedFarmbot(cfg, port=broker.port) as sim, \
+            FarmbotClient(BrokerConfig(port=broker.port, device="device_3"), request_timeout=60) as client:
+        client.wait(20_000)
+        p = garden.location("posb").point
+        client.move_absolute(p.x, p.y, p.z)
+        interface = FarmbotActionInterface(client, garden, domain)
+        outcome = interface.execute(DispatchAction(0, 0, "detect_weed", (("x", "posb"), ("p", "b"))), kb)
+        assert outcome.success, outcome.reason
+        kb.update_array([k for k, _ in outcome.updates], [i for _, i in outcome.updates])
+        (wpos,) = [i.args[0] for i in kb.propositions("weed-at")]
+        positions = set(kb.instances("position", include_constants=True)) - {wpos}
+        wx, wy, _ = interface.point(wpos)
+        for other in positions:
+            there = interface.point(other)
+            expected = round(math.hypot(wx - there[0], wy - there[1]))
+            assert kb.function_value("move-distance", (wpos, other)) == expected
+            assert kb.function_value("move-distance", (other, wpos)) == expected
+        # the weed's coordinates survive a restart of the interface: they are in its name
+        fresh = FarmbotActionInterface(client, garden, domain)
+        assert fresh.point(wpos)[:2] == (round(wx), round(wy))

@@ -271,3 +271,51 @@ def test_replies_to_other_clients_are_ignored(make, broker):
         assert sim.moves == 10
     finally:
         other.close()
+
+
+def test_toggle_pin_home_and_take_photo(make):
+    sim, client = make()
+    client.request(celery.toggle_pin(7))
+    assert sim.pin(7) == 1.0
+    client.request(celery.toggle_pin(7))
+    assert sim.pin(7) == 0.0
+    client.move_absolute(500, 500, -100)
+    client.request(celery.home())
+    assert sim.position == (0.0, 0.0, 0.0)
+    client.move_absolute(500, 500, -100)
+    client.find_home(axis="z")
+    assert sim.position == (500.0, 500.0, 0.0)
+    t = sim.sim_time()
+    client.take_photo()
+    assert sim.sim_time() == pytest.approx(t + 2.0)
+
+
+def test_simulated_clock_is_published(broker):
+    got = []
+    ready = threading.Event()
+    c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2)
+    c.on_message = lambda _c, _u, msg: (got.append(json.loads(msg.payload)), ready.set())
+    c.connect("127.0.0.1", broker.port)
+    c.subscribe("bot/device_9/sim_clock")
+    c.loop_start()
+    sim = SimulatedFarmbot(SimConfig(device="device_9", time_scale=100.0, clock_interval=0.2), port=broker.port)
+    sim.start()
+    try:
+        assert ready.wait(30)
+        assert got[0]["time_scale"] == 100.0 and got[0]["sim_time"] >= 0
+    finally:
+        sim.stop()
+        c.loop_stop()
+        c.disconnect()
+
+
+def test_cli_config_from_a_garden():
+    from farmbot_rosplan.cli.farmbot_sim import build_config, parser
+    cfg = build_config("scenarios", "posa,posb", mounted_tool="Weeder", time_scale=math.inf, seed=4)
+    assert cfg.plants == ((1000.0, 450.0), (2000.0, 450.0))
+    assert cfg.bed[:2] == (6000.0, 1800.0)
+    assert cfg.tool("wateringnozzle").slot == (6.0, 600.0, -340.0)
+    assert cfg.mounted_tool == "Weeder" and cfg.seed == 4
+    assert len(build_config("small", "all").plants) == 15
+    args = parser().parse_args(["--port", "1884", "--time-scale", "inf", "--device", "device_3"])
+    assert (args.port, args.time_scale, args.device) == (1884, math.inf, "device_3")
