@@ -100,3 +100,18 @@ def test_the_script_shim_runs_main():
     assert done.returncode == 0, done.stderr.decode()
     assert json.loads(done.stdout)["status"] == "solved"
     assert len((REPO / "scripts" / "plan").read_text().splitlines()) <= 12
+
+
+@pytest.mark.planners
+def test_move_costs_from_the_cost_problem(capsys):
+    from farmbot_rosplan import paths
+
+    problems = paths.PDDL_DIR / "problems"
+    code, out, _ = run_cli(capsys, "--planner", "ff", "--json", "--distances", str(problems / "scenario2-cost.pddl"),
+                           str(paths.domain_path("classical")), str(problems / "scenario2.pddl"))
+    classical = json.loads(out)["plans"][0]
+    assert code == 0 and classical["cost"] == classical["move_cost"] > 0
+    code, out, _ = run_cli(capsys, "--planner", "lama-first", "--json",
+                           str(paths.domain_path("cost")), str(problems / "scenario2-cost.pddl"))
+    cost = json.loads(out)["plans"][0]
+    assert code == 0 and cost["cost"] == cost["val_value"] == cost["move_cost"]

@@ -66,17 +66,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _check_inputs(args) -> None:
+def _check_inputs(args):
+    """The problem as read (None with --no-check); InputError naming the file otherwise."""
     for path in (args.domain, args.problem) + ((args.distances,) if args.distances else ()):
         if not path.is_file():
             raise InputError("no such file" if not path.exists() else "not a file", str(path))
     if args.time_limit <= 0:
         raise InputError(f"--time-limit must be positive, not {args.time_limit:g}")
     if args.no_check:
-        return
+        return None
     from farmbot_rosplan.pddl.reader import load_domain, load_problem
 
-    load_problem(args.problem, load_domain(args.domain))
+    return load_problem(args.problem, load_domain(args.domain))
+
+
+def _distance(args, problem):
+    """Move distances from --distances, else from the problem's own (move-distance a b) values."""
+    from farmbot_rosplan.planners.distances import MOVE_DISTANCE, distances_of, problem_distances
+
+    if args.distances:
+        return problem_distances(args.distances)
+    if problem is not None and any(term.name == MOVE_DISTANCE for term, _ in problem.functions):
+        return distances_of(problem, str(args.problem))
+    return None
 
 
 def result_to_json(result: PlanResult) -> dict:
@@ -164,12 +176,7 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format=f"{PROG}: %(levelname)s: %(message)s")
     planner = command_planner(args.planner_command) if args.planner_command else make_planner(args.planner)
-    _check_inputs(args)
-    distance = None
-    if args.distances:
-        from farmbot_rosplan.planners.distances import problem_distances
-
-        distance = problem_distances(args.distances)
+    distance = _distance(args, _check_inputs(args))
     result = planner.solve(args.domain, args.problem, args.time_limit, validate=not args.no_validate,
                            distance=distance)
     if args.json:
