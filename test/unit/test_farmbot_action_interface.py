@@ -253,3 +253,24 @@ def test_detect_weed_in_the_cost_domain_adds_move_distances(broker, garden):
         # the weed's coordinates survive a restart of the interface: they are in its name
         fresh = FarmbotActionInterface(client, garden, domain)
         assert fresh.point(wpos)[:2] == (round(wx), round(wy))
+
+
+def test_move_with_a_tool_goes_up_first_and_waits_in_front_of_tool_slots(rig, garden):
+    r = rig("scenario2")
+    r.client.move_absolute(500, 500, -300)       # the weeder is mounted, low in the bed
+    r.sim.trajectory.clear()
+    assert r.interface.execute(DispatchAction(0, 0, "move", (("x", "home"), ("y", "posa"))), r.kb).success
+    assert list(r.sim.trajectory) == [(500.0, 500.0, 0.0), (1000.0, 450.0, 0.0)]
+    r.sim.trajectory.clear()
+    assert r.interface.execute(DispatchAction(1, 0, "move", (("x", "posa"), ("y", "weederpos"))), r.kb).success
+    slot = garden.location("weederpos").point
+    assert r.sim.position == (slot.x + 100.0, slot.y, 0.0)
+    assert r.interface.execute(DispatchAction(2, 0, "put_down_tool", (("x", "weederpos"), ("t", "weeder"),
+                                                                      ("tr", "weederrack"))), r.kb).success
+    assert r.sim.mounted_tool is None
+    r.sim.trajectory.clear()
+    r.client.move_absolute(700, 700, -200)
+    r.sim.trajectory.clear()
+    # no tool: straight there
+    assert r.interface.execute(DispatchAction(3, 0, "move", (("x", "weederpos"), ("y", "posb"))), r.kb).success
+    assert list(r.sim.trajectory) == [(2000.0, 450.0, 0.0)]

@@ -257,3 +257,33 @@ def test_credentials_from_the_environment(tmp_path, web_api):
     with pytest.raises(AccountError, match="expected a JSON object"):
         credentials_from_env({"FARMBOT_CREDENTIALS": str(f)})
     assert isinstance(creds, Credentials)
+
+
+def test_one_connection_survives_a_broker_restart(tmp_path):
+    """paho reconnects with back-off on the same client; pending requests fail
+    at once when the connection drops (QoS 0 replies would be lost)."""
+    first = MosquittoBroker().start()
+    port = first.port
+    dev = ScriptedDevice(first, lambda r: [])              # silent: the request stays pending
+    client = FarmbotClient(BrokerConfig(port=port, device="device_7"), reconnect_min=1,
+                           reconnect_max=2).connect(timeout=30)
+    try:
+        pending = client.submit(celery.wait(0), timeout=120)
+        dev.close()
+        first.stop()
+        with pytest.raises(DeviceError, match="connection to the broker lost"):
+            pending.wait()
+        second = MosquittoBroker(port=port).start()
+        try:
+            answering = ScriptedDevice(second, lambda r: [("from_device", celery.rpc_ok(r["args"]["label"]))])
+            deadline = time.monotonic() + 60
+            while not client.connected:
+                assert time.monotonic() < deadline, "the client did not reconnect"
+                time.sleep(0.1)
+            time.sleep(0.3)  # let the re-subscription reach the new broker
+            assert client.request(celery.wait(0), timeout=30).ok
+            answering.close()
+        finally:
+            second.stop()
+    finally:
+        client.close()

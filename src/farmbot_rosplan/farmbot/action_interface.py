@@ -165,11 +165,9 @@ class FarmbotActionInterface(ActionInterface):
         if slot is not None:  # wait in front of the slot, high; mount_tool/dismount_tool dock
             x, z = x + cfg.pull_out, cfg.safe_z
         if self._mounted():
-            cx, cy, cz = self.client.position()
-            commands = []
-            if cz < cfg.safe_z:
-                commands.append(celery.move_absolute(cx, cy, cfg.safe_z, cfg.speed))
-            commands.append(celery.move_absolute(x, y, cfg.safe_z, cfg.speed))
+            # up first where it stands: a z-only ``move`` needs no (possibly stale) position
+            commands = [celery.move(z=cfg.safe_z, speed=cfg.speed),
+                        celery.move_absolute(x, y, cfg.safe_z, cfg.speed)]
             if z < cfg.safe_z:
                 commands.append(celery.move_absolute(x, y, z, cfg.speed))
         else:

@@ -21,6 +21,7 @@ detected weeds and the garden), ``logs``, ``pong/<ts>`` and ``sim_clock``.
 """
 from __future__ import annotations
 
+import collections
 import json
 import logging
 import math
@@ -31,7 +32,7 @@ import threading
 import time
 import uuid
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
@@ -98,6 +99,7 @@ class SimulatedFarmbot:
         self._holding_seed = False
         self._detected: List[dict] = []
         self._seeds_dropped = 0
+        self.trajectory: Deque[Vec] = collections.deque(maxlen=1000)  # ends of completed moves
         self.moves = 0           # counters for tests and benchmarks
         self.move_seconds = 0.0  # simulated seconds spent moving
 
@@ -462,6 +464,7 @@ class SimulatedFarmbot:
                 self._publish_status()
         with self._lock:
             self._position = target
+            self.trajectory.append(target)
             self.moves += 1
             self._after_move()
 
