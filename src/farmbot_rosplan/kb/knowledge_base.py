@@ -427,6 +427,10 @@ class KnowledgeBase:
             return
         self._check_atom("predicate", item.name, item.args, allow_wildcards=True)
         table = self._state.facts.get(item.name, {})
+        if "" not in item.args:     # fully bound: one lookup, not a scan
+            if table.get(item.args) == item.negated:
+                del table[item.args]
+            return
         for args in [a for a, neg in table.items() if neg == item.negated and _matches(item.args, a)]:
             del table[args]
 
@@ -446,6 +450,9 @@ class KnowledgeBase:
     def _remove_function(self, item: KnowledgeItem) -> None:
         self._check_atom("function", item.name, item.args, allow_wildcards=True)
         table = self._state.functions.get(item.name, {})
+        if "" not in item.args:
+            table.pop(item.args, None)
+            return
         for args in [a for a in table if _matches(item.args, a)]:
             del table[args]
 

@@ -59,7 +59,7 @@ class RosActionInterface:
         self.pub = rospy.Publisher(self.feedback_topic, fm.ActionFeedback, queue_size=100)
         self._worker = threading.Thread(target=self._work, name="action-interface", daemon=True)
         self._worker.start()
-        rospy.Subscriber(self.dispatch_topic, fm.ActionDispatch, self._on_dispatch, queue_size=100)
+        rospy.Subscriber(self.dispatch_topic, fm.ActionDispatch, self._on_dispatch, queue_size=100, tcp_nodelay=True)
         rospy.loginfo("action interface ready for: %s", ", ".join(sorted(self.core.action_names)))
         return True
 

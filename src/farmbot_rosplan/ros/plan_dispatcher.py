@@ -60,7 +60,7 @@ class PlanDispatcherNode:
             self.kb, self._publish_action,
             lambda fb: self.feedback_pub.publish(convert.feedback_to_msg(fb)),
             action_timeout=self.config.action_timeout)
-        rospy.Subscriber("~action_feedback", fm.ActionFeedback, self._on_feedback, queue_size=100)
+        rospy.Subscriber("~action_feedback", fm.ActionFeedback, self._on_feedback, queue_size=100, tcp_nodelay=True)
         rospy.Subscriber(self.config.plan_topic, fm.CompletePlan, self._on_plan, queue_size=1)
         rospy.Service("~dispatch_plan", fs.DispatchService, self.dispatch_service)
         rospy.Service("~cancel_dispatch", Empty, self.cancel)
