@@ -49,11 +49,13 @@ class ProblemGenerator:
 
     def generate(self) -> str:
         from farmbot_rosplan.pddl.writer import format_problem
-        instances = []
+        # GetInstanceService gives names only: ask type by type, then keep the KB's order
         types = {t.name.lower() for t in self.domain.types} | {t.type.lower() for t in self.domain.types} | {"object"}
+        type_of = {}
         for type_name in sorted(types):
             for obj in self.kb.instances(type_name, include_constants=False, include_subtypes=False):
-                instances.append((obj, type_name))
+                type_of[obj] = type_name
+        instances = [(obj, type_of[obj]) for obj in self.kb.instances("", include_constants=False) if obj in type_of]
         problem = problem_from_state(self.domain, instances, self.kb.propositions(), self.kb.functions(),
                                      self.kb.goals(), self.kb.metric(), self.name)
         return format_problem(problem, self.domain)
