@@ -68,6 +68,7 @@ def test_move_absolute_answers_after_arrival_and_publishes_status(make):
     sim, client = make()
     client.move_absolute(1200, 3400, -100)
     assert sim.position == (1200.0, 3400.0, -100.0)
+    assert client.position() == (1200.0, 3400.0, -100.0)
     tree = client.read_status()
     assert tree["location_data"]["position"] == {"x": 1200.0, "y": 3400.0, "z": -100.0}
     assert tree["informational_settings"]["locked"] is False

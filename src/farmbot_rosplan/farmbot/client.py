@@ -305,8 +305,9 @@ class FarmbotClient:
                 self._cond.wait(left)
             return json.loads(json.dumps(self._status))
 
-    def position(self) -> Tuple[float, float, float]:
-        tree = self.status() or self.read_status()
+    def position(self, timeout: Optional[float] = None) -> Tuple[float, float, float]:
+        """Where the gantry is now (asks: a cached status may predate the last rpc_ok)."""
+        tree = self.read_status(timeout)
         p = tree["location_data"]["position"]
         return (float(p["x"]), float(p["y"]), float(p["z"]))
 

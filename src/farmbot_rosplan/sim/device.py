@@ -275,17 +275,17 @@ class SimulatedFarmbot:
                 self._execute(command)
         except CommandFailed as err:
             self._log(str(err), "error")
-            self._reply(celery.rpc_error(job.label, str(err)))
+            reply = celery.rpc_error(job.label, str(err))
         except Exception as err:  # a bug in the simulator must still answer
             LOG.exception("sim: command failed unexpectedly")
-            self._reply(celery.rpc_error(job.label, f"Simulator error: {err}"))
+            reply = celery.rpc_error(job.label, f"Simulator error: {err}")
         else:
-            self._reply(celery.rpc_ok(job.label))
-        finally:
-            if hardware:
-                with self._lock:
-                    self._busy = False
-                self._publish_status()
+            reply = celery.rpc_ok(job.label)
+        if hardware:  # the state after the work, then the reply (clients must accept either order)
+            with self._lock:
+                self._busy = False
+            self._publish_status()
+        self._reply(reply)
 
     # --- commands ------------------------------------------------------------------
     def _execute(self, command: Dict[str, Any]) -> None:
