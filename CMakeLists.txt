@@ -30,8 +30,12 @@ endif()
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs std_srvs diagnostic_msgs actionlib_msgs)
 
+# Scripts run from scripts/ with `#!/usr/bin/env python3`, i.e. the venv's python
+# (Debian's /usr/bin/python3 plus the pinned PyPI packages) that tools/env.sh puts
+# first on PATH. catkin_install_python would add devel-space relays pinned to
+# /usr/bin/python3, which cannot see the venv's packages.
 file(GLOB _scripts ${PROJECT_SOURCE_DIR}/scripts/*)
-catkin_install_python(PROGRAMS ${_scripts} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS ${_scripts} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch pddl common DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

@@ -3,17 +3,21 @@
 # catkin workspace so that roslaunch/rosrun/rosservice find the package.
 _FR_REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 export FARMBOT_ROSPLAN_CACHE=${FARMBOT_ROSPLAN_CACHE:-$HOME/.cache/farmbot_rosplan}
+# The catkin workspace lives outside the clone (one per clone path): a workspace
+# inside the package makes roslaunch's file search loop through the src/ link.
+_FR_WS=${FARMBOT_ROSPLAN_WS:-$FARMBOT_ROSPLAN_CACHE/ws/$(basename "$_FR_REPO")-$(printf '%s' "$_FR_REPO" | sha256sum | cut -c1-8)}
 export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:/usr/bin:$PATH"
-if [ -f "$_FR_REPO/ws/devel/setup.bash" ]; then
+if [ -f "$_FR_WS/devel/setup.bash" ]; then
   # catkin's setup scripts read unset variables: allow that even under `set -u`.
   case $- in *u*) _FR_NOUNSET=1; set +u ;; *) _FR_NOUNSET= ;; esac
   # shellcheck disable=SC1091
-  source "$_FR_REPO/ws/devel/setup.bash"
+  source "$_FR_WS/devel/setup.bash"
   [ -n "$_FR_NOUNSET" ] && set -u
   unset _FR_NOUNSET
 fi
 export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:$PATH"
-export ROS_HOME=${ROS_HOME:-$_FR_REPO/ws/ros_home}
+export ROS_HOME=${ROS_HOME:-$_FR_WS/ros_home}
 export ROS_IP=${ROS_IP:-127.0.0.1}
 export ROS_MASTER_URI=${ROS_MASTER_URI:-http://127.0.0.1:11311}
-unset _FR_REPO
+export FARMBOT_ROSPLAN_WS_DIR="$_FR_WS"
+unset _FR_REPO _FR_WS

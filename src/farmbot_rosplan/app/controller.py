@@ -54,6 +54,7 @@ class DispatchOutcome:
     reason: str = ""
     actions: Tuple[ActionRecord, ...] = ()
     aborted: bool = False        # stopped by the after-action hook (maintenance goal violated)
+    wall: Optional[float] = None  # the whole dispatch, wall seconds (None: the sum of the actions')
 
 
 class KnowledgePort(Protocol):
@@ -108,8 +109,8 @@ class TransitionRecord:
     last_plan_time: float          # seconds to the last plan found (anytime), summed over attempts
     plan_length: int
     plan_cost: Optional[float]
-    exec_wall: float
-    exec_device: float
+    exec_wall: float               # dispatching and executing, wall seconds (whole dispatch calls)
+    exec_device: float             # executing, in the device's seconds (sum over actions)
     move_device: float
     move_wall: float
     total_wall: float
@@ -248,6 +249,7 @@ class AppController:
         self.knowledge.set_goals(t.achievement)
         planning_time = last_plan_time = planner_limit = 0.0
         actions: List[ActionRecord] = []
+        dispatch_wall = 0.0
         replans = 0
         planner_used = cfg.planner
         outcome: Optional[PlanOutcome] = None
@@ -283,6 +285,7 @@ class AppController:
             last_plan_time += outcome.last_plan_time if outcome.last_plan_time is not None else outcome.planning_time
             result = self.dispatcher.dispatch(after_action)
             actions.extend(result.actions)
+            dispatch_wall += result.wall if result.wall is not None else sum(a.wall for a in result.actions)
             if result.aborted:
                 reason = result.reason
                 break
@@ -312,7 +315,7 @@ class AppController:
             last_plan_time=last_plan_time,
             plan_length=outcome.length if outcome and outcome.found else 0,
             plan_cost=outcome.cost if outcome and outcome.found else None,
-            exec_wall=sum(a.wall for a in actions), exec_device=sum(a.device for a in actions),
+            exec_wall=dispatch_wall, exec_device=sum(a.device for a in actions),
             move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
             total_wall=self._clock() - begin, replans=replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, reason=reason)

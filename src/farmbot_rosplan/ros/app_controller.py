@@ -22,7 +22,7 @@ Publishes ~progress (std_msgs/String), one line per transition, and ~report (lat
 from __future__ import annotations
 
 import json
-import logging
+import math
 import threading
 import time
 from dataclasses import dataclass
@@ -139,29 +139,28 @@ class RosPlanning:
             self._cond.notify_all()
 
     def plan(self, planner: str, time_limit: float) -> PlanOutcome:
-        start = time.monotonic()
         try:
             self._problem()
             with self._cond:
                 self._status = None
-            # planner_command names an adapter (no DOMAIN/PROBLEM placeholders): the
-            # planner interface runs that adapter with its own time limit.
-            resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=True))
+                self._plan_msg = None
+            # The planner reads the problem file the problem interface has just written
+            # (use_problem_topic false): the topic could still carry the previous problem.
+            # planner_command names an adapter (no DOMAIN/PROBLEM placeholders).
+            start = time.monotonic()
+            resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=False))
             planning_time = time.monotonic() - start
             status = self._wait(lambda: self._status, 5.0)
             if not resp.plan_found:
                 return PlanOutcome(False, planner, planning_time, reason=resp.message or "no plan")
-            with self._cond:
-                self._plan_msg = None
             self._parse()
             plan = self._wait(lambda: self._plan_msg, 10.0)
         except rospy.ServiceException as err:
-            return PlanOutcome(False, planner, time.monotonic() - start, reason=f"service call failed: {err}")
-        last = None
-        cost = None
-        if status is not None:
-            cost = status.plan_cost if status.plan_found else None
-            last = getattr(status, "last_plan_time", None)
+            return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
+        cost = last = None
+        if status is not None and status.plan_found:
+            cost = None if math.isnan(status.plan_cost) else status.plan_cost
+            last = getattr(status, "best_plan_time", None)
         return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
                            cost=cost, last_plan_time=last)
 
@@ -230,22 +229,30 @@ class RosDispatch:
             self._dispatched = {}
             self._hook = after_action
             self._abort_reason = None
+        start = time.monotonic()
         self._client.send_goal(NonBlockingDispatchGoal())
         while not self._client.wait_for_result(rospy.Duration(0.5)):
             if rospy.is_shutdown():
                 self._client.cancel_goal()
                 return DispatchOutcome(False, False, "shut down during dispatch", tuple(self._records))
+        wall = time.monotonic() - start
         result = self._client.get_result()
-        time.sleep(0.05)   # let the last feedback message arrive
+        # The last action's feedback can arrive just after the result.
+        deadline = time.monotonic() + 0.5
+        while time.monotonic() < deadline:
+            with self._lock:
+                if not self._dispatched:
+                    break
+            time.sleep(0.002)
         with self._lock:
             records = tuple(sorted(self._records, key=lambda r: r.action_id))
             self._hook = None
         if self._abort_reason:
-            return DispatchOutcome(False, False, self._abort_reason, records, aborted=True)
+            return DispatchOutcome(False, False, self._abort_reason, records, aborted=True, wall=wall)
         if result is None:
-            return DispatchOutcome(False, False, "the dispatcher returned no result", records)
+            return DispatchOutcome(False, False, "the dispatcher returned no result", records, wall=wall)
         return DispatchOutcome(bool(result.success), bool(result.goal_achieved),
-                               "" if result.success else (result.message or "dispatch failed"), records)
+                               "" if result.success else (result.message or "dispatch failed"), records, wall=wall)
 
 
 def main() -> None:

@@ -36,6 +36,7 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import plan_text
 from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.planners import PLANNER_NAMES
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 
 
@@ -161,8 +162,15 @@ class PlannerInterfaceNode:
 
     def _request_config(self, req) -> PlannerConfig:
         c = self.config
+        command = req.planner_command.strip()
+        planner = c.planner
+        if command in PLANNER_NAMES:
+            # farmbot_rosplan addition: a planner_command that is an adapter name (no DOMAIN/PROBLEM)
+            # picks that adapter for this call (the APP controller's fallback planner).
+            planner, command = command, ""
         return replace(c, domain_path=req.domain_path or c.domain_path, problem_path=req.problem_path or c.problem_path,
-                       data_path=req.data_path or c.data_path, planner_command=req.planner_command or c.planner_command,
+                       data_path=req.data_path or c.data_path, planner=planner,
+                       planner_command=command or (c.planner_command if planner == c.planner else ""),
                        use_problem_topic=bool(req.use_problem_topic))
 
     @guarded(None)

@@ -1,0 +1,81 @@
+<?xml version="1.0"?>
+<!-- The whole system: the garden runs itself.
+       roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=cost|classical]
+           [planner:=NAME] [planner_time_limit:=S] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
+     sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
+     sim:=false connects the action interface to a real FarmBot, credentials from the environment
+     (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS). -->
+<launch>
+  <arg name="garden" default="small" />
+  <arg name="domain" default="cost" />
+  <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />
+  <arg name="fallback_planner" default="lama-first" />
+  <arg name="planner_time_limit" default="5" />
+  <arg name="transitions" default="21" />
+  <arg name="time_scale" default="100" />
+  <arg name="seed" default="1" />
+  <arg name="sim" default="true" />
+  <arg name="device" default="device_1" />
+  <arg name="mqtt_host" default="127.0.0.1" />
+  <arg name="mqtt_port" default="0" />
+  <arg name="max_replans" default="2" />
+  <arg name="action_timeout" default="900" />
+  <arg name="work_dir" default="/tmp/farmbot_rosplan/farm" />
+  <arg name="report_path" default="$(arg work_dir)/report.json" />
+
+  <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
+  <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
+  <arg name="app_path" value="$(arg work_dir)/app.json" />
+
+  <!-- Written while the launch file is read, before any node starts: the APP's initial world
+       (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
+  <param name="/farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
+  <param name="/farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) -o $(arg app_path)" />
+
+  <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
+    <arg name="domain_path" value="$(arg domain_path)" />
+    <arg name="problem_path" value="$(arg world_path)" />
+    <arg name="autom_gen_problem_path" value="$(arg work_dir)/problem.pddl" />
+    <arg name="data_path" value="$(arg work_dir)/" />
+    <arg name="planner" value="$(arg planner)" />
+    <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <arg name="action_timeout" value="$(arg action_timeout)" />
+  </include>
+
+  <group if="$(arg sim)">
+    <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch">
+      <arg name="port" value="$(arg mqtt_port)" />
+      <arg name="host" value="$(arg mqtt_host)" />
+    </include>
+    <include file="$(find farmbot_rosplan)/launch/includes/farmbot_sim.launch">
+      <arg name="garden" value="$(arg garden)" />
+      <arg name="device" value="$(arg device)" />
+      <arg name="mqtt_host" value="$(arg mqtt_host)" />
+      <arg name="mqtt_port" value="$(arg mqtt_port)" />
+      <arg name="time_scale" value="$(arg time_scale)" />
+      <arg name="seed" value="$(arg seed)" />
+    </include>
+  </group>
+
+  <include file="$(find farmbot_rosplan)/launch/includes/farmbot_action_interface.launch">
+    <arg name="garden" value="$(arg garden)" />
+    <arg name="domain_path" value="$(arg domain_path)" />
+    <arg name="device" value="$(arg device)" />
+    <arg name="sim" value="$(arg sim)" />
+    <arg name="mqtt_host" value="$(arg mqtt_host)" />
+    <arg name="mqtt_port" value="$(arg mqtt_port)" />
+  </include>
+
+  <include file="$(find farmbot_rosplan)/launch/includes/app_controller.launch">
+    <arg name="app_path" value="$(arg app_path)" />
+    <arg name="domain_path" value="$(arg domain_path)" />
+    <arg name="problem_path" value="$(arg world_path)" />
+    <arg name="transitions" value="$(arg transitions)" />
+    <arg name="planner" value="$(arg planner)" />
+    <arg name="fallback_planner" value="$(arg fallback_planner)" />
+    <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <arg name="max_replans" value="$(arg max_replans)" />
+    <arg name="time_scale" value="$(arg time_scale)" />
+    <arg name="report_path" value="$(arg report_path)" />
+  </include>
+</launch>
