@@ -30,7 +30,7 @@
     (weed-removed ?x - position)
     (no-weed-at ?x - position)
     ; ?n weeds detected near the plant at ?x are still to be removed
-    (weeds-left ?x - position ?n - weedcount)
+    (weeds-left ?p - plant ?n - weedcount)
     ; ?m is ?n minus one (static facts in the problem)
     (one-less ?n - weedcount ?m - weedcount)
     (carry-seed ?s - seed)
@@ -154,8 +154,8 @@
       (not (checked-moisture ?x ?p))
       (watered ?x ?p)))
 
-  ; The action interface adds, for K weeds seen near the plant at ?x, K weed
-  ; objects with a position each, (weed-at wx w ?p) and (weeds-left ?x weedsK);
+  ; The action interface adds, for K weeds seen near plant ?p, K weed objects
+  ; with a position each, (weed-at wx w ?p) and (weeds-left ?p weedsK);
   ; for none, (no-weed-at ?x).
   (:action detect_weed
     :parameters (?x - position ?p - plant)
@@ -168,32 +168,32 @@
       (not (weed-removed ?x))
       (checked-weed-exist ?x)))
 
-  ; ?x, ?w, ?p as in the thesis; ?y (the plant's position) and the counts
-  ; ?n -> ?m track how many weeds near that plant remain.
+  ; ?x, ?w, ?p as in the thesis; the counts ?n -> ?m track how many weeds
+  ; near plant ?p remain.
   (:action remove_weed
-    :parameters (?x - position ?w - weed ?p - plant ?y - position ?n - weedcount ?m - weedcount)
+    :parameters (?x - position ?w - weed ?p - plant ?n - weedcount ?m - weedcount)
     :precondition (and
       (farmbot-at ?x)
       (carry-tool weeder)
       (weed-at ?x ?w ?p)
-      (plant-at ?y ?p)
-      (weeds-left ?y ?n)
+      (weeds-left ?p ?n)
       (one-less ?n ?m))
     :effect (and
       (weed-removed ?x)
       (not (weed-at ?x ?w ?p))
       (not (checked-weed-exist ?x))
-      (not (weeds-left ?y ?n))
-      (weeds-left ?y ?m)))
+      (not (weeds-left ?p ?n))
+      (weeds-left ?p ?m)))
 
-  ; Bookkeeping (not sent to the FarmBot): every weed near the plant at ?x is gone.
+  ; Bookkeeping (not sent to the FarmBot): every weed near plant ?p at ?x is gone.
   (:action finish_removing_weeds
-    :parameters (?x - position)
+    :parameters (?x - position ?p - plant)
     :precondition (and
-      (weeds-left ?x weeds0))
+      (plant-at ?x ?p)
+      (weeds-left ?p weeds0))
     :effect (and
       (weed-removed ?x)
-      (not (weeds-left ?x weeds0))
+      (not (weeds-left ?p weeds0))
       (not (checked-weed-exist ?x))))
 
   ; Bookkeeping as in thesis Appendix A: the camera saw no weed at ?x.

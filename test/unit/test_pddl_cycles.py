@@ -119,7 +119,7 @@ def test_app_cycles_reachable_again(domain, tmp_path):
                 world.add_object(w, "weed")
                 world.add_object(wx, "position")
                 world.state.add(Atom("weed-at", (wx, w, plants[p])))
-            world.state.add(Atom("weeds-left", (p, f"weeds{k}")))
+            world.state.add(Atom("weeds-left", (plants[p], f"weeds{k}")))
         # d4: every plant position weed-removed -> needs every weed removed
         steps = world.plan([Atom("weed-removed", (p,)) for p in positions])
         assert len(names(steps, "remove_weed")) == sum(found.values())
@@ -140,12 +140,12 @@ def test_weeding_goal_unreachable_while_a_weed_is_left(domain, tmp_path):
     world.state -= {Atom("no-plant-at", (p,))}
     world.state |= {Atom("plant-at", (p, plant)), Atom("carry-tool", ("weeder",)),
                     Atom("weed-at", ("wx1", "w1", plant)), Atom("weed-at", ("wx2", "w2", plant)),
-                    Atom("weeds-left", (p, "weeds2"))}
+                    Atom("weeds-left", (plant, "weeds2"))}
     world.state -= {Atom("tool-mount-free", ()), Atom("tool-at", ("weederpos", "weeder"))}
     for o in (("w1", "weed"), ("w2", "weed"), ("wx1", "position"), ("wx2", "position")):
         world.add_object(*o)
-    world.apply([("move", "home", "wx1"), ("remove_weed", "wx1", "w1", plant, p, "weeds2", "weeds1")])
-    finish = domain.operator("finish_removing_weeds").ground([p])
+    world.apply([("move", "home", "wx1"), ("remove_weed", "wx1", "w1", plant, "weeds2", "weeds1")])
+    finish = domain.operator("finish_removing_weeds").ground([p, plant])
     assert not all(world.holds(l) for l in finish.precondition)
     steps = world.plan([Atom("weed-removed", (p,))])
-    assert ("remove_weed", "wx2", "w2", plant, p, "weeds1", "weeds0") in steps
+    assert ("remove_weed", "wx2", "w2", plant, "weeds1", "weeds0") in steps
