@@ -22,6 +22,8 @@
   <arg name="action_timeout" default="900" />
   <arg name="work_dir" default="/tmp/farmbot_rosplan/farm" />
   <arg name="report_path" default="$(arg work_dir)/report.json" />
+  <arg name="shutdown_on_finish" default="true" />
+  <arg name="wait_for_applicable" default="0" />
 
   <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
@@ -77,5 +79,7 @@
     <arg name="max_replans" value="$(arg max_replans)" />
     <arg name="time_scale" value="$(arg time_scale)" />
     <arg name="report_path" value="$(arg report_path)" />
+    <arg name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
+    <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
   </include>
 </launch>

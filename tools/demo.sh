@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
-# `make demo`: the main job on its embedded defaults. Solves the thesis's five
-# scenarios with the default planner (LAMA on the cost domain, FF on the
-# classical one) and prints each plan, its cost and VAL's verdict.
-set -euo pipefail
+# `make demo`: the main job on its embedded defaults — farm.launch with the
+# simulated FarmBot on a private mosquitto, the 15-position garden, the cost
+# domain and LAMA, 21 APP transitions at time scale 100 — then its report.
+# Extra arguments go to roslaunch, e.g. `tools/demo.sh garden:=large`.
+set -uo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 cd "$REPO"
 # shellcheck disable=SC1091
 source tools/env.sh
-for n in 1 2 3 4 5; do
-  echo "=== thesis scenario $n (cost domain, lama, 5 s) ==="
-  plan --planner lama --time-limit 5 pddl/domain-cost.pddl "pddl/problems/scenario$n-cost.pddl"
-done
+PORT=$(python -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI="http://127.0.0.1:$PORT" ROS_IP=127.0.0.1
+export ROS_HOME=${ROS_HOME:-$(mktemp -d /tmp/farmbot_rosplan_demo.XXXXXX)}
+WORK=$(mktemp -d /tmp/farmbot_rosplan_farm.XXXXXX)
+LOG="$WORK/roslaunch.log"
+echo "farm.launch: master on $ROS_MASTER_URI, full log in $LOG"
+# roslaunch starts its own master on that port; the APP controller is required,
+# so the launch ends when its run ends. Show only the APP's progress lines.
+roslaunch farmbot_rosplan farm.launch work_dir:="$WORK" "$@" 2>&1 | tee "$LOG" \
+  | grep --line-buffered -E '\]: \[ *[0-9]+\] d[0-9]|app_controller: [0-9]+ transitions|APP stopped|RLException|ERROR'
+echo
+farm_report "$WORK/report.json"

@@ -13,6 +13,8 @@ from typing import Dict
 
 from .controller import RunReport, TransitionRecord
 
+_RECORD_FIELDS = tuple(TransitionRecord.__dataclass_fields__)
+
 
 def progress_line(r: TransitionRecord) -> str:
     cost = "-" if r.plan_cost is None else f"{r.plan_cost:g}"
@@ -92,3 +94,34 @@ def table(report: RunReport) -> str:
                  f"{1000 * b['other_per_transition']:.1f} ms")
     lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
     return "\n".join(lines)
+
+
+def from_json(text: str) -> RunReport:
+    """The RunReport back from ``to_json`` (for printing a finished run's report)."""
+    data = json.loads(text)
+    records = tuple(
+        TransitionRecord(**{k: v for k, v in t.items() if k in _RECORD_FIELDS and k != "action_counts"},
+                         action_counts=tuple(sorted(t.get("actions", {}).items())))
+        for t in data.get("transitions", []))
+    return RunReport(records, bool(data.get("completed")), data.get("stop_reason", ""),
+                     data.get("final_state", ""), float(data.get("breakdown", {}).get("total_wall", 0.0)),
+                     tuple(data.get("history", {}).items()))
+
+
+def main(argv=None) -> int:
+    """``farm_report REPORT.json``: prints a finished run's progress lines and Table IV breakdown."""
+    import argparse
+    import sys
+    parser = argparse.ArgumentParser(prog="farm_report", description=main.__doc__)
+    parser.add_argument("report")
+    args = parser.parse_args(argv)
+    try:
+        report = from_json(open(args.report).read())
+    except (OSError, ValueError, TypeError) as err:
+        print(f"farm_report: {args.report}: {err}", file=sys.stderr)
+        return 1
+    for r in report.transitions:
+        print(progress_line(r))
+    print()
+    print(table(report))
+    return 0 if report.completed else 2
