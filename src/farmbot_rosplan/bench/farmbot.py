@@ -113,23 +113,32 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--samples", type=int, default=300, help="round trips per command")
     p.add_argument("--moves", type=int, default=40, help="moves through the action interface")
     p.add_argument("--time-scale", type=float, default=1000.0)
+    p.add_argument("--ros", action="store_true",
+                   help="also time the move through the ROS nodes (own master, ActionDispatch -> ActionFeedback)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     with MosquittoBroker() as broker:
         rt = round_trips(broker.port, args.samples)
         mv = move_latency(broker.port, args.moves, args.time_scale)
+    results = {"round_trip": rt, "move": mv}
+    if args.ros:
+        from farmbot_rosplan.ros.farmbot_bench import ros_move_latency  # needs rospy and the catkin workspace
+        results["move_ros"] = ros_move_latency(args.moves, args.time_scale)
     if args.json:
-        print(json.dumps({"round_trip": rt, "move": mv}, indent=2))
+        print(json.dumps(results, indent=2))
         return 0
     print("MQTT round trip through mosquitto (loopback), ms")
     print("| command | n | p50 | p95 | mean | max |\n|---|---|---|---|---|---|")
     for name, s in rt.items():
         print(f"| {name} | {s['n']} | {s['p50_ms']:.2f} | {s['p95_ms']:.2f} | {s['mean_ms']:.2f} | {s['max_ms']:.2f} |")
-    print(f"\nmove dispatch-to-feedback through FarmbotActionInterface at time scale {mv['time_scale']:g}, ms")
-    print("| part | n | p50 | p95 | mean | max |\n|---|---|---|---|---|---|")
-    for name in ("latency", "device", "overhead"):
-        s = mv[name]
-        print(f"| {name} | {s['n']} | {s['p50_ms']:.2f} | {s['p95_ms']:.2f} | {s['mean_ms']:.2f} | {s['max_ms']:.2f} |")
+    for label, key in (("in process (handle() to feedback)", "move"), ("through ROS topics", "move_ros")):
+        if key not in results:
+            continue
+        print(f"\nmove {label}, time scale {results[key]['time_scale']:g}, ms")
+        print("| part | n | p50 | p95 | mean | max |\n|---|---|---|---|---|---|")
+        for name in ("latency", "device", "overhead"):
+            s = results[key][name]
+            print(f"| {name} | {s['n']} | {s['p50_ms']:.2f} | {s['p95_ms']:.2f} | {s['mean_ms']:.2f} | {s['max_ms']:.2f} |")
     return 0
 
 

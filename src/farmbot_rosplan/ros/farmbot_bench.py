@@ -1,0 +1,129 @@
+"""bench_farmbot --ros: dispatch-to-feedback latency of ``move`` through the ROS nodes.
+
+Starts its own master (a free loopback port, a temp ROS_HOME) with mqtt_broker,
+farmbot_sim, the knowledge base (scenario 1) and farmbot_action_interface;
+publishes ActionDispatch ``move`` messages and times each until its
+ACTION_SUCCEEDED_TO_GOAL_STATE ActionFeedback. Device time comes from the
+simulator's motion model (the same one the device runs), divided by the time scale.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
+import time
+from typing import Dict, List
+
+from farmbot_rosplan import paths
+from farmbot_rosplan.sim.broker import free_port
+
+LAUNCH = """<launch>
+  <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch" />
+  <include file="$(find farmbot_rosplan)/launch/includes/farmbot_sim.launch">
+    <arg name="garden" value="scenarios" />
+    <arg name="time_scale" value="{time_scale}" />
+  </include>
+  <include file="$(find farmbot_rosplan)/launch/includes/rosplan_knowledge_base.launch">
+    <arg name="domain_path" value="{domain}" />
+    <arg name="problem_path" value="{problem}" />
+  </include>
+  <include file="$(find farmbot_rosplan)/launch/includes/farmbot_action_interface.launch">
+    <arg name="garden" value="scenarios" />
+    <arg name="domain_path" value="{domain}" />
+  </include>
+</launch>
+"""
+DISPATCH = "/rosplan_plan_dispatcher/action_dispatch"
+FEEDBACK = "/rosplan_plan_dispatcher/action_feedback"
+
+
+def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> Dict[str, object]:
+    from farmbot_rosplan.bench.farmbot import summary
+    from farmbot_rosplan.garden import load_garden
+    from farmbot_rosplan.sim.config import SimConfig
+
+    tmp = tempfile.mkdtemp(prefix="farmbot_bench_ros_")
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOME=tmp)
+    launch = os.path.join(tmp, "bench.launch")
+    with open(launch, "w") as f:
+        f.write(LAUNCH.format(time_scale=time_scale, domain=paths.domain_path("classical"),
+                              problem=paths.PDDL_DIR / "problems" / "scenario1.pddl"))
+    log = open(os.path.join(tmp, "roslaunch.log"), "w")
+    proc = subprocess.Popen(["roslaunch", "-p", str(port), launch], env=env, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    os.environ.update(ROS_MASTER_URI=env["ROS_MASTER_URI"], ROS_IP="127.0.0.1", ROS_HOME=tmp)
+    ok = False
+    try:
+        import rosgraph
+        import rospy
+        from diagnostic_msgs.msg import KeyValue
+        from farmbot_rosplan import msg as fm
+
+        deadline = time.monotonic() + timeout
+        while not rosgraph.is_master_online():
+            if time.monotonic() > deadline or proc.poll() is not None:
+                raise RuntimeError(f"no ROS master on port {port}; see {log.name}")
+            time.sleep(0.2)
+        rospy.init_node("farmbot_bench", anonymous=True, disable_signals=True)
+        done: Dict[int, float] = {}
+        cond = threading.Condition()
+
+        def on_feedback(msg):
+            if msg.status in (fm.ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, fm.ActionFeedback.ACTION_FAILED):
+                with cond:
+                    done[msg.action_id] = (time.perf_counter(), msg.status, msg.information)
+                    cond.notify_all()
+
+        rospy.Subscriber(FEEDBACK, fm.ActionFeedback, on_feedback, queue_size=100)
+        pub = rospy.Publisher(DISPATCH, fm.ActionDispatch, queue_size=100)
+        master = rosgraph.Master("/farmbot_bench")
+        while True:
+            _, subs, _ = master.getSystemState()
+            if any(t == DISPATCH and any("farmbot_action" in n for n in nodes) for t, nodes in subs) \
+                    and pub.get_num_connections() > 0:
+                break
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"farmbot_action_interface never subscribed; see {log.name}")
+            time.sleep(0.2)
+        time.sleep(1.0)  # the interface's feedback publisher must reach our subscriber too
+
+        garden = load_garden("scenarios")
+        motion = SimConfig.from_garden(garden).motion
+        route = ["home", "posa", "posd", "posb", "posc"]
+        here = "home"
+        rows: List[Dict[str, float]] = []
+        for i in range(moves + 1):
+            there = route[(route.index(here) + 1) % len(route)]
+            a, b = garden.location(here).point, garden.location(there).point
+            device = motion.duration((a.x, a.y, a.z), (b.x, b.y, b.z)) / time_scale
+            t0 = time.perf_counter()
+            pub.publish(fm.ActionDispatch(action_id=i, plan_id=0, name="move",
+                                          parameters=[KeyValue("x", here), KeyValue("y", there)]))
+            with cond:
+                if not cond.wait_for(lambda: i in done, timeout=timeout):
+                    raise RuntimeError(f"no feedback for move {here} {there}; see {log.name}")
+                t1, status, info = done[i]
+            if status != fm.ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE:
+                raise RuntimeError(f"move {here} {there} failed: {[(k.key, k.value) for k in info]}")
+            if i > 0:  # the first move also reads pin 63 once: warm-up
+                rows.append({"latency": t1 - t0, "device": device, "overhead": (t1 - t0) - device})
+            here = there
+        rospy.signal_shutdown("bench done")
+        ok = True
+        return {"time_scale": time_scale, "latency": summary([r["latency"] for r in rows]),
+                "device": summary([r["device"] for r in rows]), "overhead": summary([r["overhead"] for r in rows])}
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=10)
+        log.close()
+        if ok:  # on failure the launch log stays for reading
+            shutil.rmtree(tmp, ignore_errors=True)
