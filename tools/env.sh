@@ -15,7 +15,8 @@ if [ -f "$_FR_WS/devel/setup.bash" ]; then
   [ -n "$_FR_NOUNSET" ] && set -u
   unset _FR_NOUNSET
 fi
-export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:$PATH"
+# The package's command-line tools (plan, farm_report, bench_planners, …) by name.
+export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:$_FR_REPO/scripts:$PATH"
 export ROS_HOME=${ROS_HOME:-$_FR_WS/ros_home}
 export ROS_IP=${ROS_IP:-127.0.0.1}
 export ROS_MASTER_URI=${ROS_MASTER_URI:-http://127.0.0.1:11311}
