@@ -195,3 +195,11 @@ def test_repeated_constants_dropped_and_names_lower_cased(domains, tmp_path):
     with pytest.raises(PddlError, match="repeats the domain constant seeder - tool") as err:
         load_problem(clash, domains["classical"])
     assert err.value.line is not None and err.value.source == str(clash)
+
+
+def test_commented_out_values_are_not_read(domains, tmp_path):
+    src = paths.PDDL_DIR / "problems" / "scenario2-cost.pddl"
+    text = src.read_text().replace("(= (total-cost) 0)", "(= (total-cost) 0)\n    ; (= (move-distance home nowhere) 5)")
+    path = tmp_path / "commented.pddl"
+    path.write_text(text)
+    assert load_problem(path, domains["cost"]) == load_problem(src, domains["cost"])

@@ -292,7 +292,8 @@ def _take_function_values(text: str, recorder) -> str:
         return text
     end = text.find("(:goal", start)
     end = len(text) if end < 0 else end
-    section = text[start:end]
+    # Comments blanked first, so a commented-out value is not read.
+    section = re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text[start:end])
     pieces, last = [], 0
     line = text.count("\n", 0, start) + 1
     for match in _VALUE.finditer(section):
