@@ -12,7 +12,7 @@ import actionlib
 import rospy
 import rostest
 
-from farmbot_rosplan.msg import NonBlockingDispatchAction, NonBlockingDispatchGoal
+from farmbot_rosplan.msg import CompletePlan, NonBlockingDispatchAction, NonBlockingDispatchGoal
 from test_planning_helpers import (ALL_SERVICES, WATERED_GOALS, fact_yaml, propositions, rosservice, sim_ready,
                                    update_array_yaml, wait_for_services)
 
@@ -82,6 +82,31 @@ class TutorialSequence(unittest.TestCase):
         self.assertIn("(define (problem task) (:domain classical-domain-farmbot)", text)
         self.assertIn("(watered posa a)", text)          # the state after the dispatch
         self.assertNotIn("weeder -", text)                # constants are not repeated as objects
+
+    def test_4_start_planning_action_and_parse_plan_from_file(self):
+        from farmbot_rosplan.msg import PlanAction, PlanGoal
+        code, out = rosservice("/rosplan_knowledge_base/reset")
+        self.assertTrue(out["success"], out)
+        code, out = rosservice("/rosplan_problem_interface/problem_generation_server")
+        self.assertEqual(code, 0, out)
+        client = actionlib.SimpleActionClient("/rosplan_planner_interface/start_planning", PlanAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(60)))
+        client.send_goal(PlanGoal(use_problem_topic=True))
+        self.assertTrue(client.wait_for_result(rospy.Duration(240)))
+        result = client.get_result()
+        self.assertEqual((result.result_status, result.plan_found), ("solved", True), result.message)
+
+        data_path = rospy.get_param("/rosplan_planner_interface/data_path")
+        code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", f"plan_path: '{data_path}plan.pddl'")
+        self.assertEqual((code, out["plan_parsed"]), (0, True), out)
+        plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=60).plan
+        self.assertEqual([a.action_id for a in plan], list(range(len(plan))))
+        water = [a for a in plan if a.name == "water_plant"]
+        self.assertEqual(len(water), 4)
+        self.assertEqual([kv.key for kv in water[0].parameters], ["x", "p"])
+        code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", "plan_path: '/nonexistent/plan'")
+        self.assertEqual((code, out["plan_parsed"]), (0, False), out)
+        self.assertIn("/nonexistent/plan", out["message"])
 
 
 if __name__ == "__main__":
