@@ -71,10 +71,11 @@ def domain():
 
 
 class Rig:
-    def __init__(self, broker, garden, domain, scenario, time_scale=math.inf, device="device_1", **sim):
+    def __init__(self, broker, garden, domain, scenario, time_scale=math.inf, device="device_1", plants=PLANTS,
+                 mounted_tool="Weeder", **sim):
         self.kb = KnowledgeBase(domain)
         self.kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / f"{scenario}.pddl", domain))
-        cfg = SimConfig.from_garden(garden, plants=PLANTS, mounted_tool="Weeder", time_scale=time_scale,
+        cfg = SimConfig.from_garden(garden, plants=plants, mounted_tool=mounted_tool, time_scale=time_scale,
                                     device=device, **sim)
         self.sim = SimulatedFarmbot(cfg, port=broker.port).start()
         self.client = FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=60).connect()
@@ -159,22 +160,30 @@ def test_detected_weeds_become_objects_and_the_weeder_removes_them(rig, garden, 
     assert {i.args[1] for i in weed_at} == set(weeds)
     assert all(i.args[2] == "a" for i in weed_at)
     k = len(weeds)
-    assert {i.args for i in r.kb.propositions("weeds-left")} == {("posa", f"weeds{k}")}
+    assert {i.args for i in r.kb.propositions("weeds-left")} == {("a", f"weeds{k}")}
     assert ("posa",) not in {i.args for i in r.kb.propositions("no-weed-at")}
     # remove them all with the weeder, as a planner would
     lines = ["(move posa weederpos)", "(pick_up_tool weederpos weeder)"]
     here = "weederpos"
     for n, item in enumerate(sorted(weed_at, key=lambda i: i.args[1])):
         wpos, weed = item.args[0], item.args[1]
-        lines += [f"(move {here} {wpos})", f"(remove_weed {wpos} {weed} a posa weeds{k - n} weeds{k - n - 1})"]
+        lines += [f"(move {here} {wpos})", f"(remove_weed {wpos} {weed} a weeds{k - n} weeds{k - n - 1})"]
         here = wpos
-    lines.append("(finish_removing_weeds posa)")
+    lines += ["(finish_removing_weeds posa a)", f"(move {here} posa)"]
     result = r.dispatch("\n".join(lines))
     assert result.status == DispatchStatus.COMPLETED, result.message
     left = {w["id"] for w in r.sim.state_tree()["sim"]["weeds"]}
     removed = {int(w[len("weed"):]) for w in weeds}
     assert not (removed & left)
     assert ("posa",) in {i.args for i in r.kb.propositions("weed-removed")}
+    assert r.kb.instances("weed") == ()                    # pulled weeds leave the KB
+    # the next detection drops the dead weed positions
+    before = set(r.kb.instances("position"))
+    result = r.dispatch("(move posa weederpos)\n(put_down_tool weederpos weeder weederrack)\n"
+                        "(move weederpos posa)\n(detect_weed posa a)")
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    dead = {item.args[0] for item in weed_at}
+    assert dead <= before and not (dead & set(r.kb.instances("position")))
     # a plant with no weed near it: no-weed-at
     r2 = rig("scenario4", device="device_2", weeds=WeedModel(spawn_probability=0.0))
     result = r2.dispatch(steps)
@@ -196,7 +205,7 @@ def test_skip_actions_send_nothing(rig):
     r = rig("scenario2")
     moves = r.sim.moves
     for name, params in (("skip_watering_plant", (("x", "posa"), ("p", "a"))),
-                         ("skip_removing_weed", (("x", "posa"),)), ("finish_removing_weeds", (("x", "posa"),))):
+                         ("skip_removing_weed", (("x", "posa"),)), ("finish_removing_weeds", (("x", "posa"), ("p", "a")))):
         assert r.interface.execute(DispatchAction(0, 0, name, params), r.kb).success
     assert r.interface.device_commands == 0 and r.sim.moves == moves
 
@@ -274,3 +283,24 @@ def test_move_with_a_tool_goes_up_first_and_waits_in_front_of_tool_slots(rig, ga
     # no tool: straight there
     assert r.interface.execute(DispatchAction(3, 0, "move", (("x", "weederpos"), ("y", "posb"))), r.kb).success
     assert list(r.sim.trajectory) == [(2000.0, 450.0, 0.0)]
+
+
+def test_seeding_plants_where_seeds_are_placed_and_drops_one_in_the_bin(rig, garden):
+    r = rig("scenario1", plants=(), mounted_tool=None)
+    lines = ["(move home seederpos)", "(pick_up_tool seederpos seeder)"]
+    here = "seederpos"
+    for seed, pos, plant in (("seed1", "posa", "a"), ("seed2", "posb", "b"), ("seed3", "posd", "d")):
+        lines += [f"(move {here} posseedtray)", f"(pick_up_seed posseedtray {seed} seedtray)",
+                  f"(move posseedtray {pos})", f"(place_seed {pos} {seed} {plant})"]
+        here = pos
+    lines += [f"(move {here} posseedtray)", "(pick_up_seed posseedtray seed4 seedtray)",
+              "(move posseedtray posseedbin)", "(drop_seed posseedbin seed4)"]
+    result = r.dispatch("\n".join(lines))
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    assert not result.goal_achieved                      # posc was left empty on purpose
+    tree = r.sim.state_tree()["sim"]
+    planted = {(p["x"], p["y"]) for p in tree["plants"]}
+    expected = {(garden.location(n).point.x, garden.location(n).point.y) for n in ("posa", "posb", "posd")}
+    assert planted == expected
+    assert tree["seeds_in_bin"] == 1 and not tree["holding_seed"]
+    assert {i.args for i in r.kb.propositions("plant-at")} == {("posa", "a"), ("posb", "b"), ("posd", "d")}

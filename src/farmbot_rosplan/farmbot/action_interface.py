@@ -16,8 +16,8 @@ action with ACTION_FAILED and its reason, and nothing more is sent for it.
 | drop_seed ?x ?s | vacuum off over the bin |
 | check_need_water ?x ?p | read_pin 59 (analog) -> moisture % = value * 100 / 1023; below moisture_threshold adds (need-water ?x ?p), else (not-need-water ?x ?p), removing the other |
 | water_plant ?x ?p | pin 8 on, wait watering_ms, pin 8 off (one request) |
-| detect_weed ?x ?p | execute_script plant-detection; weeds within weed_match_radius of ?x become weed objects `weed<id>` with position objects `weedpos<id>` at the weed, (weed-at weedpos<id> weed<id> ?p), (weeds-left ?x weedsK); none: (no-weed-at ?x) |
-| remove_weed ?x ?w ... | the weeder (already over the weed) goes down by weeding_depth and back up |
+| detect_weed ?x ?p | execute_script plant-detection; weeds within weed_match_radius of ?x become weed objects `weed<id>` with position objects `weedpos<id>_x<X>_y<Y>` at the weed, (weed-at weedpos… weed<id> ?p), (weeds-left ?p weedsK) (+ move-distance in the cost domain); none: (no-weed-at ?x); dead weed positions of earlier detections are removed |
+| remove_weed ?x ?w ... | the weeder (already over the weed) goes down by weeding_depth and back up; the weed object is removed from the KB |
 | skip_watering_plant, skip_removing_weed, finish_removing_weeds | nothing is sent (thesis VII-B) |
 """
 from __future__ import annotations
@@ -42,7 +42,7 @@ ANALOG_MAX = 1023.0
 NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed", "finish_removing_weeds"})
 SERVED = frozenset({"move", "pick_up_tool", "put_down_tool", "pick_up_seed", "place_seed", "drop_seed",
                     "check_need_water", "water_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
-_WEEDPOS = re.compile(r"^weedpos\d+_x(-?\d+)_y(-?\d+)$")
+_WEEDPOS = re.compile(r"^weedpos\w*?_x(-?\d+)_y(-?\d+)$")
 
 
 class ActionFailed(FarmbotRosplanError):
@@ -243,13 +243,14 @@ class FarmbotActionInterface(ActionInterface):
         self.device_commands += 1
         mine = [w for w in points if math.hypot(w.x - px, w.y - py) <= self.config.weed_match_radius]
         LOG.info("plant-detection at %s: %d weed(s) near %s", position, len(mine), plant)
+        cleanup = self._dead_weed_positions(kb)
         if not mine:
-            return [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", position, "")),
-                    (UpdateKind.ADD_KNOWLEDGE, self._fact("no-weed-at", position))]
+            return cleanup + [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", plant, "")),
+                              (UpdateKind.ADD_KNOWLEDGE, self._fact("no-weed-at", position))]
         if len(mine) > self.config.max_weed_count:
             raise ActionFailed(f"{len(mine)} weeds near {position}: more than max_weed_count "
                                f"{self.config.max_weed_count}")
-        updates = [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("no-weed-at", position))]
+        updates = cleanup + [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("no-weed-at", position))]
         new_positions = []
         for i, w in enumerate(mine):
             ident = w.id if w.id is not None else f"{int(round(w.x))}{int(round(w.y))}"
@@ -266,8 +267,8 @@ class FarmbotActionInterface(ActionInterface):
             for n in range(1, k + 1):
                 updates.append((UpdateKind.ADD_KNOWLEDGE, _instance(f"weeds{n}", "weedcount")))
                 updates.append((UpdateKind.ADD_KNOWLEDGE, self._fact("one-less", f"weeds{n}", f"weeds{n - 1}")))
-            updates += [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", position, "")),
-                        (UpdateKind.ADD_KNOWLEDGE, self._fact("weeds-left", position, f"weeds{k}"))]
+            updates += [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", plant, "")),
+                        (UpdateKind.ADD_KNOWLEDGE, self._fact("weeds-left", plant, f"weeds{k}"))]
         updates += self._distances(new_positions, kb)
         return updates
 
@@ -278,7 +279,20 @@ class FarmbotActionInterface(ActionInterface):
         x, y, z = self.point(positions[0])
         self._send(celery.move_absolute(x, y, z - self.config.weeding_depth, self.config.speed),
                    celery.move_absolute(x, y, z, self.config.speed), timeout=self.config.move_timeout)
-        return []
+        weeds = args.of("weed")
+        # the pulled weed is gone: drop its object (its position may still be where the gantry is;
+        # detect_weed drops dead weed positions later)
+        return [(UpdateKind.REMOVE_KNOWLEDGE, _instance(weeds[0], "weed"))] if weeds else []
+
+    def _dead_weed_positions(self, kb) -> List:
+        """Weed positions this interface made whose weeds are gone and where
+        the gantry is not: removed so later problems stay small."""
+        try:
+            alive = {i.args[0] for i in kb.propositions("weed-at")} | {i.args[0] for i in kb.propositions("farmbot-at")}
+            mine = [n for n in kb.instances("position") if _WEEDPOS.match(n)]
+        except Exception:  # a KB client without these reads: keep everything
+            return []
+        return [(UpdateKind.REMOVE_KNOWLEDGE, _instance(n, "position")) for n in mine if n not in alive]
 
     # --- helpers -------------------------------------------------------------------------
     def _mounted(self) -> bool:
