@@ -104,6 +104,15 @@ class TutorialSequence(unittest.TestCase):
         water = [a for a in plan if a.name == "water_plant"]
         self.assertEqual(len(water), 4)
         self.assertEqual([kv.key for kv in water[0].parameters], ["x", "p"])
+        ff_output = f"{data_path}ff-output.txt"   # a planner's whole standard output parses too
+        with open(ff_output, "w") as f:
+            f.write("ff: found legal plan as follows\n\nstep    0: MOVE HOME WEEDERPOS\n"
+                    "        1: PUT_DOWN_TOOL WEEDERPOS WEEDER WEEDERRACK\n\ntime spent: 0.00 seconds\n")
+        code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", f"plan_path: '{ff_output}'")
+        self.assertEqual((code, out["plan_parsed"]), (0, True), out)
+        plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=60).plan
+        self.assertEqual([(a.name, [kv.key for kv in a.parameters]) for a in plan],
+                         [("move", ["x", "y"]), ("put_down_tool", ["x", "t", "tr"])])
         code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", "plan_path: '/nonexistent/plan'")
         self.assertEqual((code, out["plan_parsed"]), (0, False), out)
         self.assertIn("/nonexistent/plan", out["message"])

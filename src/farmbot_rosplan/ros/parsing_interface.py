@@ -58,9 +58,16 @@ class ParsingInterfaceNode:
         self.planner_output = msg.data
 
     def parse_text(self, text: str, source: str) -> int:
-        from farmbot_rosplan.planners.parsers import parse_plan_file
-        with self.lock:
+        from farmbot_rosplan.planners.parsers import PlanParseError, parse_plan_file, split_plans
+        try:
             plan = parse_plan_file(text, source)
+        except PlanParseError:
+            # a planner's whole output (FF, Fast Downward, POPF style): its last plan is the best one
+            plans = split_plans(text, source)
+            if not plans:
+                raise
+            plan = plans[-1]
+        with self.lock:
             actions = parse_plan(plan, self.kb)
             self.pub.publish(fm.CompletePlan([convert.dispatch_to_msg(a) for a in actions]))
         rospy.loginfo("plan parsed from %s: %d actions", source, len(actions))
