@@ -158,3 +158,13 @@ def test_random_source_is_the_seeded_one():
     b.add_plant(500, 500)
     b.advance_to(400)
     assert a.snapshot() == b.snapshot()
+
+
+def test_bad_models_say_where():
+    from farmbot_rosplan.errors import InputError
+    with pytest.raises(InputError, match="MoistureModel.initial"):
+        MoistureModel(initial=120)
+    with pytest.raises(InputError, match="WeedModel"):
+        WeedModel(spawn_probability=2)
+    with pytest.raises(InputError, match="AxisMotion"):
+        AxisMotion(0, 1)

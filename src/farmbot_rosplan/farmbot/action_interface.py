@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
-from farmbot_rosplan.errors import DeviceError, FarmbotRosplanError
+from farmbot_rosplan.errors import DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
@@ -66,9 +66,10 @@ class FarmbotActionConfig:
 
     def __post_init__(self) -> None:
         if not 1 <= self.speed <= 100:
-            raise ValueError(f"speed must be 1-100 %, not {self.speed}")
+            raise InputError(f"speed must be 1-100 %, not {self.speed}", "FarmbotActionConfig.speed")
         if self.move_timeout <= 0 or self.command_timeout <= 0:
-            raise ValueError("timeouts must be positive")
+            raise InputError(f"timeouts must be positive, not {self.move_timeout}/{self.command_timeout}",
+                             "FarmbotActionConfig")
 
 
 class FarmbotActionInterface(ActionInterface):

@@ -29,7 +29,7 @@ from typing import Any, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
-from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.errors import DeviceError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.celery import Reply
 
@@ -51,9 +51,9 @@ class BrokerConfig:
 
     def __post_init__(self) -> None:
         if not self.device or "/" in self.device or "#" in self.device or "+" in self.device:
-            raise ValueError(f"bad FarmBot device id {self.device!r}")
+            raise InputError(f"bad FarmBot device id {self.device!r}", "BrokerConfig.device")
         if not 0 < int(self.port) < 65536:
-            raise ValueError(f"bad broker port {self.port!r}")
+            raise InputError(f"bad broker port {self.port!r}", "BrokerConfig.port")
 
     @classmethod
     def from_token(cls, token) -> "BrokerConfig":

@@ -18,6 +18,8 @@ import random
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
+from farmbot_rosplan.errors import InputError
+
 ANALOG_MAX = 1023
 
 
@@ -32,9 +34,10 @@ class MoistureModel:
 
     def __post_init__(self) -> None:
         if not self.minimum <= self.initial <= self.maximum:
-            raise ValueError(f"initial moisture {self.initial} outside [{self.minimum}, {self.maximum}]")
+            raise InputError(f"initial moisture {self.initial} outside [{self.minimum}, {self.maximum}]",
+                             "MoistureModel.initial")
         if self.loss_per_second < 0 or self.per_watering < 0:
-            raise ValueError("moisture loss and watering gain must not be negative")
+            raise InputError("moisture loss and watering gain must not be negative", "MoistureModel")
 
 
 @dataclass(frozen=True)
@@ -46,7 +49,7 @@ class WeedModel:
 
     def __post_init__(self) -> None:
         if self.period <= 0 or not 0 <= self.spawn_probability <= 1 or self.spawn_radius < 0:
-            raise ValueError(f"bad weed model {self}")
+            raise InputError(f"period must be > 0, probability in [0, 1], radius >= 0: {self}", "WeedModel")
 
 
 def moisture_to_analog(moisture: float) -> int:

@@ -9,6 +9,8 @@ import math
 from dataclasses import dataclass
 from typing import Tuple, Union
 
+from farmbot_rosplan.errors import InputError
+
 Vec = Tuple[float, float, float]
 SpeedArg = Union[float, Tuple[float, float, float]]
 
@@ -22,7 +24,7 @@ class AxisMotion:
 
     def __post_init__(self) -> None:
         if self.max_speed <= 0 or self.acceleration <= 0:
-            raise ValueError(f"axis speed and acceleration must be positive: {self}")
+            raise InputError(f"axis speed and acceleration must be positive: {self}", "AxisMotion")
 
     @classmethod
     def from_steps(cls, steps_per_s: float, steps_per_mm: float, ramp_steps: float) -> "AxisMotion":
