@@ -99,6 +99,7 @@ class SimulatedFarmbot:
         self._holding_seed = False
         self._detected: List[dict] = []
         self._seeds_dropped = 0
+        self._faults: Deque[str] = collections.deque()
         self.trajectory: Deque[Vec] = collections.deque(maxlen=1000)  # ends of completed moves
         self.moves = 0           # counters for tests and benchmarks
         self.move_seconds = 0.0  # simulated seconds spent moving
@@ -186,6 +187,22 @@ class SimulatedFarmbot:
         self._publish_status()
         return plant.id
 
+    def inject_fault(self, kind: str) -> None:
+        """Make the device misbehave once, as real ones do: ``"stall"`` fails the
+        next move with ``Movement error. See logs for details.``; ``"silent"``
+        runs the next queued request but never answers it (FarmBot OS #1496)."""
+        if kind not in ("stall", "silent"):
+            raise ValueError(f"fault kind must be 'stall' or 'silent', not {kind!r}")
+        with self._lock:
+            self._faults.append(kind)
+
+    def _take_fault(self, kind: str) -> bool:
+        with self._lock:
+            if self._faults and self._faults[0] == kind:
+                self._faults.popleft()
+                return True
+            return False
+
     def set_moisture(self, x: float, y: float, moisture: float) -> None:
         """Set the soil moisture (%) of the plant at (x, y), e.g. to stage a test."""
         with self._lock:
@@ -270,6 +287,7 @@ class SimulatedFarmbot:
                 self._publish_status()
 
     def _run(self, job: _Job, hardware: bool = True) -> None:
+        silent = hardware and self._take_fault("silent")
         try:
             for command in job.body:
                 self._execute(command)
@@ -285,6 +303,9 @@ class SimulatedFarmbot:
             with self._lock:
                 self._busy = False
             self._publish_status()
+        if silent:
+            LOG.info("sim: injected fault: no reply to %s", job.label)
+            return
         self._reply(reply)
 
     # --- commands ------------------------------------------------------------------
@@ -444,6 +465,9 @@ class SimulatedFarmbot:
         speeds = speed if isinstance(speed, tuple) else (float(speed),) * 3
         if any(not 1 <= s <= 100 for s in speeds):
             raise CommandFailed(f'Movement failed. "speed {speed} outside 1..100 %"')
+        if self._take_fault("stall"):
+            self._log("Stall detected on the X axis", "error")
+            raise CommandFailed("Movement error. See logs for details.")
         with self._lock:
             start = self._position
             self._busy = True
