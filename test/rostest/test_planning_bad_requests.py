@@ -16,6 +16,9 @@ SLEEPER = "python3 -c 'import time; time.sleep(600)' DOMAIN PROBLEM"
 
 
 class BadRequests(unittest.TestCase):
+    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
+    __test__ = False
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("planning_test", anonymous=True)

@@ -17,6 +17,9 @@ from test_planning_helpers import ALL_SERVICES, rosservice, sim_ready, wait_for_
 
 
 class FailingAction(unittest.TestCase):
+    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
+    __test__ = False
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("planning_test", anonymous=True)

@@ -20,6 +20,9 @@ ADD_GOAL, REMOVE_GOAL = 1, 3
 
 
 class TutorialSequence(unittest.TestCase):
+    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
+    __test__ = False
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("planning_test", anonymous=True)
