@@ -308,13 +308,14 @@ def test_seeding_plants_where_seeds_are_placed_and_drops_one_in_the_bin(rig, gar
 
 def test_a_stalled_move_and_a_silent_device_fail_the_action_with_the_reason(rig):
     r = rig("scenario2")
-    r.interface = FarmbotActionInterface(r.client, r.interface.garden, r.interface.domain,
-                                         FarmbotActionConfig(move_timeout=2.0, command_timeout=2.0))
     r.sim.inject_fault("stall")
     result = r.dispatch("(move home posa)")
     assert result.status == DispatchStatus.ACTION_FAILED
     assert "Movement error. See logs for details." in result.message
     assert ("home",) in {i.args for i in r.kb.propositions("farmbot-at")}
+    # a short client timeout only where nothing will ever answer
+    r.interface = FarmbotActionInterface(r.client, r.interface.garden, r.interface.domain,
+                                         FarmbotActionConfig(move_timeout=2.0, command_timeout=2.0))
     r.sim.inject_fault("silent")
     result = r.dispatch("(move home posa)\n(water_plant posa a)")
     assert result.status == DispatchStatus.ACTION_FAILED
