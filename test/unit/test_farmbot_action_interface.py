@@ -2,6 +2,7 @@
 the simple dispatcher, FarmbotActionInterface, the client, a real mosquitto
 and the simulated FarmBot (event clock unless a move must be in progress)."""
 import math
+import re
 import threading
 import time
 
@@ -319,7 +320,8 @@ def test_a_stalled_move_and_a_silent_device_fail_the_action_with_the_reason(rig)
     r.sim.inject_fault("silent")
     result = r.dispatch("(move home posa)\n(water_plant posa a)")
     assert result.status == DispatchStatus.ACTION_FAILED
-    assert "sent no reply to move/move_absolute within 2 s" in result.message   # the weeder is mounted
+    # the first request of a fresh interface (it asks pin 63 whether a tool is mounted) gets no answer
+    assert re.search(r"sent no reply to [\w/]+ within 2 s \(label ", result.message), result.message
     assert result.completed == ()
     # the device did move (it only kept quiet); the next plan starts from the KB's belief
     r.interface = FarmbotActionInterface(r.client, r.interface.garden, r.interface.domain)
