@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import signal
 import socket
 import statistics
@@ -279,21 +280,38 @@ def bench_planner_interface(procs: Processes, samples: int, planner: str, workdi
                       planner_time_limit=60.0, domain_path=domain, problem_path=problem,
                       data_path=str(workdir) + "/", use_problem_topic=False)
     _wait_services(["/rosplan_planner_interface/planning_server_params"])
+    from farmbot_rosplan import msg as fm
     call = rospy.ServiceProxy("/rosplan_planner_interface/planning_server_params", fs.PlanningService)
+    statuses = []
+    rospy.Subscriber("/rosplan_planner_interface/planner_status", fm.PlannerStatus, statuses.append)
     bare_planner = make_planner(planner)
-    bare, through = [], []
+    bare, bare_process, through, node_process = [], [], [], []
+    bare_planner.solve(domain, problem, 60.0)   # warm the file cache for both
     for _ in range(samples):
         t = time.perf_counter()
         result = bare_planner.solve(domain, problem, 60.0)
         bare.append(time.perf_counter() - t)
+        bare_process.append(result.wall_time)
         assert result.plan is not None, result.message
+        seen = len(statuses)
         t = time.perf_counter()
         res = call(str(domain), str(problem), str(workdir) + "/", "", False)
         through.append(time.perf_counter() - t)
         assert res.plan_found, res.message
+        deadline = time.monotonic() + 10
+        while len(statuses) == seen and time.monotonic() < deadline:
+            time.sleep(0.01)
+        node_process.append(statuses[-1].wall_time)
     procs.stop(node)
+    per_call = [a - b for a, b in zip(through, node_process)]
+    bare_overhead = [a - b for a, b in zip(bare, bare_process)]
     out = {"bare_solve": summary_ms(bare), "planning_server_params": summary_ms(through),
-           "overhead_p50_ms": round((statistics.median(through) - statistics.median(bare)) * 1000, 1),
+           # the same run's planner-process wall time (PlannerStatus.wall_time) taken off the service time:
+           # ROS call, problem/plan files, VAL validation, adapter
+           "overhead_over_process_per_call": summary_ms(per_call),
+           # the adapter alone (solve() minus its process wall time), for comparison
+           "adapter_overhead_over_process": summary_ms(bare_overhead),
+           "service_minus_bare_solve_p50_ms": round((statistics.median(through) - statistics.median(bare)) * 1000, 1),
            "planner": planner, "problem": problem.name}
     return out
 
@@ -307,6 +325,7 @@ def main(argv=None) -> int:
     parser.add_argument("--planner-samples", type=int, default=5)
     parser.add_argument("--out", type=Path, help="write the results as JSON here")
     parser.add_argument("--only", choices=("kb", "problem", "dispatch", "planner"), action="append")
+    parser.add_argument("--keep", action="store_true", help="keep the work directory (node logs, problems)")
     args = parser.parse_args(argv)
 
     port = free_port()
@@ -341,6 +360,8 @@ def main(argv=None) -> int:
             print(json.dumps({"planner": results["planner_interface"]}, indent=1), flush=True)
     finally:
         procs.stop_all()
+        if not args.keep:
+            shutil.rmtree(workdir, ignore_errors=True)
     text = json.dumps(results, indent=2)
     if args.out:
         args.out.write_text(text)
