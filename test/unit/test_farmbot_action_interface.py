@@ -327,3 +327,12 @@ def test_a_stalled_move_and_a_silent_device_fail_the_action_with_the_reason(rig)
     r.interface = FarmbotActionInterface(r.client, r.interface.garden, r.interface.domain)
     result = r.dispatch("(move home posa)")
     assert result.status == DispatchStatus.COMPLETED, result.message
+
+
+def test_a_failed_lua_mount_is_an_action_failure_despite_rpc_ok(rig):
+    r = rig("scenario2")                       # the KB and the device: the weeder is mounted
+    outcome = r.interface.execute(DispatchAction(0, 0, "pick_up_tool", (("x", "wateringnozzlepos"),
+                                                                          ("t", "wateringnozzle"))), r.kb)
+    assert not outcome.success
+    assert 'mount_tool("Watering Nozzle") failed' in outcome.reason and "already mounted" in outcome.reason
+    assert r.sim.mounted_tool == "Weeder"

@@ -287,3 +287,9 @@ def test_one_connection_survives_a_broker_restart(tmp_path):
             second.stop()
     finally:
         client.close()
+
+
+def test_credentials_file_inside_the_repository_is_refused():
+    from farmbot_rosplan.paths import PACKAGE_ROOT
+    with pytest.raises(AccountError, match="outside the repository"):
+        credentials_from_env({"FARMBOT_CREDENTIALS": str(PACKAGE_ROOT / "farmbot.json")})

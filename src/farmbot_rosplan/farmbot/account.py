@@ -91,6 +91,10 @@ def credentials_from_env(environ: Optional[Mapping[str, str]] = None) -> Credent
         return Credentials(email=env["FARMBOT_EMAIL"], password=env["FARMBOT_PASSWORD"], server=server)
     path = env.get("FARMBOT_CREDENTIALS")
     if path:
+        from farmbot_rosplan.paths import PACKAGE_ROOT
+        resolved = Path(path).expanduser().resolve()
+        if resolved == PACKAGE_ROOT.resolve() or PACKAGE_ROOT.resolve() in resolved.parents:
+            raise AccountError(f"{path}: FarmBot credentials must live outside the repository")
         try:
             data = json.loads(Path(path).read_text())
         except (OSError, ValueError) as err:

@@ -9,8 +9,8 @@ action with ACTION_FAILED and its reason, and nothing more is sent for it.
 | action | device commands |
 |---|---|
 | move ?from ?to | move_absolute; with a tool mounted: up to safe Z, across, down. A tool slot is approached in front of it (x + pull_out) at safe Z: the Lua helpers dock themselves |
-| pick_up_tool ?x ?t | lua mount_tool("<display name>"), then read_pin 63 must be 0 |
-| put_down_tool ?x ?t ?tr | lua dismount_tool(), then read_pin 63 must be 1 |
+| pick_up_tool ?x ?t | lua mount_tool("<display name>"); no error log from it, then read_pin 63 must be 0 |
+| put_down_tool ?x ?t ?tr | lua dismount_tool(); no error log from it, then read_pin 63 must be 1 |
 | pick_up_seed ?x ?s ?c | vacuum (pin 9) on over the tray, lower by seed_dip, lift |
 | place_seed ?x ?s ?p | lower by planting_depth, vacuum off (releases the seed), lift |
 | drop_seed ?x ?s | vacuum off over the bin |
@@ -176,9 +176,19 @@ class FarmbotActionInterface(ActionInterface):
         self._send(*commands, timeout=cfg.move_timeout)
         return []
 
+    def _lua_errors(self, since: int) -> List[str]:
+        """Error logs since ``since``: a failing Lua tool helper still answers
+        rpc_ok and only logs (toasts) its error (farmbot_os #1328)."""
+        return [str(e.get("message", "")) for e in self.client.logs_since(since) if e.get("type") == "error"]
+
     def _do_pick_up_tool(self, args: "Args", kb) -> List:
         tool = self._tool(args.first("tool"))
+        seq = self.client.log_seq
         self._send(celery.mount_tool(tool.display_name), timeout=self.config.move_timeout)
+        errors = self._lua_errors(seq)
+        if errors:
+            self._tool_mounted = None
+            raise ActionFailed(f'mount_tool("{tool.display_name}") failed: {"; ".join(errors)}')
         value = self.client.read_pin(TOOL_PIN, timeout=self.config.command_timeout)
         self.device_commands += 1
         self._tool_mounted = value == 0
@@ -189,7 +199,12 @@ class FarmbotActionInterface(ActionInterface):
 
     def _do_put_down_tool(self, args: "Args", kb) -> List:
         tool = self._tool(args.first("tool"))
+        seq = self.client.log_seq
         self._send(celery.dismount_tool(), timeout=self.config.move_timeout)
+        errors = self._lua_errors(seq)
+        if errors:
+            self._tool_mounted = None
+            raise ActionFailed(f"dismount_tool() failed: {'; '.join(errors)}")
         value = self.client.read_pin(TOOL_PIN, timeout=self.config.command_timeout)
         self.device_commands += 1
         self._tool_mounted = value == 0
