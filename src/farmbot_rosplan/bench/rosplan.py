@@ -238,7 +238,7 @@ def bench_dispatch(procs: Processes, actions: int, workdir: Path) -> Dict[str, o
 
     received: List[float] = []
     rospy.Subscriber("/rosplan_plan_dispatcher/action_dispatch", fm.ActionDispatch,
-                     lambda m: received.append(time.perf_counter()), queue_size=1000)
+                     lambda m: received.append(time.perf_counter()), queue_size=1000, tcp_nodelay=True)
     pub = rospy.Publisher("/rosplan_parsing_interface/complete_plan", fm.CompletePlan, queue_size=1, latch=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
