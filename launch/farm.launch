@@ -12,7 +12,10 @@
   <arg name="fallback_planner" default="lama-first" />
   <arg name="planner_time_limit" default="5" />
   <arg name="transitions" default="21" />
-  <arg name="time_scale" default="100" />
+  <!-- inf = event time: the device's clock advances by the duration of each command, so the
+       garden (moisture, weeds) ages by the work done and not by planning time; a number runs
+       the device that many times faster than real time (1 = real time). -->
+  <arg name="time_scale" default="inf" />
   <arg name="seed" default="1" />
   <arg name="sim" default="true" />
   <arg name="device" default="device_1" />
@@ -23,6 +26,13 @@
   <arg name="work_dir" default="/tmp/farmbot_rosplan/farm" />
   <arg name="report_path" default="$(arg work_dir)/report.json" />
   <arg name="shutdown_on_finish" default="true" />
+  <!-- The simulated garden (thesis VIII-B3/B4 defaults). -->
+  <arg name="moisture_initial" default="20.0" />
+  <arg name="moisture_loss_per_second" default="0.02" />
+  <arg name="moisture_per_watering" default="10.0" />
+  <arg name="weed_period" default="20.0" />
+  <arg name="weed_spawn_probability" default="0.1" />
+  <arg name="weed_spawn_radius" default="100.0" />
   <arg name="wait_for_applicable" default="0" />
 
   <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
@@ -56,6 +66,12 @@
       <arg name="mqtt_port" value="$(arg mqtt_port)" />
       <arg name="time_scale" value="$(arg time_scale)" />
       <arg name="seed" value="$(arg seed)" />
+      <arg name="moisture_initial" value="$(arg moisture_initial)" />
+      <arg name="moisture_loss_per_second" value="$(arg moisture_loss_per_second)" />
+      <arg name="moisture_per_watering" value="$(arg moisture_per_watering)" />
+      <arg name="weed_period" value="$(arg weed_period)" />
+      <arg name="weed_spawn_probability" value="$(arg weed_spawn_probability)" />
+      <arg name="weed_spawn_radius" value="$(arg weed_spawn_radius)" />
     </include>
   </group>
 

@@ -9,3 +9,6 @@ int32 exit_code
 float64 wall_time
 float64 plan_cost
 string message
+# seconds from the planner's start to the plan returned (the best within the limit), and how many plans it wrote
+float64 best_plan_time
+int32 plans_found

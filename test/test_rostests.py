@@ -20,4 +20,5 @@ def test_rostest(test_file, tmp_path):
                           text=True, timeout=1500)
     tail = proc.stdout[-8000:]
     assert proc.returncode == 0, f"rostest {test_file.name} failed (exit {proc.returncode}):\n{tail}"
-    assert "FAILURE" not in proc.stdout.split("SUMMARY")[-1], tail
+    summary = proc.stdout.split("SUMMARY")[-1]
+    assert "RESULT: SUCCESS" in summary, f"rostest {test_file.name} did not report success:\n{tail}"

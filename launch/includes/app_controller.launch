@@ -24,7 +24,7 @@
     <param name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="max_replans" value="$(arg max_replans)" />
     <param name="wait_for_applicable" value="$(arg wait_for_applicable)" />
-    <param name="time_scale" value="$(arg time_scale)" />
+    <param name="time_scale" value="$(arg time_scale)" type="str" />
     <param name="report_path" value="$(arg report_path)" />
     <param name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
   </node>

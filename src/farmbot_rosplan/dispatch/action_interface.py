@@ -35,6 +35,8 @@ class ActionOutcome:
     success: bool
     reason: str = ""
     updates: Tuple[Tuple[UpdateKind, KnowledgeItem], ...] = ()
+    #: reported in the success feedback's ``information`` (e.g. device_seconds, weeds_found)
+    info: Tuple[Tuple[str, str], ...] = ()
 
 
 class ActionInterface(abc.ABC):
@@ -73,7 +75,7 @@ class ActionInterface(abc.ABC):
         if outcome.success:
             log.info("action %s succeeded", action)
             publish_feedback(ActionFeedback(action.action_id, action.plan_id,
-                                            FeedbackStatus.ACTION_SUCCEEDED_TO_GOAL_STATE))
+                                            FeedbackStatus.ACTION_SUCCEEDED_TO_GOAL_STATE, tuple(outcome.info)))
         else:
             log.warning("action %s failed: %s", action, outcome.reason)
             publish_feedback(ActionFeedback(action.action_id, action.plan_id, FeedbackStatus.ACTION_FAILED,

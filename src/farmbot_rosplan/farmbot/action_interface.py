@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import re
+import time
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -129,6 +130,7 @@ class FarmbotActionInterface(ActionInterface):
         if name in NO_DEVICE_COMMAND:
             return ActionOutcome(True)
         args = self._typed_args(action, kb)
+        wall0, clock0 = time.monotonic(), self._device_clock(fresh=False)
         try:
             updates = getattr(self, f"_do_{name}")(args, kb) or ()
         except ActionFailed as err:
@@ -137,7 +139,28 @@ class FarmbotActionInterface(ActionInterface):
             if "Emergency locked" in str(err) or "Device is locked" in str(err):
                 return ActionOutcome(False, f"{_show(action)}: e-stop: {err}")
             return ActionOutcome(False, f"{_show(action)}: {err}")
-        return ActionOutcome(True, "", tuple(updates))
+        return ActionOutcome(True, "", tuple(updates), self._timing(name, wall0, clock0, updates))
+
+    def _device_clock(self, fresh: bool) -> Optional[float]:
+        """The simulated device's clock (status ``sim.clock``); None for a real FarmBot."""
+        try:
+            status = self.client.read_status() if fresh else self.client.status()
+        except DeviceError:
+            return None
+        clock = ((status or {}).get("sim") or {}).get("clock")
+        return float(clock) if clock is not None else None
+
+    def _timing(self, name: str, wall0: float, clock0: Optional[float], updates) -> Tuple[Tuple[str, str], ...]:
+        """How long the action took on the device: the simulator's clock, else wall time (a real FarmBot)."""
+        wall = time.monotonic() - wall0
+        clock1 = self._device_clock(fresh=True) if clock0 is not None else None
+        device = clock1 - clock0 if clock1 is not None else wall
+        info = [("device_seconds", f"{max(0.0, device):.3f}"), ("wall_seconds", f"{wall:.4f}")]
+        if name == "detect_weed":
+            found = sum(1 for kind, item in updates
+                        if kind == UpdateKind.ADD_KNOWLEDGE and item.name == "weed-at")
+            info.append(("weeds_found", str(found)))
+        return tuple(info)
 
     def _typed_args(self, action, kb) -> "Args":
         try:
@@ -285,7 +308,8 @@ class FarmbotActionInterface(ActionInterface):
                 updates.append((UpdateKind.ADD_KNOWLEDGE, self._fact("one-less", f"weeds{n}", f"weeds{n - 1}")))
             updates += [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", plant, "")),
                         (UpdateKind.ADD_KNOWLEDGE, self._fact("weeds-left", plant, f"weeds{k}"))]
-        updates += self._distances(new_positions, kb)
+        # positions removed by the cleanup above get no distances
+        updates += self._distances(new_positions, kb, exclude={item.name for _, item in cleanup})
         return updates
 
     def _do_remove_weed(self, args: "Args", kb) -> List:
@@ -340,7 +364,7 @@ class FarmbotActionInterface(ActionInterface):
         return KnowledgeItem(ItemKind.FACT, name=predicate,
                              values=tuple(zip(self._keys(predicate, len(args)), args)))
 
-    def _distances(self, new_positions: Sequence[str], kb) -> List:
+    def _distances(self, new_positions: Sequence[str], kb, exclude=frozenset()) -> List:
         """(move-distance a b) both ways between each new weed position and
         every position of the KB, when the domain has that function."""
         if not new_positions or not self._has_function("move-distance", kb):
@@ -350,7 +374,7 @@ class FarmbotActionInterface(ActionInterface):
                      for i in kb.instances("position", include_constants=True)]
         except TypeError:
             known = list(kb.instances("position"))
-        known = sorted(set(known) | set(new_positions))
+        known = sorted((set(known) - set(exclude)) | set(new_positions))
         metric = getattr(self.garden, "distance_metric", "euclidean")
         keys = self._function_keys("move-distance")
         out = []

@@ -81,7 +81,7 @@ class NodeConfig:
                 max_replans=int(rospy.get_param("~max_replans", 2)),
                 wait_for_applicable=float(rospy.get_param("~wait_for_applicable", 0.0)),
             ),
-            time_scale=float(rospy.get_param("~time_scale", 1.0)),
+            time_scale=float(str(rospy.get_param("~time_scale", 1.0))),
             report_path=str(rospy.get_param("~report_path", "")),
             shutdown_on_finish=bool(rospy.get_param("~shutdown_on_finish", True)),
             service_timeout=float(rospy.get_param("~service_timeout", 60.0)),
@@ -160,7 +160,7 @@ class RosPlanning:
         cost = last = None
         if status is not None and status.plan_found:
             cost = None if math.isnan(status.plan_cost) else status.plan_cost
-            last = getattr(status, "best_plan_time", None)
+            last = status.best_plan_time if not math.isnan(status.best_plan_time) else None
         return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
                            cost=cost, last_plan_time=last)
 
@@ -208,7 +208,7 @@ class RosDispatch:
         try:
             device = float(info["device_seconds"])
         except (KeyError, ValueError):
-            device = wall * self._time_scale
+            device = wall * self._time_scale if math.isfinite(self._time_scale) else wall
         rec = ActionRecord(fb.action_id, msg.name, tuple(kv.value for kv in msg.parameters), wall, device,
                            fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
                            tuple(sorted(info.items())))

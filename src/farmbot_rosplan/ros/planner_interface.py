@@ -72,6 +72,8 @@ class PlanningOutcome:
     wall_time: float = 0.0
     cost: Optional[float] = None
     planner: str = ""
+    best_plan_time: float = math.nan
+    plans_found: int = 0
 
 
 def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
@@ -104,7 +106,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         (Path(config.data_path) / "plan.pddl").write_text(text)
     cost = best.cost
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
-                           cost, planner.name)
+                           cost, planner.name, best.time, len(result.plans))
 
 
 class PlannerInterfaceNode:
@@ -158,7 +160,8 @@ class PlannerInterfaceNode:
         self.status_pub.publish(fm.PlannerStatus(
             planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
             exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
-            plan_cost=o.cost if o.cost is not None else math.nan, message=o.message))
+            plan_cost=o.cost if o.cost is not None else math.nan, message=o.message,
+            best_plan_time=o.best_plan_time, plans_found=o.plans_found))
 
     def _request_config(self, req) -> PlannerConfig:
         c = self.config

@@ -1,0 +1,68 @@
+"""Clustered, stacked bar plots of the simulation experiment (thesis Figs 35 and 36).
+
+One figure per garden: a cluster per domain/planner pair, a bar per
+repetition, stacked: cost (move actions), the rest of dispatching and
+execution, planner time, other time.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Dict, List
+
+STACK = (("move", "Cost (move actions)", "#ff7f0e"), ("rest", "Execution time (excl. cost)", "#1f77b4"),
+         ("planner_time", "Time taken by planner", "#2ca02c"), ("other", "Other time", "#d62728"))
+
+
+def _rows(csv_path: Path) -> List[Dict]:
+    if not csv_path.exists():
+        return []
+    with open(csv_path, newline="") as f:
+        return [r for r in csv.DictReader(f) if r.get("total_time")]
+
+
+def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = _rows(csv_path)
+    written: List[Path] = []
+    for figno, garden in ((35, "small"), (36, "large")):
+        mine = [r for r in rows if r["garden"] == garden]
+        extra = sorted({r["garden"] for r in rows} - {"small", "large"})
+        if not mine:
+            continue
+        pairs = list(dict.fromkeys((r["domain"], r["planner"]) for r in mine))
+        fig, ax = plt.subplots(figsize=(max(6, 2.2 * len(pairs)), 5))
+        x = 0.0
+        ticks, labels = [], []
+        for domain, planner in pairs:
+            reps = sorted((r for r in mine if (r["domain"], r["planner"]) == (domain, planner)),
+                          key=lambda r: int(r["repetition"]))
+            start = x
+            for r in reps:
+                bottom = 0.0
+                for key, label, color in STACK:
+                    value = float(r.get(key) or 0.0)
+                    ax.bar(x, value, bottom=bottom, color=color, width=0.8,
+                           label=label if (domain, planner) == pairs[0] and r is reps[0] else None)
+                    bottom += value
+                x += 1
+            ticks.append((start + x - 1) / 2)
+            labels.append(f"{planner}\n({domain})")
+            x += 1
+        ax.set_xticks(ticks)
+        ax.set_xticklabels(labels)
+        ax.set_ylabel("total time (s; execution in simulated s)")
+        n = len(pairs and mine)
+        ax.set_title(f"Fig. {figno}: simulation on the {garden} garden ({n} runs)")
+        ax.legend(loc="upper right", fontsize="small")
+        fig.tight_layout()
+        for ext in ("png", "svg"):
+            path = out / f"fig{figno}_simulation_{garden}.{ext}"
+            fig.savefig(path)
+            written.append(path)
+        plt.close(fig)
+        del extra
+    return written
