@@ -9,7 +9,7 @@ from farmbot_rosplan.dispatch import (ActionFeedback, ActionInterface, ActionOut
 from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
 from farmbot_rosplan.paths import PDDL_DIR
-from farmbot_rosplan.pddl.plan import Plan, PlanAction
+from farmbot_rosplan.pddl.plan import Plan
 
 SCENARIO2_PLAN = [
     ("move", "home", "weederpos"), ("put_down_tool", "weederpos", "weeder", "weederrack"),

@@ -16,7 +16,7 @@ from farmbot_rosplan.paths import PDDL_DIR
 pytest.importorskip("rospy")
 
 from farmbot_rosplan.ros.planner_interface import PlannerConfig, run_planner  # noqa: E402
-from farmbot_rosplan.ros.problem_interface import ProblemGenerator  # noqa: E402
+from farmbot_rosplan.kb.problem import ProblemGenerator  # noqa: E402
 
 COST_PROBLEM = """(define (problem water1) (:domain classical-domain-farmbot-plan-metric)
   (:objects home pos1 - position a - plant)

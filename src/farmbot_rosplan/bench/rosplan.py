@@ -105,7 +105,7 @@ def bench_kb(procs: Processes, facts: int, samples: int, workdir: Path) -> Dict[
     """KB with ``facts`` facts over the cost domain (4 facts per position/plant pair)."""
     import rospy
     from farmbot_rosplan import srv as fs
-    from farmbot_rosplan.kb import ItemKind, KnowledgeItem, UpdateKind, fact, instance
+    from farmbot_rosplan.kb import UpdateKind, fact, instance
 
     n = max(1, facts // 4)
     kb = procs.node("rosplan_knowledge_base", "rosplan_knowledge_base", domain_path=paths.domain_path("cost"))

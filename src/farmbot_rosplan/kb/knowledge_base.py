@@ -19,10 +19,10 @@ from __future__ import annotations
 import logging
 import re
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import KnowledgeError
-from farmbot_rosplan.kb.items import (AssignOp, ItemKind, KnowledgeItem, QueryResult, UpdateKind)
+from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
 from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Operator, Problem, TypedName
 
 log = logging.getLogger(__name__)
@@ -206,7 +206,6 @@ class KnowledgeBase:
     def metric(self) -> Optional[KnowledgeItem]:
         if self._state.metric is None:
             return None
-        from farmbot_rosplan.kb.items import Expression
         direction, term = self._state.metric
         return KnowledgeItem(ItemKind.EXPRESSION, optimization=direction,
                              expression=Expression.function(term.name, term.args))

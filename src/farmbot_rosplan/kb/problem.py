@@ -43,3 +43,24 @@ def generate_problem_text(kb: KnowledgeBase, name: str = "task") -> str:
     """The KB's state as PDDL text (the writer of farmbot_rosplan.pddl)."""
     from farmbot_rosplan.pddl.writer import format_problem
     return format_problem(kb.to_problem(name), kb.domain)
+
+
+class ProblemGenerator:
+    """Writes the KB's state as a problem, through the calls KnowledgeServiceClient offers
+    (instances, propositions, functions, goals, metric); the in-process KnowledgeBase offers them too."""
+
+    def __init__(self, domain, kb, name: str = "task"):
+        self.domain, self.kb, self.name = domain, kb, name
+
+    def generate(self) -> str:
+        from farmbot_rosplan.pddl.writer import format_problem
+        # GetInstanceService gives names only: ask type by type, then keep the KB's order
+        types = {t.name.lower() for t in self.domain.types} | {t.type.lower() for t in self.domain.types} | {"object"}
+        type_of = {}
+        for type_name in sorted(types):
+            for obj in self.kb.instances(type_name, include_constants=False, include_subtypes=False):
+                type_of[obj] = type_name
+        instances = [(obj, type_of[obj]) for obj in self.kb.instances("", include_constants=False) if obj in type_of]
+        problem = problem_from_state(self.domain, instances, self.kb.propositions(), self.kb.functions(),
+                                     self.kb.goals(), self.kb.metric(), self.name)
+        return format_problem(problem, self.domain)

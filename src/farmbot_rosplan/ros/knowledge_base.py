@@ -27,7 +27,7 @@ from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, KnowledgeError
-from farmbot_rosplan.kb import KnowledgeBase, UpdateKind
+from farmbot_rosplan.kb import KnowledgeBase
 from farmbot_rosplan.msg import StatusUpdate
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import caller_of, guarded, param, route_logging_to_rosout

@@ -22,7 +22,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.kb.problem import problem_from_state
+from farmbot_rosplan.kb.problem import ProblemGenerator
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
@@ -39,26 +39,6 @@ class ProblemInterfaceConfig:
         return ProblemInterfaceConfig(param("domain_path", ""), param("problem_path", "/tmp/problem.pddl"),
                                       param("knowledge_base", "rosplan_knowledge_base"),
                                       param("problem_name", "task"))
-
-
-class ProblemGenerator:
-    """Reads the KB through its services and writes a problem (no rospy.Service here)."""
-
-    def __init__(self, domain, kb: KnowledgeServiceClient, name: str = "task"):
-        self.domain, self.kb, self.name = domain, kb, name
-
-    def generate(self) -> str:
-        from farmbot_rosplan.pddl.writer import format_problem
-        # GetInstanceService gives names only: ask type by type, then keep the KB's order
-        types = {t.name.lower() for t in self.domain.types} | {t.type.lower() for t in self.domain.types} | {"object"}
-        type_of = {}
-        for type_name in sorted(types):
-            for obj in self.kb.instances(type_name, include_constants=False, include_subtypes=False):
-                type_of[obj] = type_name
-        instances = [(obj, type_of[obj]) for obj in self.kb.instances("", include_constants=False) if obj in type_of]
-        problem = problem_from_state(self.domain, instances, self.kb.propositions(), self.kb.functions(),
-                                     self.kb.goals(), self.kb.metric(), self.name)
-        return format_problem(problem, self.domain)
 
 
 class ProblemInterfaceNode:
