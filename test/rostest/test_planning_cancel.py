@@ -26,12 +26,24 @@ class Cancel(unittest.TestCase):
         cls.enabled = threading.Event()
         rospy.Subscriber("/rosplan_plan_dispatcher/action_feedback", ActionFeedback, cls._on_feedback)
 
+    running = set()     # (plan_id, action_id) enabled and not yet finished
+    lock = threading.Lock()
+
     @classmethod
     def _on_feedback(cls, msg):
-        if msg.status == ActionFeedback.ACTION_ENABLED:
-            cls.enabled.set()
+        with cls.lock:
+            if msg.status == ActionFeedback.ACTION_ENABLED:
+                cls.running.add((msg.plan_id, msg.action_id))
+                cls.enabled.set()
+            elif msg.status in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
+                cls.running.discard((msg.plan_id, msg.action_id))
 
     def plan(self):
+        # a cancelled dispatch leaves its current action running: let it finish before the reset
+        deadline = rospy.Time.now() + rospy.Duration(60)
+        while self.running and rospy.Time.now() < deadline:
+            rospy.sleep(0.1)
+        self.assertFalse(self.running, "an action of the previous dispatch never finished")
         code, out = rosservice("/rosplan_knowledge_base/reset")
         self.assertTrue(out["success"], out)
         for service in ("/rosplan_problem_interface/problem_generation_server",
