@@ -177,6 +177,12 @@ def test_matching_is_positional_and_case_insensitive_with_wildcards(kb):
     assert not kb.query([fact("plant-at", "pos2", "")]).all_true
 
 
+def test_querying_an_unknown_predicate_is_false_and_logged(kb, caplog):
+    result = kb.query([fact("growing", "rose")])
+    assert not result.all_true and result.false_items == (fact("growing", "rose"),)
+    assert "unknown predicate 'growing'" in caplog.text
+
+
 def test_adding_an_existing_fact_is_a_no_op(kb):
     before = kb.propositions()
     kb.update(ADD, fact("at", "home"))

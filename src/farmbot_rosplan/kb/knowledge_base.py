@@ -233,6 +233,9 @@ class KnowledgeBase:
         if item.kind == ItemKind.FACT:
             if not item.name:
                 return any(not neg for table in self._state.facts.values() for neg in table.values())
+            if item.name not in self._predicates:
+                # ROSPlan answers false; say why in the log, since the response has no room for it
+                log.warning("query of unknown predicate %r: false", item.name)
             table = self._state.facts.get(item.name, {})
             positive = self._any_match(table, item.args, want=lambda neg: not neg)
             return (not positive) if item.negated else positive
