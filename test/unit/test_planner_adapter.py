@@ -134,13 +134,15 @@ def test_the_time_limit_stops_a_planner_without_a_plan(tmp_path):
     assert "time limit of 1 s" in result.message
 
 
-def test_a_planner_that_ignores_sigterm_is_killed(tmp_path):
-    planner = stub(tmp_path, """
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        while True:
-            time.sleep(1)
-    """)
-    result = planner.solve(DOMAIN, PROBLEM, time_limit=1.0)
+class ShellStub(StubPlanner):
+    def command(self, domain, problem, workdir, time_limit):
+        return ["/bin/sh", "-c", self.script]
+
+
+def test_a_planner_that_ignores_sigterm_is_killed():
+    # A shell starts in milliseconds, so SIGTERM is ignored long before the limit; `sleep` inherits that.
+    planner = ShellStub("trap '' TERM; while :; do sleep 1; done")
+    result = planner.solve(DOMAIN, PROBLEM, time_limit=2.0)
     assert result.status is PlanStatus.TIMEOUT
     assert result.exit_code == -signal.SIGKILL
 
@@ -153,10 +155,10 @@ def test_plans_written_before_the_time_limit_are_returned(tmp_path):
         plan(2, {DETOUR!r})
         time.sleep(600)
     """)
-    result = planner.solve(DOMAIN, PROBLEM, time_limit=5.0)
+    result = planner.solve(DOMAIN, PROBLEM, time_limit=8.0)  # generous: the stub only has to start
     assert result.status is PlanStatus.SOLVED
     assert result.exit_code == -signal.SIGTERM
-    assert "stopped at the time limit" in result.message
+    assert "stopped at the time limit of 8 s" in result.message
     assert [p.cost for p in result.plans] == [100.0, 2.0]
 
 

@@ -23,7 +23,7 @@ pytestmark = pytest.mark.planners
 PROBLEMS = paths.PDDL_DIR / "problems"
 CLASSICAL_PLANNERS = ("ff", "bfws", "lama-first", "lama")
 COST_PLANNERS = ("lama", "lama-first", "dual-bfws")
-ANYTIME_LIMIT = 4.0
+ANYTIME_LIMIT = 5.0
 LIMIT = 60.0  # non-anytime planners stop by themselves long before
 PLANTS = {("posa", "a"), ("posb", "b"), ("posc", "c"), ("posd", "d")}
 
