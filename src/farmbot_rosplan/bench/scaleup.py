@@ -29,6 +29,7 @@ import os
 import re
 import tempfile
 import uuid
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
@@ -472,21 +473,30 @@ def run_benchmark(jobs: Sequence[Job], store: ResultStore, client, *,
     from tqdm import tqdm
 
     done = store.prepare(rerun)
-    todo = [job for job in jobs if job.key not in done]
+    todo = deque(job for job in jobs if job.key not in done)
     skipped = len(jobs) - len(todo)
     pending: Dict[object, Tuple[Job, int]] = {}
+    completed = as_completed()
 
-    def submit(job: Job, attempt: int):
+    def submit(job: Job, attempt: int) -> None:
         key = f"bench-{job.label().replace('/', '-')}-{uuid.uuid4().hex[:8]}"
         future = client.submit(job_fn, job, key=key, retries=retries, pure=False)
         pending[future] = (job, attempt)
-        return future
+        completed.add(future)
+
+    def fill() -> None:
+        # No more jobs in flight than worker threads: a job is handed to a worker only when the
+        # worker can start it, so a worker that dies loses only the job it was running (Dask
+        # would otherwise assign small groups of tasks to workers ahead of time).
+        capacity = max(1, sum(client.nthreads().values()))
+        while todo and len(pending) < capacity:
+            submit(todo.popleft(), 0)
 
     ran = failed = resubmitted = 0
-    futures = [submit(job, 0) for job in todo]
-    completed = as_completed(futures)
-    bar = tqdm(total=len(todo), desc="bench_planners", unit="run", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(total=len(todo), desc="bench_planners", unit="run", disable=not progress or not todo,
+               dynamic_ncols=True)
     try:
+        fill()
         for future in completed:
             job, attempt = pending.pop(future)
             if future.status == "finished":
@@ -495,9 +505,9 @@ def run_benchmark(jobs: Sequence[Job], store: ResultStore, client, *,
                 error = future.exception()
                 if isinstance(error, KilledWorker) and attempt < resubmits:
                     log.warning("%s: its worker died; resubmitting (attempt %d)", job.label(), attempt + 2)
-                    completed.add(submit(job, attempt + 1))
-                    resubmitted += 1
                     future.release()
+                    submit(job, attempt + 1)
+                    resubmitted += 1
                     continue
                 failed += 1
                 outcome = failed_outcome(job, f"job failed: {type(error).__name__}: {error}")
@@ -507,6 +517,7 @@ def run_benchmark(jobs: Sequence[Job], store: ResultStore, client, *,
             ran += 1
             bar.set_postfix_str(f"{job.label()} {outcome.run.status}", refresh=False)
             bar.update(1)
+            fill()
     except BaseException:
         client.cancel(list(pending))
         raise
@@ -528,5 +539,6 @@ def dask_client(scheduler: Optional[str] = None, workers: int = 2):
     if workers < 1:
         raise BenchmarkError(f"--workers must be at least 1, not {workers}")
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
         yield client
