@@ -176,6 +176,10 @@ TINY = ["--sizes", "1,2", "--repetitions", "1", "--time-limit", "5", "--classica
         "--no-progress"]
 
 
+# Generous bounds on the cluster tests: a hang fails the test instead of blocking the suite.
+CLUSTER_TIMEOUT = pytest.mark.timeout(900)
+
+
 @pytest.fixture(scope="module")
 def local_bench(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
@@ -189,6 +193,7 @@ def read_csv(path):
         return list(csv.DictReader(handle))
 
 
+@CLUSTER_TIMEOUT
 def test_local_cluster_run_writes_one_row_per_run(local_bench):
     out, _, code = local_bench
     assert code == 0
@@ -240,6 +245,7 @@ def test_a_second_run_adds_nothing_and_runs_nothing(local_bench, capsys, monkeyp
     assert ((out / "runs.csv").read_bytes(), (out / "plans.csv").read_bytes()) == before
 
 
+@CLUSTER_TIMEOUT
 def test_an_interrupted_run_resumes_with_the_missing_runs_only(local_bench, tmp_path, capsys):
     out, argv, _ = local_bench
     copy = tmp_path / "copy"
@@ -306,6 +312,7 @@ def external_cluster(tmp_path):
             stop(proc)
 
 
+@CLUSTER_TIMEOUT
 def test_external_scheduler_started_with_dask_commands(external_cluster, tmp_path, capsys):
     address, workers = external_cluster
     out = tmp_path / "ext"
@@ -344,6 +351,7 @@ def jobs_for_retry():
     return BenchConfig((("ff", "classical"),), (1, 2), ("block",), 2, 5.0, 60.0).jobs()
 
 
+@CLUSTER_TIMEOUT
 @pytest.mark.parametrize("allowed_failures, resubmitted", [(3, 0), (0, 1)])
 def test_a_job_whose_worker_dies_is_retried(tmp_path, allowed_failures, resubmitted):
     """allowed-failures 3 (Dask's default): the scheduler reruns the job itself; 0: the scheduler gives
@@ -355,6 +363,7 @@ def test_a_job_whose_worker_dies_is_retried(tmp_path, allowed_failures, resubmit
         with dask_client(None, 2) as client:
             summary = run_benchmark(jobs_for_retry(), store, client, progress=False,
                                     job_fn=functools.partial(kill_worker_once, str(marker), victim))
+            client.wait_for_workers(2, timeout=300)  # the nanny brings the dead worker back
     assert marker.exists(), "the victim job never ran"
     dead = marker.read_text()
     runs = {r.key: r for r in store.runs()}

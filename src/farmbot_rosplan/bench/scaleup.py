@@ -20,6 +20,7 @@ job that still ends in ``KilledWorker``.
 """
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import csv
 import dataclasses
@@ -53,6 +54,9 @@ THESIS_PLANNERS: Tuple[str, ...] = ("ff", "bfws", "lama", "dual-bfws")
 #: The layout generators of section V-A (block is the thesis's "approach two").
 LAYOUTS: Tuple[str, ...] = ("block", "row")
 DOMAINS: Tuple[str, ...] = ("classical", "cost")
+
+#: Seconds the embedded cluster has to shut down.
+CLOSE_TIMEOUT = 60.0
 
 RUNS_CSV = "runs.csv"
 PLANS_CSV = "plans.csv"
@@ -538,7 +542,15 @@ def dask_client(scheduler: Optional[str] = None, workers: int = 2):
         return
     if workers < 1:
         raise BenchmarkError(f"--workers must be at least 1, not {workers}")
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as client:
-        yield client
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+    try:
+        with Client(cluster) as client:
+            yield client
+    finally:
+        # Bounded: closing while a nanny restarts a dead worker can otherwise wait forever.
+        try:
+            cluster.close(timeout=CLOSE_TIMEOUT)
+        except (TimeoutError, asyncio.TimeoutError):
+            log.warning("the local Dask cluster did not close within %g s; its processes end with this one",
+                        CLOSE_TIMEOUT)
