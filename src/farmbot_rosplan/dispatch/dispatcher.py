@@ -164,7 +164,7 @@ class SimpleDispatcher:
                                                          (("reason", "false: " + ", ".join(false)),)))
                     return stop(DispatchStatus.PRECONDITION_FALSE,
                                 f"preconditions of {action} do not hold: {', '.join(false)}", action)
-            log.info("dispatching %s", action)
+            log.debug("dispatching %s", action)   # per action: rosout costs more than the dispatch itself
             self.publish_action(action)
             feedback = self._wait(action)
             if feedback is None:
