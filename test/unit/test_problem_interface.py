@@ -113,3 +113,17 @@ def test_an_unknown_adapter_name(tmp_path):
     config = PlannerConfig(planner="popf", domain_path="d", problem_path="p")
     outcome = run_planner(config, None)
     assert outcome.status == "not-installed" and "popf" in outcome.message
+
+
+def test_a_problem_file_newer_than_the_last_message_wins(tmp_path):
+    import os
+    from farmbot_rosplan.ros.planner_interface import NoProblem, problem_from_topic
+    path = tmp_path / "problem.pddl"
+    assert problem_from_topic("(old message)", 1000.0, str(path)) == "(old message)"   # no file
+    path.write_text("(new problem)")
+    os.utime(path, (2000.0, 2000.0))
+    assert problem_from_topic("(old message)", 1000.0, str(path)) is None              # plan the file
+    assert problem_from_topic("(new message)", 3000.0, str(path)) == "(new message)"
+    with pytest.raises(NoProblem, match="problem_generation_server"):
+        problem_from_topic(None, 3000.0, str(path))          # a file older than the node: never used
+    assert problem_from_topic(None, 1500.0, str(path)) is None

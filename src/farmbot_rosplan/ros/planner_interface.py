@@ -109,11 +109,34 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
                            cost, planner.name, best.time, len(result.plans))
 
 
+class NoProblem(FarmbotRosplanError):
+    """use_problem_topic is set but neither a message nor a newer problem file is there."""
+
+
+def problem_from_topic(text: Optional[str], since: float, problem_path: str) -> Optional[str]:
+    """The topic's problem to plan, or None to plan the file at ``problem_path`` as it is.
+
+    ``since``: when the last message came (when the node started, if none came).
+    problem_generation_server writes the file before it answers, but its latched
+    message may reach this node after a quick client has already asked for a plan:
+    a file newer than the last message is the newer problem (ROSPlan plans the
+    stale message then). An older file (say from an earlier session) is never used.
+    """
+    path = Path(problem_path) if problem_path else None
+    if path is not None and path.is_file() and path.stat().st_mtime > since:
+        return None
+    if text is None:
+        raise NoProblem("no problem received on the problem topic yet: call problem_generation_server first, "
+                        "or set use_problem_topic false")
+    return text
+
+
 class PlannerInterfaceNode:
     def __init__(self, config: PlannerConfig):
         self.config = config
         self.lock = threading.Lock()
         self.problem_text: Optional[str] = None
+        self.problem_received = time.time()   # no message yet: only a file written after this start counts
         self.output_pub = self.status_pub = None
         self.action_server = None
 
@@ -130,16 +153,16 @@ class PlannerInterfaceNode:
                       self.config.planner_command or self.config.planner, self.config.planner_time_limit)
 
     def _on_problem(self, msg: String) -> None:
-        self.problem_text = msg.data
+        self.problem_text, self.problem_received = msg.data, time.time()
 
     def plan(self, config: PlannerConfig) -> PlanningOutcome:
         with self.lock:
             problem_text = None
             if config.use_problem_topic:
-                problem_text = self.problem_text
-                if problem_text is None:
-                    outcome = PlanningOutcome(False, "error", f"no problem received on {config.problem_topic} yet: "
-                                              "call problem_generation_server first, or set use_problem_topic false")
+                try:
+                    problem_text = problem_from_topic(self.problem_text, self.problem_received, config.problem_path)
+                except NoProblem as err:
+                    outcome = PlanningOutcome(False, "error", f"{err} ({config.problem_topic})")
                     self._publish_status(outcome)
                     return outcome
             start = time.monotonic()
