@@ -84,23 +84,24 @@ def plan(size, rep, index, time, cost, valid=True):
     return PlanRow("lama", "cost", "block", size, rep, index, time, cost, 10, valid)
 
 
-def test_improvement_curve_sums_the_excess_of_the_incumbent_plans():
+def test_improvement_curve_sums_what_is_left_to_improve():
     rows = [plan(3, 0, 0, 1.0, 10.0), plan(3, 0, 1, 3.0, 7.0), plan(3, 0, 2, 5.0, 6.0),
-            plan(4, 0, 0, 2.0, 5.0),  # one plan: no excess
-            plan(5, 0, 0, 0.5, 9.0, valid=False), plan(5, 0, 1, 4.0, 8.0)]  # the rejected plan is ignored
+            plan(4, 0, 0, 2.0, 5.0),  # one plan: nothing to improve
+            plan(5, 0, 0, 0.5, 9.0, valid=False), plan(5, 0, 1, 4.0, 8.0),  # the rejected plan is ignored
+            plan(6, 0, 0, 0.5, 4.0), plan(6, 0, 1, 2.0, 4.0)]  # an equal plan is no improvement
     times, excess = plots.improvement_curve(rows)
-    assert times == (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
-    assert excess == (0.0, 4.0, 4.0, 1.0, 1.0, 0.0)
+    assert times == (0.0, 3.0, 5.0)
+    assert excess == (4.0, 1.0, 0.0)
     marks = plots.milestones(times, excess)
     assert marks == {0.1: 5.0, 0.01: 5.0, 0.0: 5.0}
 
 
 def test_improvement_curve_averages_over_repetitions():
     rows = [plan(3, 0, 0, 1.0, 10.0), plan(3, 0, 1, 2.0, 6.0),
-            plan(3, 1, 0, 1.5, 10.0), plan(3, 1, 1, 2.5, 6.0)]
+            plan(3, 1, 0, 1.5, 10.0), plan(3, 1, 1, 2.5, 6.0), plan(3, 1, 2, 4.0, 5.0)]
     times, excess = plots.improvement_curve(rows)
-    assert times == (0.0, 1.0, 1.5, 2.0, 2.5)
-    assert excess == (0.0, 2.0, 4.0, 2.0, 0.0)
+    assert times == (0.0, 2.0, 2.5, 4.0)
+    assert excess == (4.5, 2.5, 0.5, 0.0)
 
 
 def test_milestones_wait_until_the_excess_stays_low():

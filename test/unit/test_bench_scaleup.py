@@ -104,6 +104,14 @@ def test_outcome_takes_the_first_plan_and_the_best_valid_one():
     assert [(p.index, p.cost, p.valid) for p in outcome.plans] == [(0, 12.0, True), (1, 9.0, True), (2, 8.0, False)]
 
 
+def test_outcome_when_val_rejects_every_plan():
+    job = Job("ff", "classical", "block", 3, 0, 10.0)
+    result = PlanResult("ff", PlanStatus.SOLVED, (found(0.5, 12.0, 9, False), found(0.7, 11.0, 9, False)),
+                        0, 1.0, "VAL rejected 2 of 2 plan(s)")
+    run = outcome_from_result(job, result).run
+    assert (run.val_valid, run.time_last, run.cost_last, run.n_plans) == (False, 0.7, 11.0, 2)
+
+
 def test_outcome_of_a_run_without_plans():
     job = Job("ff", "classical", "row", 2, 0, 5.0)
     result = PlanResult("ff", PlanStatus.TIMEOUT, (), -15, 5.0, "ff: no plan within the time limit of 5 s")

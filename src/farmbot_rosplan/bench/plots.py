@@ -7,11 +7,12 @@ band of one standard deviation where there is more than one repetition.
 Figures 11-25 use one layout (block, the thesis's choice, when present);
 Fig. 8 compares the layouts.
 
-Figures 24 and 25 plot the *excess cost over time*: at each time t, for each
-run, the cost of the best plan found by t minus the cost of that run's last
-plan, summed over all sizes and averaged over repetitions (runs with no plan
-yet by t do not count). It falls to zero at the last improvement of any run:
-the time after which a longer limit buys nothing.
+Figures 24 and 25 plot the *improvement still to come* over time: at each
+time t, for each run, the cost of the best plan found by t (the first plan's
+cost until then) minus the cost of that run's last plan, summed over all
+sizes and averaged over repetitions. It starts at the total improvement
+(Fig. 15 summed) and falls to zero at the last improvement of any run: the
+time after which a longer limit buys nothing.
 
 Plots use matplotlib's object API (``Figure``, rendered by Agg for PNG),
 never pyplot's global state.
@@ -154,37 +155,36 @@ def select(runs: Iterable[RunRow], series: Series, layout: Optional[str]) -> Lis
 
 
 def improvement_curve(plans: Iterable[PlanRow]) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
-    """Times and the excess cost at each (a step function, holding from each time on).
+    """Times and the improvement still to come at each (a step function, holding from each time on).
 
-    For each run: the best cost found by t minus the run's final best cost;
-    summed over runs, divided by the number of repetitions. Plans without a
-    cost or rejected by VAL do not count.
+    For each run: the best cost found by t (the first plan's cost before any
+    plan) minus the run's final best cost; summed over runs, divided by the
+    number of repetitions. Plans without a cost or rejected by VAL do not count.
     """
     by_run: Dict[tuple, List[PlanRow]] = defaultdict(list)
     for plan in plans:
         if plan.cost is not None and plan.valid is not False:
             by_run[plan.key].append(plan)
     repetitions = len({key[4] for key in by_run}) or 1
+    start = 0.0
     events: Dict[float, float] = defaultdict(float)
     for run_plans in by_run.values():
         run_plans.sort(key=lambda p: (p.time, p.index))
-        final = min(p.cost for p in run_plans)
-        best = None
-        for plan in run_plans:
-            if best is None:
-                events[plan.time] += plan.cost - final
-                best = plan.cost
-            elif plan.cost < best:
+        best = run_plans[0].cost
+        start += best - min(p.cost for p in run_plans)
+        for plan in run_plans[1:]:
+            if plan.cost < best:
                 events[plan.time] -= best - plan.cost
                 best = plan.cost
-    times, excess, total = [0.0], [0.0], 0.0
+    times, excess, total = [0.0], [start / repetitions], start
     for t in sorted(events):
         total += events[t]
+        value = total / repetitions
         if t == 0.0:
-            excess[0] = total / repetitions
+            excess[0] = value
         else:
             times.append(t)
-            excess.append(total / repetitions)
+            excess.append(value)
     # Float sums of the deltas may leave a residue where the true value is 0.
     excess = [0.0 if abs(e) < 1e-9 else e for e in excess]
     return tuple(times), tuple(excess)
@@ -307,17 +307,16 @@ def _plot_improvement(runs, plans, layout, out, written, skipped) -> None:
         return
     limit = max((r.time_limit for r in runs if (r.planner, r.domain) in chosen), default=None)
     for stem, log_x in zip(IMPROVEMENT_FIGURES, (False, True)):
-        fig, ax = _new_figure(f"Fig. {24 + log_x}: excess cost over time ({layout} layout)",
+        fig, ax = _new_figure(f"Fig. {24 + log_x}: improvement still to come ({layout} layout)",
                               "time since the planner started (s" + (", log scale)" if log_x else ")"),
-                              "summed cost above the last plan")
+                              "summed cost above the last plans")
         for s, times, excess in curves:
             xs, ys = list(times), list(excess)
             if limit is not None and xs[-1] < limit:
                 xs.append(limit)
                 ys.append(ys[-1])
-            if log_x:
-                pairs = [(x, y) for x, y in zip(xs, ys) if x > 0]
-                xs, ys = [x for x, _ in pairs], [y for _, y in pairs]
+            if log_x:  # time 0 cannot be shown: start every curve at the earliest plan of any
+                xs[0] = min([x for _, times, _ in curves for x in times if x > 0] + [limit or 1.0])
             ax.step(xs, ys, where="post", label=label(s, chosen))
         if log_x:
             ax.set_xscale("log")

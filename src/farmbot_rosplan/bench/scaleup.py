@@ -168,7 +168,8 @@ class RunRow(_CsvRow):
 
     ``*_first`` describe the first plan found, ``*_last`` the last one kept
     (``PlanResult.best``: the cheapest valid plan, the latest among equals,
-    which is the anytime planners' last improvement). Costs are VAL's value on
+    which is the anytime planners' last improvement; the last plan found
+    when VAL rejected them all). Costs are VAL's value on
     the cost domain and the move cost from the layout's distances on the
     classical domain, so that they compare (thesis Fig. 13). ``val_valid`` is
     VAL's verdict on the last plan (empty: not validated).
@@ -228,7 +229,8 @@ def outcome_from_result(job: Job, result, worker: str = "") -> JobOutcome:
             return None
         return found.cost if found.cost is not None else found.move_cost
 
-    first, last = (result.plans[0] if result.plans else None), result.best
+    first = result.plans[0] if result.plans else None
+    last = result.best or (result.plans[-1] if result.plans else None)  # no valid plan: the last, rejected
     verdict = last.validation.valid if last is not None and last.validation is not None else None
     run = RunRow(
         *job.key, job.time_limit, result.status.value, result.exit_code,

@@ -126,6 +126,8 @@ def print_plots(report: plots.PlotReport, out=sys.stdout) -> None:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    import distributed  # noqa: F401  (importing it sets its loggers' levels: quieten them after)
+
     logging.getLogger("distributed").setLevel(logging.WARNING)  # its INFO lines would bury the progress bar
     store = ResultStore(args.out)
     try:
