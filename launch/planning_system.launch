@@ -32,7 +32,9 @@
     <arg name="planner_command" value="$(arg planner_command)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
   </include>
-  <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch" />
+  <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch">
+    <arg name="data_path" value="$(arg data_path)" />
+  </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_plan_dispatcher.launch">
     <arg name="action_timeout" value="$(arg action_timeout)" />
   </include>

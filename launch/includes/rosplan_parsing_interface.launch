@@ -2,8 +2,10 @@
 <!-- The plan parser: planner_output -> complete_plan (parameter keys from the KB's operator details). -->
 <launch>
   <arg name="knowledge_base" default="rosplan_knowledge_base" />
+  <arg name="data_path" default="" />
   <node name="rosplan_parsing_interface" pkg="farmbot_rosplan" type="rosplan_parsing_interface" respawn="false" output="screen">
     <param name="knowledge_base" value="$(arg knowledge_base)" />
     <param name="planner_topic" value="/rosplan_planner_interface/planner_output" />
+    <param name="plan_path" value="$(eval arg('data_path').rstrip('/') + '/plan.pddl' if arg('data_path') else '')" />
   </node>
 </launch>

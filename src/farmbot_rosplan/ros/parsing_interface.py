@@ -4,6 +4,9 @@ Parameters (read once):
   ~knowledge_base  KB node whose domain/operator_details give the parameter names
                    (default rosplan_knowledge_base)
   ~planner_topic   default /rosplan_planner_interface/planner_output
+  ~plan_path       the plan file the planner interface writes (data_path/plan.pddl; "" = none):
+                   parse_plan reads it when it is newer than the last planner_output message
+                   (a quick client can ask to parse before the latched message arrives)
 
 Services: ~parse_plan (std_srvs/Empty; fails with the reason),
           ~parse_plan_from_file (ParsingService, with a trailing message)
@@ -13,6 +16,7 @@ Topics:   ~complete_plan (CompletePlan, latched): action_id 0, 1, ...; parameter
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -34,17 +38,20 @@ from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 class ParsingConfig:
     knowledge_base: str = "rosplan_knowledge_base"
     planner_topic: str = "/rosplan_planner_interface/planner_output"
+    plan_path: str = ""
 
     @staticmethod
     def from_params() -> "ParsingConfig":
         d = ParsingConfig()
-        return ParsingConfig(param("knowledge_base", d.knowledge_base), param("planner_topic", d.planner_topic))
+        return ParsingConfig(param("knowledge_base", d.knowledge_base), param("planner_topic", d.planner_topic),
+                             param("plan_path", d.plan_path))
 
 
 class ParsingInterfaceNode:
     def __init__(self, config: ParsingConfig, kb: KnowledgeServiceClient):
         self.config, self.kb = config, kb
         self.planner_output: Optional[str] = None
+        self.output_received = time.time()    # no message yet: only a plan file written after this start counts
         self.lock = threading.Lock()
         self.pub = None
 
@@ -55,7 +62,14 @@ class ParsingInterfaceNode:
         rospy.Service("~parse_plan_from_file", fs.ParsingService, self.parse_file)
 
     def _on_output(self, msg: String) -> None:
-        self.planner_output = msg.data
+        self.planner_output, self.output_received = msg.data, time.time()
+
+    def latest_output(self):
+        """(text, source) of the newest plan: the plan file if newer than the last message."""
+        path = Path(self.config.plan_path) if self.config.plan_path else None
+        if path is not None and path.is_file() and path.stat().st_mtime > self.output_received:
+            return path.read_text(), str(path)
+        return self.planner_output, self.config.planner_topic
 
     def parse_text(self, text: str, source: str) -> int:
         from farmbot_rosplan.planners.parsers import PlanParseError, parse_plan_file, split_plans
@@ -75,10 +89,11 @@ class ParsingInterfaceNode:
 
     @guarded(None)
     def parse_default(self, req):
-        if self.planner_output is None:
+        text, source = self.latest_output()
+        if text is None:
             raise rospy.ServiceException(f"no planner output received on {self.config.planner_topic} yet: "
                                          "call planning_server first")
-        self.parse_text(self.planner_output, self.config.planner_topic)
+        self.parse_text(text, source)
         return EmptyResponse()
 
     @guarded(lambda reason: fs.ParsingServiceResponse(False, reason))

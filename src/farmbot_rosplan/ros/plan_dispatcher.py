@@ -32,6 +32,10 @@ from farmbot_rosplan.ros.common import await_subscriber, guarded, param, route_l
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 
+#: seconds dispatch_plan waits for a plan still on its way from the parsing interface
+PLAN_GRACE = 3.0
+
+
 @dataclass(frozen=True)
 class DispatcherConfig:
     knowledge_base: str = "rosplan_knowledge_base"
@@ -49,7 +53,7 @@ class PlanDispatcherNode:
     def __init__(self, config: DispatcherConfig, kb: KnowledgeServiceClient):
         self.config, self.kb = config, kb
         self.plan: Optional[Tuple[DispatchAction, ...]] = None
-        self.plan_lock = threading.Lock()
+        self.plan_lock = threading.Condition()
         self.dispatcher: Optional[SimpleDispatcher] = None
         self.action_server = None
 
@@ -78,6 +82,7 @@ class PlanDispatcherNode:
     def _on_plan(self, msg) -> None:
         with self.plan_lock:
             self.plan = tuple(convert.dispatch_from_msg(a) for a in msg.plan)
+            self.plan_lock.notify_all()
         rospy.loginfo("plan received: %d actions", len(msg.plan))
 
     def _on_feedback(self, msg) -> None:
@@ -91,6 +96,8 @@ class PlanDispatcherNode:
 
     def run(self) -> DispatchResult:
         with self.plan_lock:
+            # parse_plan answers before its latched complete_plan reaches us: give it a moment
+            self.plan_lock.wait_for(lambda: self.plan is not None, timeout=PLAN_GRACE)
             plan, self.plan = self.plan, None
         if plan is None:
             return DispatchResult(False, False, DispatchStatus.ERROR,
