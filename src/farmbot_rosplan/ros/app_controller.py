@@ -88,6 +88,28 @@ class NodeConfig:
         )
 
 
+class _Service:
+    """A persistent, thread-safe service proxy; after a failed call the next one reconnects.
+
+    The controller calls a handful of services several times per transition;
+    a new TCP connection per call costs milliseconds each (the "other time")."""
+
+    def __init__(self, name, srv_type):
+        self._name, self._type = name, srv_type
+        self._lock = threading.Lock()
+        self._proxy = rospy.ServiceProxy(name, srv_type, persistent=True)
+
+    def __call__(self, *args, **kwargs):
+        with self._lock:
+            try:
+                return self._proxy(*args, **kwargs)
+            except (rospy.ServiceException, OSError):
+                # Not retried: the call may have taken effect. A broken connection heals next call.
+                self._proxy.close()
+                self._proxy = rospy.ServiceProxy(self._name, self._type, persistent=True)
+                raise
+
+
 def _fact(p: Proposition) -> KnowledgeItem:
     return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=p.predicate,
                          values=[KeyValue(k, v) for k, v in p.parameters])
@@ -97,9 +119,12 @@ class RosKnowledge:
     """KnowledgePort over the KB's query_state and update_array."""
 
     def __init__(self):
-        self._query = rospy.ServiceProxy(f"{KB}/query_state", KnowledgeQueryService, persistent=True)
-        self._update = rospy.ServiceProxy(f"{KB}/update_array", KnowledgeUpdateServiceArray)
-        self._goals = rospy.ServiceProxy(f"{KB}/state/goals", GetAttributeService)
+        # Used from the main thread (goal reasoning) and from the feedback callback
+        # (maintenance checks); the lock keeps set_goals' two calls together.
+        self._lock = threading.Lock()
+        self._query = _Service(f"{KB}/query_state", KnowledgeQueryService)
+        self._update = _Service(f"{KB}/update_array", KnowledgeUpdateServiceArray)
+        self._goals = _Service(f"{KB}/state/goals", GetAttributeService)
 
     def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
         if not props:
@@ -108,9 +133,10 @@ class RosKnowledge:
         return tuple(p for p, ok in zip(props, resp.results) if not ok)
 
     def set_goals(self, props: Sequence[Proposition]) -> None:
-        old = self._goals(predicate_name="").attributes
-        kinds = [3] * len(old) + [1] * len(props)          # REMOVE_GOAL, then ADD_GOAL
-        resp = self._update(update_type=kinds, knowledge=list(old) + [_fact(p) for p in props])
+        with self._lock:
+            old = self._goals(predicate_name="").attributes
+            kinds = [3] * len(old) + [1] * len(props)          # REMOVE_GOAL, then ADD_GOAL
+            resp = self._update(update_type=kinds, knowledge=list(old) + [_fact(p) for p in props])
         if not resp.success:
             raise FarmbotRosplanError(f"the KB refused the goals: {resp.message}")
 
@@ -119,9 +145,10 @@ class RosPlanning:
     """PlanningPort: problem generation, planning and parsing through the ROSPlan nodes."""
 
     def __init__(self):
-        self._problem = rospy.ServiceProxy(f"{PI}/problem_generation_server", Empty)
-        self._plan = rospy.ServiceProxy(f"{PL}/planning_server_params", PlanningService)
-        self._parse = rospy.ServiceProxy(f"{PA}/parse_plan", Empty)
+        self._problem = _Service(f"{PI}/problem_generation_server", Empty)
+        self._plan = _Service(f"{PL}/planning_server_params", PlanningService)
+        self._parse = _Service(f"{PA}/parse_plan", Empty)
+        self._functions = _Service(f"{KB}/state/functions", GetAttributeService)
         self._status: Optional[PlannerStatus] = None
         self._plan_msg: Optional[CompletePlan] = None
         self._cond = threading.Condition()
@@ -139,8 +166,11 @@ class RosPlanning:
             self._cond.notify_all()
 
     def plan(self, planner: str, time_limit: float) -> PlanOutcome:
+        marks = [time.monotonic()]
         try:
+            base_cost = self._total_cost()
             self._problem()
+            marks.append(time.monotonic())
             with self._cond:
                 self._status = None
                 self._plan_msg = None
@@ -151,18 +181,30 @@ class RosPlanning:
             resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=False))
             planning_time = time.monotonic() - start
             status = self._wait(lambda: self._status, 5.0)
+            marks.append(time.monotonic())
             if not resp.plan_found:
                 return PlanOutcome(False, planner, planning_time, reason=resp.message or "no plan")
             self._parse()
             plan = self._wait(lambda: self._plan_msg, 10.0)
+            marks.append(time.monotonic())
         except rospy.ServiceException as err:
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
+        rospy.logdebug("app_controller: problem %.1f ms, plan+status %.1f ms (planner %.1f ms), parse %.1f ms",
+                       *(1000 * (b - a) for a, b in zip(marks, marks[1:2])),
+                       1000 * (marks[2] - marks[1]), 1000 * planning_time, 1000 * (marks[3] - marks[2]))
         cost = last = None
         if status is not None and status.plan_found:
-            cost = None if math.isnan(status.plan_cost) else status.plan_cost
+            # VAL's value counts from the KB's current total-cost, which grows plan after plan.
+            cost = None if math.isnan(status.plan_cost) else status.plan_cost - base_cost
             last = status.best_plan_time if not math.isnan(status.best_plan_time) else None
         return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
                            cost=cost, last_plan_time=last)
+
+    def _total_cost(self) -> float:
+        for item in self._functions(predicate_name="total-cost").attributes:
+            if not item.values:
+                return item.function_value
+        return 0.0
 
     def _wait(self, get, timeout):
         deadline = time.monotonic() + timeout
@@ -178,9 +220,11 @@ class RosDispatch:
     def __init__(self, time_scale: float):
         self._time_scale = time_scale
         self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
-        self._cancel = rospy.ServiceProxy(f"{DI}/cancel_dispatch", Empty)
+        self._cancel = _Service(f"{DI}/cancel_dispatch", Empty)
         self._lock = threading.Lock()
         self._dispatched: Dict[int, Tuple[ActionDispatch, float]] = {}
+        self._early: Dict[int, Tuple[ActionFeedback, float]] = {}
+        self._in_hook = 0
         self._records = []
         self._hook: Optional[Callable[[ActionRecord], Optional[str]]] = None
         self._abort_reason: Optional[str] = None
@@ -191,19 +235,28 @@ class RosDispatch:
         return self._client.wait_for_server(rospy.Duration(timeout))
 
     def _on_dispatch(self, msg: ActionDispatch):
+        now = time.monotonic()
         with self._lock:
-            self._dispatched[msg.action_id] = (msg, time.monotonic())
+            early = self._early.pop(msg.action_id, None)
+            if early is None:
+                self._dispatched[msg.action_id] = (msg, now)
+                return
+        # The feedback overtook its dispatch message (separate connections): complete it now.
+        self._complete(msg, now, *early)
 
     def _on_feedback(self, fb: ActionFeedback):
         if fb.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
             return
+        now = time.monotonic()
         with self._lock:
             entry = self._dispatched.pop(fb.action_id, None)
-            hook = self._hook
-        if entry is None:
-            return
-        msg, t0 = entry
-        wall = time.monotonic() - t0
+            if entry is None:
+                self._early[fb.action_id] = (fb, now)
+                return
+        self._complete(entry[0], entry[1], fb, now)
+
+    def _complete(self, msg: ActionDispatch, t0: float, fb: ActionFeedback, t1: float) -> None:
+        wall = max(0.0, t1 - t0)
         info = {kv.key: kv.value for kv in fb.information}
         try:
             device = float(info["device_seconds"])
@@ -214,19 +267,26 @@ class RosDispatch:
                            tuple(sorted(info.items())))
         with self._lock:
             self._records.append(rec)
-        if rec.succeeded and hook is not None and self._abort_reason is None:
-            reason = hook(rec)
-            if reason:
-                self._abort_reason = reason
-                try:
-                    self._cancel()
-                except rospy.ServiceException:
-                    pass
+            hook = self._hook
+            self._in_hook += 1
+        try:
+            if rec.succeeded and hook is not None and self._abort_reason is None:
+                reason = hook(rec)
+                if reason:
+                    self._abort_reason = reason
+                    try:
+                        self._cancel()
+                    except rospy.ServiceException:
+                        pass
+        finally:
+            with self._lock:
+                self._in_hook -= 1
 
     def dispatch(self, after_action):
         with self._lock:
             self._records = []
             self._dispatched = {}
+            self._early = {}
             self._hook = after_action
             self._abort_reason = None
         start = time.monotonic()
@@ -237,11 +297,11 @@ class RosDispatch:
                 return DispatchOutcome(False, False, "shut down during dispatch", tuple(self._records))
         wall = time.monotonic() - start
         result = self._client.get_result()
-        # The last action's feedback can arrive just after the result.
-        deadline = time.monotonic() + 0.5
+        # The last action's feedback (or its dispatch message) can arrive just after the result.
+        deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:
             with self._lock:
-                if not self._dispatched:
+                if not self._dispatched and not self._early and not self._in_hook:
                     break
             time.sleep(0.002)
         with self._lock:
