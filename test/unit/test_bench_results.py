@@ -15,7 +15,8 @@ def run_row(planner, domain, layout, size, rep, **kw):
     return RunRow(planner, domain, layout, size, rep, **values)
 
 
-def write_bench(directory, ff_time=1.5, bfws_time=0.4, costs=None, sizes=(50, 100), layouts=("block",)):
+def write_bench(directory, ff_time=1.5, bfws_time=0.4, costs=None, sizes=(50, 100), layouts=("block",),
+                anytime_limit=90.0):
     """A benchmark directory whose size-100 block runs have the given times and last costs."""
     costs = costs or {"ff": 200.0, "bfws": 600.0, "lama": 120.0, "dual-bfws": 130.0}
     store = ResultStore(directory)
@@ -29,7 +30,7 @@ def write_bench(directory, ff_time=1.5, bfws_time=0.4, costs=None, sizes=(50, 10
                     first = last * (2 if planner == "dual-bfws" else 1.5) if anytime else last
                     run = run_row(planner, domain, layout, size, rep, time_first=time_first,
                                   time_last=time_first + (8.0 if anytime else 0.0), n_plans=2 if anytime else 1,
-                                  cost_first=first, cost_last=last, time_limit=90.0 if anytime else 30.0)
+                                  cost_first=first, cost_last=last, time_limit=anytime_limit if anytime else 30.0)
                     plan_rows = [PlanRow(*run.key, 0, time_first, first, 50, True)]
                     if anytime:
                         plan_rows.append(PlanRow(*run.key, 1, run.time_last, last, 50, True))
@@ -59,7 +60,7 @@ def test_document_puts_the_rerun_next_to_the_thesis(tmp_path):
                          "--out", str(out)]) == 0
     text = out.read_text()
     assert "1.68 s" in text and "0.33 s" in text
-    assert "at size 100: FF 1.51 s, BFWS 0.41 s (FF/BFWS = 3.68)" in text
+    assert "at size 100: FF 1.51 s, BFWS 0.41 s (FF/BFWS = 3.68; thesis 5.09)" in text
     assert "**FF vs BFWS planning time** - agrees" in text
     assert "LAMA 120 < Dual-BFWS 130 < FF 200 < BFWS 600" in text
     assert "**Ranking of plan costs** - agrees" in text
@@ -86,7 +87,19 @@ def test_disagreements_are_listed(tmp_path):
     assert "Does not hold: LAMA (cost domain) is cheaper than FF (classical)" in text
     section = text.split("### Where the re-run disagrees with the thesis")[1].split("###")[0]
     assert "- FF vs BFWS planning time:" in section and "- Ranking of plan costs:" in section
-    assert "Fast Downward 20.06.4's anytime LAMA" in section
+    assert "LAMA improved its first plan in 2 of 2 run(s) at size 100 (mean 2.0 plans, first cost 412)" in section
+
+
+def test_a_short_anytime_limit_is_named_as_a_cause(tmp_path):
+    write_bench(tmp_path / "bench", costs={"ff": 200.0, "bfws": 600.0, "lama": 275.0, "dual-bfws": 150.0},
+                anytime_limit=15.0)
+    out = tmp_path / "results.md"
+    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(tmp_path / "none.csv"),
+                         "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "The anytime limit here was 15 s, not the thesis's 90 s" in text
+    assert "- time limits: BFWS 30 s, Dual-BFWS 15 s, FF 30 s, LAMA 15 s" in text
+    assert "**How soon the anytime planners stop improving** - cannot tell" in text
 
 
 def test_simulation_section_when_its_csv_exists(tmp_path):
@@ -128,3 +141,15 @@ def test_summary_table_shows_mean_and_spread():
     assert row["planner"] == "FF" and row["runs"] == "2" and row["VAL ok"] == "1"
     assert row["time first (s)"] == "1.50 ± 0.71"
     assert row["cost last"] == "100"
+
+
+def test_full_profile_estimate_interpolates_and_counts_stopped_runs_as_the_full_limit():
+    runs = [run_row("lama", "cost", "block", 10, 0, wall_time=4.0, time_limit=15.0),
+            run_row("lama", "cost", "block", 20, 0, wall_time=15.0, time_limit=15.0),  # stopped by the limit
+            run_row("ff", "classical", "block", 10, 0, wall_time=1.0, time_limit=30.0),
+            run_row("ff", "classical", "block", 20, 1, wall_time=3.0, time_limit=30.0)]
+    estimate = results.full_profile_estimate(runs, sizes=(5, 10, 15, 20, 30), repetitions=2, layouts=1)
+    # lama: 4 (size 5: nearest) + 4 + 47 (halfway to 90) + 90 + 90 (nearest); ff: 1 + 1 + 2 + 3 + 3
+    assert dict(estimate.by_series) == {"LAMA": 2 * 235.0, "FF": 2 * 10.0}
+    assert estimate.planner_seconds == 490.0 and estimate.runs == 20
+    assert estimate.wall_hours(2) == 490.0 / 2 / 3600

@@ -135,7 +135,7 @@ def finding_ff_bfws_time(runs, layout) -> Optional[Finding]:
               f"(BFWS about 5x faster; Fig. 11)")
     rerun = f"at size {size}: FF {fmt(ff)} s, BFWS {fmt(bfws)} s"
     if ff and bfws:
-        rerun += f" (FF/BFWS = {ff / bfws:.2f})"
+        rerun += f" (FF/BFWS = {ff / bfws:.2f}; thesis {THESIS_FF_TIME_100 / THESIS_BFWS_TIME_100:.2f})"
     agrees = None if ff is None or bfws is None else bfws < ff
     why = ""
     if agrees is False:
@@ -187,15 +187,20 @@ def finding_cost_ranking(runs, layout) -> Optional[Finding]:
         rerun += ". Holds: " + "; ".join(claims)
     if broken:
         rerun += ". Does not hold: " + "; ".join(broken)
-    why = ""
-    if broken and lama is not None and ff is not None and lama >= ff:
-        why = ("Fast Downward 20.06.4's anytime LAMA often keeps its first (greedy) plan at large sizes: "
-               "on the 9-wide grid it stays at cost 275 at 100 plants, where FF finds 201 and the "
-               "Fast Downward 26.6 backend (planner lama-fd26) reaches 113 (shared/reference/planners.md).")
-    limits = {r.time_limit for r in runs if r.domain == "cost"}
+    why = []
+    limits = {r.time_limit for r in runs if r.domain == "cost" and plots.is_anytime(r.planner)}
     if broken and limits and max(limits) < 90:
-        why += f" The anytime limit here was {fmt(max(limits), 0)} s, not the thesis's 90 s."
-    return Finding("Ranking of plan costs", thesis, rerun, not broken if claims else None, why.strip())
+        why.append(f"The anytime limit here was {fmt(max(limits), 0)} s, not the thesis's 90 s: at large sizes "
+                   "the anytime planners' improvements come late (with 30 s, Fast Downward 20.06.4's LAMA "
+                   "stayed at its first plan's cost 275 at 100 plants when the planner backends were chosen).")
+    for planner, value in (("lama", lama), ("dual-bfws", dual)):
+        chosen = [r for r in _runs_of(runs, planner, "cost", layout, size) if r.status == "solved"]
+        if broken and value is not None and ff is not None and value >= ff and chosen:
+            improved = sum(1 for r in chosen if r.n_plans > 1)
+            why.append(f"{plots.DISPLAY_NAMES[planner]} improved its first plan in {improved} of {len(chosen)} "
+                       f"run(s) at size {size} (mean {statistics.fmean(r.n_plans for r in chosen):.1f} plans, "
+                       f"first cost {fmt(_mean(chosen, 'cost_first'), 0)}).")
+    return Finding("Ranking of plan costs", thesis, rerun, not broken if claims else None, " ".join(why))
 
 
 def finding_first_plans(runs, layout) -> Optional[Finding]:
@@ -294,6 +299,51 @@ def scaleup_findings(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow]) -> Li
              finding_first_plans(runs, layout), finding_improvement(runs, plan_rows, layout),
              finding_validity([r for r in runs if r.layout == layout]), finding_layouts(runs)]
     return [f for f in found if f is not None]
+
+
+@dataclass(frozen=True)
+class Estimate:
+    planner_seconds: float  # the sum of the runs' wall times
+    runs: int
+    by_series: Tuple[Tuple[str, float], ...]  # label, planner seconds
+
+    def wall_hours(self, workers: int) -> float:
+        return self.planner_seconds / workers / 3600
+
+
+def full_profile_estimate(runs: Sequence[RunRow], sizes: Sequence[int] = tuple(range(1, 101)),
+                          repetitions: int = 10, layouts: int = 2, limit: float = 90.0) -> Optional[Estimate]:
+    """The planner time of the thesis's full profile, extrapolated from these runs.
+
+    Per planner and measured size: the mean wall time of its runs, where a
+    run stopped by its limit counts as running to the full ``limit`` (an
+    anytime planner keeps improving until then; an upper bound). Sizes in
+    between are interpolated linearly, sizes outside take the nearest measured.
+    """
+    per_series: Dict[tuple, Dict[int, List[float]]] = defaultdict(lambda: defaultdict(list))
+    for run in runs:
+        stopped = run.status == "timeout" or run.wall_time >= 0.95 * run.time_limit
+        per_series[(run.planner, run.domain)][run.size].append(limit if stopped else run.wall_time)
+    if not per_series:
+        return None
+    by_series, total = [], 0.0
+    for series in sorted(per_series, key=_order):
+        measured = sorted((size, statistics.fmean(v)) for size, v in per_series[series].items())
+        seconds = 0.0
+        for size in sizes:
+            below = [m for m in measured if m[0] <= size]
+            above = [m for m in measured if m[0] >= size]
+            if not below:
+                value = above[0][1]
+            elif not above:
+                value = below[-1][1]
+            else:
+                (s0, v0), (s1, v1) = below[-1], above[0]
+                value = v0 if s1 == s0 else v0 + (v1 - v0) * (size - s0) / (s1 - s0)
+            seconds += value * repetitions * layouts
+        by_series.append((plots.label(series), seconds))
+        total += seconds
+    return Estimate(total, len(sizes) * repetitions * layouts * len(per_series), tuple(by_series))
 
 
 # -- the simulation ------------------------------------------------------------------------
@@ -421,6 +471,15 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
                 lines += [f"![{path.stem}]({rel}/{path.name})", ""]
         for stem, why in report.skipped:
             lines.append(f"- not drawn: {stem}: {why}")
+        estimate = full_profile_estimate(runs)
+        if estimate is not None:
+            lines += ["", "### How long the full profile would take", "",
+                      f"The thesis's profile (sizes 1-100, 10 repetitions, both layouts, 90 s limits) is "
+                      f"{estimate.runs} runs of these planners; extrapolated from the runs above (a run stopped "
+                      f"by its limit counted as running the full 90 s, sizes in between interpolated) it needs "
+                      f"about {estimate.planner_seconds / 3600:.0f} planner-hours: "
+                      f"{estimate.wall_hours(2):.0f} h on 2 workers, {estimate.wall_hours(16):.1f} h on 16 "
+                      f"(" + ", ".join(f"{name} {sec / 3600:.1f} h" for name, sec in estimate.by_series) + ")."]
         headers, rows = summary_table(runs)
         lines += ["", "### Runs (means ± standard deviation over the repetitions)", "",
                   markdown_table(headers, rows), ""]
