@@ -209,8 +209,8 @@ def milestones(times: Sequence[float], excess: Sequence[float], fractions=(0.1, 
 # -- drawing ----------------------------------------------------------------------------------
 
 
-def _save(fig: Figure, out: Path, stem: str, written: List[Path]) -> None:
-    for fmt in FORMATS:
+def _save(fig: Figure, out: Path, stem: str, written: List[Path], formats: Sequence[str]) -> None:
+    for fmt in formats:
         path = out / f"{stem}.{fmt}"
         fig.savefig(path, format=fmt, dpi=110, bbox_inches="tight")
         written.append(path)
@@ -237,8 +237,9 @@ def _draw_line(ax, points: Sequence[Point], name: str, log_y: bool = False) -> N
         ax.fill_between(xs, low, high, color=line.get_color(), alpha=0.25, linewidth=0)
 
 
-def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path) -> PlotReport:
-    """Write every figure the data supports into ``out``."""
+def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path,
+             formats: Sequence[str] = FORMATS) -> PlotReport:
+    """Write every figure the data supports into ``out``, in each of ``formats``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written: List[Path] = []
@@ -247,7 +248,7 @@ def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path) -> Plo
     if layout is None:
         return PlotReport((), tuple((stem, "no runs") for stem in FIGURES))
 
-    _plot_layouts(runs, out, written, skipped)
+    _plot_layouts(runs, out, written, skipped, formats)
     for spec in LINE_FIGURES:
         chosen = series_of(runs, spec.group, layout)
         drawn = 0
@@ -265,12 +266,12 @@ def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path) -> Plo
         if spec.log_y:
             ax.set_yscale("log")
         ax.legend()
-        _save(fig, out, spec.stem, written)
-    _plot_improvement(runs, plans, layout, out, written, skipped)
+        _save(fig, out, spec.stem, written, formats)
+    _plot_improvement(runs, plans, layout, out, written, skipped, formats)
     return PlotReport(tuple(written), tuple(skipped))
 
 
-def _plot_layouts(runs, out, written, skipped) -> None:
+def _plot_layouts(runs, out, written, skipped, formats) -> None:
     """Fig. 8: cost of LAMA's last plan by size, one line per layout."""
     layouts = sorted({r.layout for r in runs})
     candidates = [s for s in series_of(runs, "anytime", None)]
@@ -291,10 +292,10 @@ def _plot_layouts(runs, out, written, skipped) -> None:
         skipped.append((LAYOUT_FIGURE, f"{label(series)} has costs on fewer than two layouts"))
         return
     ax.legend()
-    _save(fig, out, LAYOUT_FIGURE, written)
+    _save(fig, out, LAYOUT_FIGURE, written, formats)
 
 
-def _plot_improvement(runs, plans, layout, out, written, skipped) -> None:
+def _plot_improvement(runs, plans, layout, out, written, skipped, formats) -> None:
     chosen = series_of(runs, "anytime", layout)
     curves = []
     for s in chosen:
@@ -321,4 +322,4 @@ def _plot_improvement(runs, plans, layout, out, written, skipped) -> None:
         if log_x:
             ax.set_xscale("log")
         ax.legend()
-        _save(fig, out, stem, written)
+        _save(fig, out, stem, written, formats)

@@ -440,7 +440,7 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
     out = Path(out)
     fig_dir = out.parent / out.stem
     fig_dir.mkdir(parents=True, exist_ok=True)
-    report = plots.plot_all(runs, plan_rows, fig_dir)
+    report = plots.plot_all(runs, plan_rows, fig_dir, formats=("png",))  # the document shows PNGs only
     for name, path in (copy_files or {}).items():
         if Path(path).exists():
             shutil.copyfile(path, fig_dir / name)
