@@ -191,8 +191,10 @@ def finding_cost_ranking(runs, layout) -> Optional[Finding]:
     limits = {r.time_limit for r in runs if r.domain == "cost" and plots.is_anytime(r.planner)}
     if broken and limits and max(limits) < 90:
         why.append(f"The anytime limit here was {fmt(max(limits), 0)} s, not the thesis's 90 s: at large sizes "
-                   "the anytime planners' improvements come late (with 30 s, Fast Downward 20.06.4's LAMA "
-                   "stayed at its first plan's cost 275 at 100 plants when the planner backends were chosen).")
+                   "the anytime planners' improvements come late.")
+        if lama is not None and ff is not None and lama >= ff:
+            why.append("With 30 s, Fast Downward 20.06.4's LAMA stayed at its first plan's cost 275 at 100 "
+                       "plants when the planner backends were chosen.")
     for planner, value in (("lama", lama), ("dual-bfws", dual)):
         chosen = [r for r in _runs_of(runs, planner, "cost", layout, size) if r.status == "solved"]
         if broken and value is not None and ff is not None and value >= ff and chosen:

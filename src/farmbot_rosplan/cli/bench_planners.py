@@ -43,8 +43,9 @@ class Profile:
 
 #: Thesis section V-A: sizes 1-100, 10 repetitions, 90 s for the anytime planners.
 FULL = Profile(sizes="1-100", repetitions=10, time_limit=90.0, classical_time_limit=90.0)
-#: A few sizes up to the thesis's 100, 2 repetitions, 15 s: about 6 minutes on 2 cores.
-QUICK = Profile(sizes="1,10,25,50,100", repetitions=2, time_limit=15.0, classical_time_limit=30.0)
+#: A few sizes up to the thesis's 100, 2 repetitions, 30 s (past the 20 s after which the thesis saw
+#: almost no improvement; 15 s was too short for LAMA to improve at 100 plants): about 7 minutes on 2 cores.
+QUICK = Profile(sizes="1,10,25,50,100", repetitions=2, time_limit=30.0, classical_time_limit=30.0)
 
 
 def build_parser() -> argparse.ArgumentParser:
