@@ -117,6 +117,17 @@ def test_simulation_section_when_its_csv_exists(tmp_path):
     assert (tmp_path / "results" / "simulation-runs.csv").exists()
 
 
+def test_simulation_runs_without_a_total_are_left_out_and_named(tmp_path):
+    sim = tmp_path / "runs.csv"
+    write_simulation(sim)
+    with open(sim, "a", newline="") as handle:
+        csv.writer(handle).writerow(["small", "classical", "ff", "7"] + [""] * 8)
+    lines = results.simulation_section(results.read_simulation(sim))
+    text = "\n".join(lines)
+    assert "1 run(s) have no total time" in text and "small ff #7" in text
+    assert "- small: FF total / LAMA total = 3.00" in text  # the unfinished run does not count
+
+
 def test_simulation_csv_without_its_columns_is_refused_naming_the_file(tmp_path, capsys):
     write_bench(tmp_path / "bench")
     sim = tmp_path / "sim.csv"

@@ -373,8 +373,10 @@ def _num(text: str) -> Optional[float]:
 
 def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
     groups: Dict[tuple, List[Mapping[str, str]]] = defaultdict(list)
+    unfinished = [row for row in rows if _num(row["total_time"]) is None]  # runs that did not complete
     for row in rows:
-        groups[(row["garden"], row["domain"], row["planner"])].append(row)
+        if _num(row["total_time"]) is not None:
+            groups[(row["garden"], row["domain"], row["planner"])].append(row)
     headers = ["garden", "domain", "planner", "runs"] + list(SIMULATION_COLUMNS[4:]) + ["total / LAMA"]
     table, ratios = [], {}
     lama_totals = {}
@@ -396,6 +398,9 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
     lines = ["## The simulation (thesis section VIII, Table IV, Figs 35-36)", "",
              "Means over the repetitions, in simulated seconds where the device's clock is meant.", "",
              markdown_table(headers, table), ""]
+    if unfinished:
+        lines += [f"{len(unfinished)} run(s) have no total time (they did not complete) and are left out: "
+                  + ", ".join(f"{r['garden']} {r['planner']} #{r['repetition']}" for r in unfinished), ""]
     comparisons = []
     for garden in sorted({k[0] for k in ratios}):
         kind = "small" if ("small" in garden or "15" in garden) else "large" if ("large" in garden or "50" in garden) else None
