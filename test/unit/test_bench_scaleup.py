@@ -378,3 +378,36 @@ def test_a_job_whose_worker_dies_is_retried(tmp_path, allowed_failures, resubmit
     assert len(runs) == 4 and all(r.status == "solved" for r in runs.values())
     assert runs[victim].worker and runs[victim].worker != dead
     assert (summary.ran, summary.failed, summary.resubmitted) == (4, 0, resubmitted)
+
+
+def test_plots_only_redraws_from_the_csvs(local_bench, capsys):
+    out, _, _ = local_bench
+    before = (out / "fig21_all_cost.png").stat().st_mtime_ns
+    assert bench_planners.main(["--plots-only", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "fig21_all_cost.png fig21_all_cost.svg" in printed and "not drawn" not in printed
+    assert (out / "fig21_all_cost.png").stat().st_mtime_ns >= before
+
+
+@CLUSTER_TIMEOUT
+def test_retry_errors_reruns_only_the_failed_runs(tmp_path, capsys):
+    store = ResultStore(tmp_path)
+    failed_job = Job("ff", "classical", "block", 1, 0, 60.0)
+    store.append(scaleup.failed_outcome(failed_job, "job failed: OSError: disk full"))
+    argv = TINY + ["--planners", "ff", "--layout", "block", "--out", str(tmp_path), "--no-plots"]
+    argv[argv.index("--sizes") + 1] = "1"
+    assert bench_planners.main(argv) == 0  # recorded, so skipped
+    assert "ran 0, skipped 1" in capsys.readouterr().out
+    assert bench_planners.main(argv + ["--retry-errors"]) == 0
+    assert "ran 1, skipped 0" in capsys.readouterr().out
+    runs = store.runs()
+    assert len(runs) == 1 and runs[0].status == "solved" and runs[0].val_valid is True
+
+
+@pytest.mark.parametrize("option, message", [(["--sizes", "0-3"], "--sizes"),
+                                             (["--planners", "ff,metric-ff"], "unknown planner 'metric-ff'"),
+                                             (["--repetitions", "0"], "repetitions")])
+def test_bad_options_exit_2_with_one_line(tmp_path, capsys, option, message):
+    assert bench_planners.main(option + ["--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bench_planners: ") and message in err and len(err.strip().splitlines()) == 1

@@ -114,7 +114,8 @@ def installed_planners(config: BenchConfig) -> Tuple[Tuple[Tuple[str, str], ...]
     return tuple(keep), tuple(notes)
 
 
-def print_plots(report: plots.PlotReport, out=sys.stdout) -> None:
+def print_plots(report: plots.PlotReport, out=None) -> None:
+    out = out or sys.stdout  # looked up now, not when this module was imported
     pngs = [p for p in report.written if p.suffix == ".png"]
     if pngs:
         print(f"plots ({len(report.written)} files, PNG and SVG) in {pngs[0].parent}:", file=out)
