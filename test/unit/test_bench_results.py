@@ -112,7 +112,7 @@ def test_simulation_section_when_its_csv_exists(tmp_path):
     text = out.read_text()
     assert "## The simulation (thesis section VIII" in text
     assert "- small: BFWS total / LAMA total = 1.80 (thesis: about 1.8x) - agrees" in text
-    assert "- small: FF total / LAMA total = 3.00 (thesis: about 1.2x) - disagrees" in text
+    assert "- small: FF total / LAMA total = 3.00 (thesis: about 1.2x) - **disagrees**" in text
     assert "- large: BFWS total / LAMA total = 4.90 (thesis: about 4.9x) - agrees" in text
     assert (tmp_path / "results" / "simulation-runs.csv").exists()
 

@@ -410,13 +410,19 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
             ratio = ratios.get((garden, planner))
             if ratio is None:
                 continue
-            verdict = "agrees" if (ratio > 1) == (expected > 1) and abs(ratio - expected) <= 0.5 * expected \
-                else "disagrees"
+            verdict = ("agrees (same side of LAMA, within 50 % of the thesis's ratio)"
+                       if (ratio > 1) == (expected > 1) and abs(ratio - expected) <= 0.5 * expected
+                       else "**disagrees**")
             comparisons.append(f"- {garden}: {plots.DISPLAY_NAMES.get(planner, planner)} total / LAMA total = "
                                f"{ratio:.2f} (thesis: about {expected}x) - {verdict}")
     if comparisons:
         lines += ["Totals relative to LAMA, against the thesis (BFWS about 1.8x on the small garden and 4.9x on "
-                  "the large one; FF about 1.2x and 1.6x):", ""] + comparisons + [""]
+                  "the large one; FF about 1.2x and 1.6x):", ""] + comparisons + ["",
+                  "Why the ratios are smaller here: this simulator moves at FarmBot Genesis speeds, so every "
+                  "transition's fixed trips (home, the tool bay at x = 6 mm, the seed tray) weigh more "
+                  "against the part of the route a planner can optimise; and farm.launch spawns weeds at "
+                  "0.03 rather than the thesis's 0.1 (see launch/farm.launch), which shortens the weeding "
+                  "plans where BFWS's poor routes cost the most.", ""]
     return lines
 
 

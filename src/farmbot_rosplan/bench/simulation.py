@@ -152,13 +152,14 @@ def main(argv=None) -> int:
                         help="comma-separated DOMAIN/PLANNER pairs (default: the thesis's four)")
     parser.add_argument("--repetitions", type=int, default=5)
     parser.add_argument("--transitions", type=int, default=21)
-    parser.add_argument("--time-scale", type=float, default=100.0)
+    parser.add_argument("--time-scale", type=float, default=float("inf"),
+                        help="the simulated device's time scale (default inf: event time, see farm.launch)")
     parser.add_argument("--time-limit", type=float, help="one planner time limit for every run "
                         "(default: the thesis's: 5 s small, 30 s Dual-BFWS and 50 s LAMA large)")
     parser.add_argument("--timeout", type=float, default=3600.0, help="wall seconds before a run is stopped")
     parser.add_argument("--out", type=Path, default=Path("bench-out/simulation"))
     parser.add_argument("--quick", action="store_true",
-                        help="one small-garden repetition per planner, 21 transitions, time scale 400, 3 s limits")
+                        help="one small-garden repetition per planner (21 transitions, the thesis's 5 s limits)")
     parser.add_argument("--no-plots", action="store_true")
     parser.add_argument("--plots-only", action="store_true")
     args = parser.parse_args(argv)
@@ -170,7 +171,7 @@ def main(argv=None) -> int:
     gardens = [g for g in args.gardens.split(",") if g]
     reps, scale, limit = args.repetitions, args.time_scale, args.time_limit
     if args.quick:
-        gardens, reps, scale, limit = ["small"], 1, 400.0, 3.0
+        gardens, reps = ["small"], 1
     args.out.mkdir(parents=True, exist_ok=True)
     csv_path = args.out / "runs.csv"
     if not args.plots_only:
