@@ -42,13 +42,15 @@ ln -sfn "$VENV" "$CACHE/venv"
 bash "$REPO/tools/build_fast_downward.sh" "$CACHE" "$VENV/bin/pip"
 
 # 4. The catkin workspace, outside the clone (see env.sh): src/farmbot_rosplan links to the repository.
+#    --force-cmake: CMakeLists.txt globs msg/srv/action/rostest files, and a glob is only
+#    re-read when cmake runs.
 WS=${FARMBOT_ROSPLAN_WS:-$CACHE/ws/$(basename "$REPO")-$(printf '%s' "$REPO" | sha256sum | cut -c1-8)}
 mkdir -p "$WS/src"
 ln -sfn "$REPO" "$WS/src/farmbot_rosplan"
 STAMP_SRC=$(cd "$REPO" && { cat package.xml CMakeLists.txt setup.py msg/* srv/* action/*; ls scripts test/rostest; } 2>/dev/null | sha256sum | cut -c1-12)
 if [ ! -f "$WS/devel/setup.bash" ] || [ "$(cat "$WS/.build-stamp" 2>/dev/null)" != "$STAMP_SRC" ]; then
   log "catkin: building $WS"
-  ( cd "$WS" && PATH="$VENV/bin:/usr/bin:$PATH" catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  ( cd "$WS" && PATH="$VENV/bin:/usr/bin:$PATH" catkin_make --force-cmake -DPYTHON_EXECUTABLE=/usr/bin/python3 \
       -DCATKIN_ENABLE_TESTING=ON > "$WS/catkin_make.log" 2>&1 ) || { tail -40 "$WS/catkin_make.log"; exit 1; }
   echo "$STAMP_SRC" > "$WS/.build-stamp"
 else

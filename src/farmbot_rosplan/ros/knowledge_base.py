@@ -78,6 +78,7 @@ class KnowledgeBaseNode:
         s("state/functions", fs.GetAttributeService, self.state_functions)
         s("state/goals", fs.GetAttributeService, self.state_goals)
         s("state/metric", fs.GetMetricService, self.state_metric)
+        s("state/problem", fs.GetProblemService, self.state_problem)
         s("query_state", fs.KnowledgeQueryService, self.query_state)
         s("update", fs.KnowledgeUpdateService, self.update)
         s("update_array", fs.KnowledgeUpdateServiceArray, self.update_array)
@@ -94,6 +95,16 @@ class KnowledgeBaseNode:
                                              last_update_time=rospy.Time.now()))
 
     # domain ------------------------------------------------------------
+
+    def state_problem(self, req):
+        """farmbot_rosplan addition: the state as PDDL text in one call (see srv/GetProblemService.srv)."""
+        from farmbot_rosplan.kb.problem import generate_problem_text
+        try:
+            with self.lock:
+                text = generate_problem_text(self.kb, req.problem_name or "task")
+        except Exception as err:  # the answer carries the reason; the node stays up
+            return fs.GetProblemServiceResponse(False, "", str(err))
+        return fs.GetProblemServiceResponse(True, text, "")
 
     @guarded(None)
     def domain_name(self, req):
