@@ -41,6 +41,7 @@ def breakdown(report: RunReport) -> Dict[str, float]:
     exec_wall = sum(r.exec_wall for r in t)
     exec_device = sum(r.exec_device for r in t)
     move_device = sum(r.move_device for r in t)
+    move_wall = sum(r.move_wall for r in t)
     other_wall = max(0.0, report.total_wall - planning - exec_wall)
     return {
         "total_wall": report.total_wall,
@@ -48,6 +49,7 @@ def breakdown(report: RunReport) -> Dict[str, float]:
         "dispatch_exec_sim": exec_device,
         "dispatch_exec_wall": exec_wall,
         "move_sim": move_device,
+        "move_wall": move_wall,
         "rest_sim": exec_device - move_device,
         "planner_limit": sum(r.planner_limit for r in t),
         "planner_time": planning,
@@ -79,8 +81,8 @@ def table(report: RunReport) -> str:
     rows = [
         ("Total time", b["total_sim"], b["total_wall"]),
         ("Time for plan dispatching and execution", b["dispatch_exec_sim"], b["dispatch_exec_wall"]),
-        ("  Cost (move actions)", b["move_sim"], sum(r.move_wall for r in report.transitions)),
-        ("  Rest (excl. cost)", b["rest_sim"], b["dispatch_exec_wall"] - sum(r.move_wall for r in report.transitions)),
+        ("  Cost (move actions)", b["move_sim"], b["move_wall"]),
+        ("  Rest (excl. cost)", b["rest_sim"], b["dispatch_exec_wall"] - b["move_wall"]),
         ("Time taken by planner (limit)", b["planner_limit"], b["planner_limit"]),
         ("Time taken by planner (actual)", b["planner_time"], b["planner_time"]),
         ("  of which to the last plan", b["planner_last_plan"], b["planner_last_plan"]),

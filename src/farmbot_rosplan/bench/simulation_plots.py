@@ -30,7 +30,6 @@ def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
     written: List[Path] = []
     for figno, garden in ((35, "small"), (36, "large")):
         mine = [r for r in rows if r["garden"] == garden]
-        extra = sorted({r["garden"] for r in rows} - {"small", "large"})
         if not mine:
             continue
         pairs = list(dict.fromkeys((r["domain"], r["planner"]) for r in mine))
@@ -55,8 +54,7 @@ def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
         ax.set_xticks(ticks)
         ax.set_xticklabels(labels)
         ax.set_ylabel("total time (s; execution in simulated s)")
-        n = len(pairs and mine)
-        ax.set_title(f"Fig. {figno}: simulation on the {garden} garden ({n} runs)")
+        ax.set_title(f"Fig. {figno}: simulation on the {garden} garden ({len(mine)} runs)")
         ax.legend(loc="upper right", fontsize="small")
         fig.tight_layout()
         for ext in ("png", "svg"):
@@ -64,5 +62,4 @@ def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
             fig.savefig(path)
             written.append(path)
         plt.close(fig)
-        del extra
     return written
