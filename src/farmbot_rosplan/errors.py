@@ -4,6 +4,18 @@ from __future__ import annotations
 from typing import Optional
 
 
+#: The most characters of client or device text that an error or a log line echoes.
+CLIP_LIMIT = 200
+
+
+def clip(text: object, limit: int = CLIP_LIMIT) -> str:
+    """``str(text)`` cut to ``limit`` characters, with the full
+    length said: names and messages from clients and devices are echoed in
+    replies and logs, and a 1 MB name must not become a 1 MB reply."""
+    text = str(text)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
 class FarmbotRosplanError(Exception):
     """Base of every error this package raises on purpose."""
 
@@ -39,6 +51,10 @@ class AppDefinitionError(InputError):
 
 class KnowledgeError(InputError):
     """A knowledge-base update or query that the KB refuses."""
+
+
+class RequestError(InputError):
+    """A service request that a node refuses (a path outside its data_path, a command line)."""
 
 
 class PlannerError(FarmbotRosplanError):

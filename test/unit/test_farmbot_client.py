@@ -293,3 +293,120 @@ def test_credentials_file_inside_the_repository_is_refused():
     from farmbot_rosplan.paths import PACKAGE_ROOT
     with pytest.raises(AccountError, match="outside the repository"):
         credentials_from_env({"FARMBOT_CREDENTIALS": str(PACKAGE_ROOT / "farmbot.json")})
+
+
+# --- malformed device traffic (issue 12, severe 1) -----------------------------------------
+#: Shapes that once killed paho's network thread or could: body not a list, items
+#: not objects, args not objects, messages not strings, deep nesting, not UTF-8.
+MALFORMED_REPLIES = [
+    {"kind": "rpc_error", "args": {"label": "x"}, "body": 5},
+    {"kind": "rpc_error", "args": {"label": "x"}, "body": [{"args": [1]}]},
+    {"kind": "rpc_error", "args": {"label": "x"}, "body": [{"args": {"message": {"a": 1}}}, 7, None, "s"]},
+    {"kind": "rpc_error", "args": {"label": "x"}, "body": {"kind": "explanation"}},
+    {"kind": "rpc_error", "args": {"label": "x"}, "body": "text"},
+    {"kind": "rpc_error", "args": ["label", "x"]},
+    {"kind": "rpc_error", "args": "x"},
+    {"kind": "rpc_ok", "args": {"label": 5}},
+    {"kind": "rpc_ok", "args": {"label": ""}},
+    {"kind": "rpc_ok"},
+    {"kind": ["rpc_ok"], "args": {"label": "x"}},
+    {"kind": {"a": 1}},
+    [1, 2, 3], "rpc_ok", 5, None, True, 1e400,
+]
+MALFORMED_PAYLOADS = [json.dumps(m).encode() for m in MALFORMED_REPLIES] + [
+    b"", b"{", b"\xff\xfe\x00garbage", b"[" * 100000 + b"]" * 100000, b"NaN", b"{\"kind\": \"rpc_error\"" + b" " * 10]
+
+
+@pytest.mark.parametrize("payload", MALFORMED_PAYLOADS, ids=range(len(MALFORMED_PAYLOADS)))
+def test_parse_reply_never_raises(payload):
+    reply = celery.parse_reply(payload)
+    assert reply is None or (isinstance(reply.label, str) and isinstance(reply.message, str))
+
+
+def test_rpc_error_of_any_body_shape_is_a_refusal_with_a_reason():
+    for body in (5, [{"args": [1]}], "text", {"kind": "explanation"}, [None, 7]):
+        msg = {"kind": "rpc_error", "args": {"label": "L"}, "body": body}
+        assert celery.parse_reply(json.dumps(msg).encode()) == celery.Reply("L", False,
+                                                                          "rpc_error without explanation")
+    huge = celery.rpc_error("L", "m" * 1_000_000)
+    assert len(celery.parse_reply(json.dumps(huge).encode()).message) < 300
+
+
+def test_a_reply_with_body_5_to_a_request_in_flight_is_a_refusal(broker):
+    dev = ScriptedDevice(broker, lambda r: [("from_device", {"kind": "rpc_error",
+                                                             "args": {"label": r["args"]["label"]}, "body": 5})])
+    client = connect(broker, timeout=10)
+    try:
+        with pytest.raises(DeviceError, match="refused wait: rpc_error without explanation"):
+            client.wait(0)
+        with pytest.raises(DeviceError, match="rpc_error without explanation"):
+            client.wait(0)        # the client still hears replies
+        assert client._client._thread.is_alive()
+    finally:
+        client.close()
+        dev.close()
+
+
+def test_garbage_on_every_topic_is_dropped_and_the_client_still_moves(broker, caplog):
+    """Every malformed shape on every topic the client hears; its paho thread
+    lives on, the warnings are rate-limited, and a real move then completes."""
+    from farmbot_rosplan.sim.config import SimConfig
+    from farmbot_rosplan.sim.device import SimulatedFarmbot
+    device = "device_garbage"
+    sim = SimulatedFarmbot(SimConfig(device=device, time_scale=float("inf")), port=broker.port)
+    sim.start()
+    client = FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=30).connect()
+    raw = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2)
+    raw.connect("127.0.0.1", broker.port)
+    raw.loop_start()
+    try:
+        caplog.clear()
+        sent = 0
+        for suffix in ("from_device", "status", "logs", "pong/1", "pong/" + "p" * 5000):
+            for payload in MALFORMED_PAYLOADS:
+                raw.publish(f"bot/{device}/{suffix}", payload, qos=1).wait_for_publish(10)
+                sent += 1
+        for _ in range(300):      # a flood: 10,000 would be the same, only slower
+            raw.publish(f"bot/{device}/from_device", b"{", qos=1)
+        raw.publish(f"bot/{device}/from_device", b"[", qos=1).wait_for_publish(10)
+        deadline = time.monotonic() + 30
+        while client._dropped.total < 300 + len(MALFORMED_PAYLOADS) * 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert client._client._thread.is_alive(), "paho's network thread died"
+        client.move_absolute(300, 400, -20)
+        assert sim.position == (300.0, 400.0, -20.0)
+        assert client.position() == (300.0, 400.0, -20.0)
+        lines = [r for r in caplog.records if "dropped" in r.getMessage()]
+        assert 1 <= len(lines) <= 10, f"{len(lines)} warning lines for {sent + 300} bad messages"
+        assert all(len(r.getMessage()) < 1000 for r in lines)
+    finally:
+        raw.loop_stop()
+        raw.disconnect()
+        client.close()
+        sim.stop()
+
+
+def test_malformed_values_in_logs_and_status_are_not_taken(broker):
+    """A read_pin log line without a number (meta a list), then a status whose
+    pin value is NaN, then a good status: the good value is read. A position
+    that is not a number is a DeviceError, not a TypeError."""
+    def script(req):
+        label = req["args"]["label"]
+        if req["body"][0]["kind"] == "read_pin":
+            return [("logs", {"message": "Pin 59 is ", "meta": ["pin_value"]}),
+                    ("logs", {"message": "Pin 59 is many", "meta": "x"}),
+                    ("from_device", celery.rpc_ok(label)),
+                    ("status", {"pins": {"59": {"value": float("nan")}}, "sim": "x"}),
+                    ("status", {"pins": {"59": {"value": 512}}})]
+        return [("status", {"location_data": {"position": {"x": "a", "y": 1, "z": 2}}}),
+                ("from_device", celery.rpc_ok(label))]
+
+    dev = ScriptedDevice(broker, script)
+    client = connect(broker, timeout=10)
+    try:
+        assert client.read_pin(59, celery.ANALOG) == 512.0
+        with pytest.raises(DeviceError, match="without a valid location_data.position"):
+            client.position()
+    finally:
+        client.close()
+        dev.close()

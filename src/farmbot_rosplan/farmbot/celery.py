@@ -12,6 +12,8 @@ import uuid
 from dataclasses import dataclass
 from typing import Any, Dict, Iterable, Optional, Tuple
 
+from farmbot_rosplan.errors import clip
+
 Command = Dict[str, Any]
 
 #: FarmBot OS ignores it, but the web app and farmbot-js send 600 for normal work
@@ -162,22 +164,28 @@ class Reply:
 
 def parse_reply(payload: bytes) -> Optional[Reply]:
     """The reply in ``payload``, or None when it is not an rpc_ok/rpc_error
-    (sync messages and other traffic share the topic)."""
+    (sync messages and other traffic share the topic). Never raises: the
+    payload comes from the network and may have any shape."""
     try:
         msg = json.loads(payload)
-    except (ValueError, UnicodeDecodeError):
+    except (ValueError, UnicodeDecodeError, RecursionError, TypeError):
         return None
     if not isinstance(msg, dict) or msg.get("kind") not in ("rpc_ok", "rpc_error"):
         return None
-    args = msg.get("args") or {}
+    args = msg.get("args")
     label = args.get("label") if isinstance(args, dict) else None
-    if not isinstance(label, str):
+    if not isinstance(label, str) or not label:
         return None
     if msg["kind"] == "rpc_ok":
         return Reply(label, True)
-    reasons = [str((item.get("args") or {}).get("message", ""))
-               for item in msg.get("body") or [] if isinstance(item, dict)]
-    return Reply(label, False, "; ".join(r for r in reasons if r) or "rpc_error without explanation")
+    body = msg.get("body")
+    reasons = []
+    for item in body if isinstance(body, list) else ():
+        item_args = item.get("args") if isinstance(item, dict) else None
+        message = item_args.get("message") if isinstance(item_args, dict) else None
+        if isinstance(message, (str, int, float)) and not isinstance(message, bool) and str(message):
+            reasons.append(clip(str(message)))
+    return Reply(label, False, "; ".join(reasons) or "rpc_error without explanation")
 
 
 def command_kinds(request: Dict[str, Any]) -> Tuple[str, ...]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import collections
 import json
 import logging
+import math
 import socket
 import ssl
 import threading
@@ -29,7 +30,7 @@ from typing import Any, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
-from farmbot_rosplan.errors import DeviceError, InputError
+from farmbot_rosplan.errors import DeviceError, InputError, clip
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.celery import Reply
 
@@ -117,6 +118,7 @@ class FarmbotClient:
         self._connected = False
         self._connect_error = ""
         self._closed = False
+        self._dropped = DropLog(LOG)
         self._client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2,
                                    client_id=client_id or f"farmbot-rosplan-{uuid.uuid4().hex[:12]}")
         if config.username is not None:
@@ -209,38 +211,52 @@ class FarmbotClient:
         self._cond.notify_all()
 
     def _on_message(self, _client, _userdata, msg) -> None:
-        t = self.topic
+        # paho's network thread runs this: an exception here kills the thread
+        # and the client goes deaf for good, so a message of any shape on any
+        # topic is dropped (and logged, rate-limited), never raised.
         try:
-            if msg.topic == f"{t}/from_device":
-                reply = celery.parse_reply(msg.payload)
-                if reply is None:
-                    return
-                with self._cond:
-                    p = self._pending.pop(reply.label, None)
-                    if p is not None:   # else: a reply to another client
-                        p.reply = reply
-                        p.event.set()
-                        self._cond.notify_all()
-            elif msg.topic == f"{t}/status":
-                tree = json.loads(msg.payload)
-                if isinstance(tree, dict):
-                    with self._cond:
-                        self._status = tree
-                        self._status_seq += 1
-                        self._cond.notify_all()
-            elif msg.topic == f"{t}/logs":
-                entry = json.loads(msg.payload)
-                if isinstance(entry, dict):
-                    with self._cond:
-                        self._log_seq += 1
-                        self._logs.append((self._log_seq, entry))
-                        self._cond.notify_all()
-            elif msg.topic.startswith(f"{t}/pong/"):
-                with self._cond:
-                    self._pongs[msg.topic.rsplit("/", 1)[1]] = time.monotonic()
+            self._handle_message(msg)
+        except Exception as err:  # noqa: BLE001 - see above
+            self._dropped.note(msg.topic, f"{type(err).__name__}: {clip(err)}")
+
+    def _handle_message(self, msg) -> None:
+        t = self.topic
+        if msg.topic == f"{t}/from_device":
+            reply = celery.parse_reply(msg.payload)
+            if reply is None:
+                if not _is_other_traffic(msg.payload):
+                    self._dropped.note(msg.topic, "not a well-formed rpc_ok/rpc_error")
+                return
+            with self._cond:
+                p = self._pending.pop(reply.label, None)
+                if p is not None:   # else: a reply to another client
+                    p.reply = reply
+                    p.event.set()
                     self._cond.notify_all()
-        except (ValueError, UnicodeDecodeError):
-            LOG.warning("ignored a malformed message on %s", msg.topic)
+        elif msg.topic == f"{t}/status":
+            tree = _json(msg.payload)
+            if not isinstance(tree, dict):
+                self._dropped.note(msg.topic, "not a JSON object")
+                return
+            with self._cond:
+                self._status = tree
+                self._status_seq += 1
+                self._cond.notify_all()
+        elif msg.topic == f"{t}/logs":
+            entry = _json(msg.payload)
+            if not isinstance(entry, dict):
+                self._dropped.note(msg.topic, "not a JSON object")
+                return
+            with self._cond:
+                self._log_seq += 1
+                self._logs.append((self._log_seq, entry))
+                self._cond.notify_all()
+        elif msg.topic.startswith(f"{t}/pong/"):
+            with self._cond:
+                self._pongs[msg.topic.rsplit("/", 1)[1][:64]] = time.monotonic()
+                while len(self._pongs) > 100:   # pongs nobody waits for must not pile up
+                    self._pongs.pop(next(iter(self._pongs)))
+                self._cond.notify_all()
 
     # --- requests ------------------------------------------------------------------
     def submit(self, *commands: Dict[str, Any], timeout: Optional[float] = None,
@@ -308,14 +324,18 @@ class FarmbotClient:
     def position(self, timeout: Optional[float] = None) -> Tuple[float, float, float]:
         """Where the gantry is now (asks: a cached status may predate the last rpc_ok)."""
         tree = self.read_status(timeout)
-        p = tree["location_data"]["position"]
-        return (float(p["x"]), float(p["y"]), float(p["z"]))
+        p = _dict(_dict(tree.get("location_data")).get("position"))
+        try:
+            return (_finite(p["x"]), _finite(p["y"]), _finite(p["z"]))
+        except (KeyError, TypeError, ValueError):
+            raise DeviceError(f"{self.config.device} sent a status without a valid location_data.position: "
+                              f"{clip(json.dumps(p))}") from None
 
     def pin_value(self, pin: int) -> Optional[float]:
         """The cached value of ``pin`` (stale until a read_pin: use read_pin)."""
         tree = self.status()
         try:
-            return float(tree["pins"][str(pin)]["value"]) if tree else None
+            return _finite(tree["pins"][str(pin)]["value"]) if tree else None
         except (KeyError, TypeError, ValueError):
             return None
 
@@ -345,13 +365,15 @@ class FarmbotClient:
             while True:
                 for seq, entry in self._logs:
                     if seq > log_seq and str(entry.get("message", "")).startswith(prefix):
-                        meta = entry.get("meta") or {}
-                        if "pin_value" in meta:
-                            return float(meta["pin_value"])
-                        return float(str(entry["message"])[len(prefix):].split()[0])
+                        meta = _dict(entry.get("meta"))
+                        words = str(entry["message"])[len(prefix):].split()
+                        try:
+                            return _finite(meta["pin_value"] if "pin_value" in meta else words[0])
+                        except (IndexError, TypeError, ValueError):
+                            pass        # a malformed log line: the status may still carry the value
                 if self._status_seq > status_seq:
                     try:
-                        return float(self._status["pins"][str(pin)]["value"])
+                        return _finite(self._status["pins"][str(pin)]["value"])
                     except (KeyError, TypeError, ValueError):
                         pass
                 left = deadline - time.monotonic()
@@ -385,11 +407,11 @@ class FarmbotClient:
         with self._cond:
             while True:
                 for seq, entry in self._logs:
-                    meta = entry.get("meta") or {}
+                    meta = _dict(entry.get("meta"))
                     if seq > log_seq and isinstance(meta.get("weeds"), list):
                         return _weed_points(meta["weeds"])
                 if self._status_seq > status_seq:
-                    weeds = ((self._status or {}).get("sim") or {}).get("detected_weeds")
+                    weeds = _dict(_dict(self._status).get("sim")).get("detected_weeds")
                     if isinstance(weeds, list):
                         return _weed_points(weeds)
                 left = deadline - time.monotonic()
@@ -444,8 +466,65 @@ def _weed_points(items) -> Tuple[WeedPoint, ...]:
     for item in items:
         if isinstance(item, dict) and item.get("pointer_type", "Weed") == "Weed":
             try:
-                out.append(WeedPoint(float(item["x"]), float(item["y"]), float(item.get("radius", 0.0)),
+                out.append(WeedPoint(_finite(item["x"]), _finite(item["y"]), _finite(item.get("radius", 0.0)),
                                      int(item["id"]) if item.get("id") is not None else None))
-            except (KeyError, TypeError, ValueError):
-                LOG.warning("ignored a malformed weed point %r", item)
+            except (KeyError, TypeError, ValueError, OverflowError):
+                LOG.warning("ignored a malformed weed point %s", clip(item))
     return tuple(out)
+
+
+def _json(payload: bytes) -> Any:
+    """The JSON value in ``payload``, or None when it is not JSON (any payload, never raises)."""
+    try:
+        return json.loads(payload)
+    except (ValueError, UnicodeDecodeError, RecursionError, TypeError):
+        return None
+
+
+def _is_other_traffic(payload: bytes) -> bool:
+    """True for well-formed messages that are not replies (sync, other kinds) on from_device."""
+    msg = _json(payload)
+    return isinstance(msg, dict) and msg.get("kind") not in ("rpc_ok", "rpc_error")
+
+
+def _dict(value: Any) -> dict:
+    return value if isinstance(value, dict) else {}
+
+
+def _finite(value: Any) -> float:
+    """A device number: bools, NaN and infinities are refused with ValueError."""
+    if isinstance(value, bool):
+        raise ValueError(f"not a number: {value!r}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"not a finite number: {value!r}")
+    return number
+
+
+class DropLog:
+    """Rate-limited warnings about dropped messages: the first on a topic at
+    once, then at most one line per ``interval`` s with the count dropped
+    since (10,000 garbage messages must not become 10,000 log lines)."""
+
+    def __init__(self, log: logging.Logger, interval: float = 10.0):
+        self._log, self._interval = log, interval
+        self._lock = threading.Lock()
+        self._last: Dict[str, float] = {}
+        self._count: Dict[str, int] = {}
+        self.total = 0
+
+    def note(self, topic: str, why: str) -> None:
+        topic = clip(topic, 120)
+        now = time.monotonic()
+        with self._lock:
+            self.total += 1
+            self._count[topic] = self._count.get(topic, 0) + 1
+            last = self._last.get(topic)
+            if last is not None and now - last < self._interval:
+                return
+            if len(self._last) > 1000:       # topics are client-chosen: bound the table
+                self._last.clear()
+                self._count.clear()
+            count = self._count.pop(topic, 1)
+            self._last[topic] = now
+        self._log.warning("dropped %d malformed message(s) on %s (last: %s)", count, topic, why)
