@@ -26,17 +26,15 @@
   <arg name="work_dir" default="/tmp/farmbot_rosplan/farm" />
   <arg name="report_path" default="$(arg work_dir)/report.json" />
   <arg name="shutdown_on_finish" default="true" />
-  <!-- The simulated garden: thesis VIII-B3/B4 values, except the weed spawn probability.
-       The thesis spawned with 0.1 per plant every 20 s in a Unity simulator whose runs took about
-       1,800 s for 21 transitions; this simulator moves at FarmBot Genesis speeds and a run takes
-       about 5,000 device seconds, so 0.1 grew ~4x the thesis's weeds per detection (80-160 on the
-       small garden) and weeding plans outgrew the 5 s planner limit. 0.03 keeps the weeds per
-       detection near the thesis's; pass weed_spawn_probability:=0.1 for the thesis's rate. -->
+  <!-- The simulated garden: thesis VIII-B3/B4 values (moisture 20 %, -0.02 %/s, +10 % per watering,
+       threshold 50 %; a weed spawns around each plant with probability 0.1 every 20 s within
+       100 mm). Weeds stay at plant level in the planning problem (pddl/README.md, "Weeds"), so a
+       weeding plan does not grow with the weeds. -->
   <arg name="moisture_initial" default="20.0" />
   <arg name="moisture_loss_per_second" default="0.02" />
   <arg name="moisture_per_watering" default="10.0" />
   <arg name="weed_period" default="20.0" />
-  <arg name="weed_spawn_probability" default="0.03" />
+  <arg name="weed_spawn_probability" default="0.1" />
   <arg name="weed_spawn_radius" default="100.0" />
   <arg name="wait_for_applicable" default="0" />
 

@@ -5,7 +5,7 @@
 (define (domain classical-domain-farmbot)
   (:requirements :strips :typing :negative-preconditions :equality)
   (:types
-    position plant seed weed tool toolholder seedcontainer bin weedcount - object
+    position plant seed weed tool toolholder seedcontainer bin - object
   )
   (:constants
     seeder wateringnozzle weeder soilsensor - tool
@@ -13,7 +13,6 @@
     seedbin - bin
     seederrack wateringnozzlerack weederrack soilsensorrack - toolholder
     seederpos wateringnozzlepos weederpos soilsensorpos posseedtray posseedbin - position
-    weeds0 - weedcount
   )
   (:predicates
     (tool-mount-free)
@@ -25,14 +24,11 @@
     (no-plant-at ?x - position)
     (plant-at ?x - position ?p - plant)
     (checked-weed-exist ?x - position)
-    ; weed ?w stands at its own position ?x and grows near plant ?p
-    (weed-at ?x - position ?w - weed ?p - plant)
+    ; weeds were detected around the plant at ?x (Appendix B); the action
+    ; interface keeps their coordinates
+    (weed-at ?x - position)
     (weed-removed ?x - position)
     (no-weed-at ?x - position)
-    ; ?n weeds detected near the plant at ?x are still to be removed
-    (weeds-left ?p - plant ?n - weedcount)
-    ; ?m is ?n minus one (static facts in the problem)
-    (one-less ?n - weedcount ?m - weedcount)
     (carry-seed ?s - seed)
     (seeder-free)
     (container-at ?x - position ?c - seedcontainer)
@@ -149,9 +145,8 @@
       (not (checked-moisture ?x ?p))
       (watered ?x ?p)))
 
-  ; The action interface adds, for K weeds seen near plant ?p, K weed objects
-  ; with a position each, (weed-at wx w ?p) and (weeds-left ?p weedsK);
-  ; for none, (no-weed-at ?x).
+  ; The action interface adds (weed-at ?x) when the camera saw weeds around
+  ; the plant at ?x (it keeps their coordinates), else (no-weed-at ?x).
   (:action detect_weed
     :parameters (?x - position ?p - plant)
     :precondition (and
@@ -163,32 +158,17 @@
       (not (weed-removed ?x))
       (checked-weed-exist ?x)))
 
-  ; ?x, ?w, ?p as in the thesis; the counts ?n -> ?m track how many weeds
-  ; near plant ?p remain.
+  ; Appendix B: removes every weed detected around the plant at ?x; the
+  ; action interface visits each of them with the weeder.
   (:action remove_weed
-    :parameters (?x - position ?w - weed ?p - plant ?n - weedcount ?m - weedcount)
+    :parameters (?x - position)
     :precondition (and
       (farmbot-at ?x)
       (carry-tool weeder)
-      (weed-at ?x ?w ?p)
-      (weeds-left ?p ?n)
-      (one-less ?n ?m))
+      (weed-at ?x))
     :effect (and
       (weed-removed ?x)
-      (not (weed-at ?x ?w ?p))
-      (not (checked-weed-exist ?x))
-      (not (weeds-left ?p ?n))
-      (weeds-left ?p ?m)))
-
-  ; Bookkeeping (not sent to the FarmBot): every weed near plant ?p at ?x is gone.
-  (:action finish_removing_weeds
-    :parameters (?x - position ?p - plant)
-    :precondition (and
-      (plant-at ?x ?p)
-      (weeds-left ?p weeds0))
-    :effect (and
-      (weed-removed ?x)
-      (not (weeds-left ?p weeds0))
+      (not (weed-at ?x))
       (not (checked-weed-exist ?x))))
 
   ; Bookkeeping as in thesis Appendix A: the camera saw no weed at ?x.

@@ -1,10 +1,12 @@
 ; Thesis Appendix C, scenario 5, adapted to the coherent domain (see pddl/README.md).
+; Three weeds around two plants in Appendix B's form: one weed around plant a,
+; two around plant b, marked (weed-at <plant position>); the weeds' own
+; coordinates (the thesis's pos1 near a, pos2 and pos3 near b) are kept by the
+; action interface, not in the problem.
 (define (problem scenario5) (:domain classical-domain-farmbot)
   (:objects
-    home posa posb posc posd pos1 pos2 pos3 - position
+    home posa posb posc posd - position
     a b c - plant
-    w1 w2 w3 w4 w5 w6 - weed
-    weeds1 weeds2 - weedcount
   )
   (:init
     (farmbot-at home)
@@ -24,17 +26,11 @@
     (plant-at posa a)
     (plant-at posb b)
     (plant-at posc c)
-    (weed-at pos1 w1 a)
-    (weed-at pos2 w2 b)
-    (weed-at pos3 w3 b)
-    (weeds-left a weeds1)
-    (weeds-left b weeds2)
-    (one-less weeds1 weeds0)
-    (one-less weeds2 weeds1)
+    (weed-at posa)
+    (weed-at posb)
   )
   (:goal (and
-    (weed-removed pos1)
-    (weed-removed pos2)
-    (weed-removed pos3)
+    (weed-removed posa)
+    (weed-removed posb)
   ))
 )

@@ -50,6 +50,13 @@ class AppFarmTest(unittest.TestCase):
         self.assertGreater(totals.get("remove_weed", 0), 0, totals)
         self.assertEqual(totals.get("place_seed", 0), 15, totals)
 
+    def test_every_weed_found_is_removed(self):
+        # at the thesis's spawn rate (0.1 per plant every 20 s) hundreds of weeds are found; they stay
+        # at plant level in the problem, and the action interface pulls each one
+        b = self.report["breakdown"]
+        self.assertGreater(b["weeds_found"], 0, b)
+        self.assertEqual(b["weeds_removed"], b["weeds_found"], b)
+
     def test_final_kb_state(self):
         query = rospy.ServiceProxy("/rosplan_knowledge_base/query_state", KnowledgeQueryService)
         items = [KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name="plant-at",

@@ -1,7 +1,9 @@
 """The FarmBot action interface, end to end without ROS: the in-process KB,
 the simple dispatcher, FarmbotActionInterface, the client, a real mosquitto
 and the simulated FarmBot (event clock unless a move must be in progress)."""
+import itertools
 import math
+import random
 import re
 import threading
 import time
@@ -11,8 +13,8 @@ import pytest
 from farmbot_rosplan import paths
 from farmbot_rosplan.dispatch import DispatchAction, SimpleDispatcher, parse_plan
 from farmbot_rosplan.dispatch.dispatcher import DispatchStatus
-from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
-from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface, weeding_order
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient, WeedPoint
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.kb.knowledge_base import KnowledgeBase
 from farmbot_rosplan.pddl.plan import Plan
@@ -146,51 +148,107 @@ def test_soil_check_puts_sensed_need_water_in_the_kb(rig, garden):
     assert {i.args for i in r.kb.propositions("checked-moisture")} == {(p, p[-1]) for p in PLANTS}
 
 
-def test_detected_weeds_become_objects_and_the_weeder_removes_them(rig, garden, domain):
-    r = rig("scenario4", weeds=WeedModel(spawn_probability=1.0, period=20.0), seed=3)
-    r.client.wait(20_000)                                   # one spawn round: a weed near each plant
-    steps = """(move home weederpos)
+def detect_then_weed(r, position="posa", plant="a"):
+    """Detects the weeds around ``position``, then picks up the weeder and goes there."""
+    result = r.dispatch(f"""(move home weederpos)
 (put_down_tool weederpos weeder weederrack)
-(move weederpos posa)
-(detect_weed posa a)"""
-    result = r.dispatch(steps)
+(move weederpos {position})
+(detect_weed {position} {plant})""")
     assert result.status == DispatchStatus.COMPLETED, result.message
-    weeds = r.kb.instances("weed")
-    assert len(weeds) >= 1
-    weed_at = r.kb.propositions("weed-at")
-    assert {i.args[1] for i in weed_at} == set(weeds)
-    assert all(i.args[2] == "a" for i in weed_at)
-    k = len(weeds)
-    assert {i.args for i in r.kb.propositions("weeds-left")} == {("a", f"weeds{k}")}
+    result = r.dispatch(f"(move {position} weederpos)\n(pick_up_tool weederpos weeder)\n(move weederpos {position})")
+    assert result.status == DispatchStatus.COMPLETED, result.message
+
+
+def sim_weeds(r):
+    return {w["id"]: (w["x"], w["y"]) for w in r.sim.state_tree()["sim"]["weeds"]}
+
+
+def test_detected_weeds_stay_in_the_interface_and_the_weeder_pulls_each(rig, garden):
+    r = rig("scenario4", weeds=WeedModel(spawn_probability=1.0, period=20.0), seed=3)
+    r.client.wait(60_000)                                   # three spawn rounds: three weeds around each plant
+    objects = (set(r.kb.instances("position")), set(r.kb.instances("weed")))
+    detect_then_weed(r)
+    # the KB only marks the plant's position (Appendix B); the coordinates stay here
+    assert {i.args for i in r.kb.propositions("weed-at")} == {("posa",)}
     assert ("posa",) not in {i.args for i in r.kb.propositions("no-weed-at")}
-    # remove them all with the weeder, as a planner would
-    lines = ["(move posa weederpos)", "(pick_up_tool weederpos weeder)"]
-    here = "weederpos"
-    for n, item in enumerate(sorted(weed_at, key=lambda i: i.args[1])):
-        wpos, weed = item.args[0], item.args[1]
-        lines += [f"(move {here} {wpos})", f"(remove_weed {wpos} {weed} a weeds{k - n} weeds{k - n - 1})"]
-        here = wpos
-    lines += ["(finish_removing_weeds posa a)", f"(move {here} posa)"]
-    result = r.dispatch("\n".join(lines))
+    assert (set(r.kb.instances("position")), set(r.kb.instances("weed"))) == objects
+    found = r.interface.weeds_at("posa")
+    a = garden.location("posa").point
+    standing = sim_weeds(r)
+    assert len(found) >= 3 and {w.id for w in found} <= set(standing)
+    assert all(math.hypot(w.x - a.x, w.y - a.y) <= 150 for w in found)
+    detect_fb = [f for f in r.feedback if f.information and dict(f.information).get("weeds_found")]
+    assert int(dict(detect_fb[-1].information)["weeds_found"]) == len(found)
+    # remove_weed visits each one at working height, plunges, and pulls only that weed
+    r.sim.trajectory.clear()
+    result = r.dispatch("(remove_weed posa)")
     assert result.status == DispatchStatus.COMPLETED, result.message
-    left = {w["id"] for w in r.sim.state_tree()["sim"]["weeds"]}
-    removed = {int(w[len("weed"):]) for w in weeds}
-    assert not (removed & left)
+    after = sim_weeds(r)
+    assert not ({w.id for w in found} & set(after))
+    assert set(standing) - {w.id for w in found} <= set(after)          # no other weed was touched
+    stops = list(r.sim.trajectory)
+    plunges = [p for p in stops if p[2] < a.z]
+    assert sorted((round(x), round(y)) for x, y, _ in plunges) == sorted((round(w.x), round(w.y)) for w in found)
+    assert all(z <= a.z for _, _, z in stops)                            # never up to safe height in between
+    removed_fb = [f for f in r.feedback if f.information and "weeds_removed" in dict(f.information)]
+    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == len(found)
+    assert float(dict(removed_fb[-1].information)["device_seconds"]) > 0
     assert ("posa",) in {i.args for i in r.kb.propositions("weed-removed")}
-    assert r.kb.instances("weed") == ()                    # pulled weeds leave the KB
-    # the next detection drops the dead weed positions
-    before = set(r.kb.instances("position"))
-    result = r.dispatch("(move posa weederpos)\n(put_down_tool weederpos weeder weederrack)\n"
-                        "(move weederpos posa)\n(detect_weed posa a)")
-    assert result.status == DispatchStatus.COMPLETED, result.message
-    dead = {item.args[0] for item in weed_at}
-    assert dead <= before and not (dead & set(r.kb.instances("position")))
+    assert not r.kb.propositions("weed-at") and r.interface.weeds_at("posa") == ()
     # a plant with no weed near it: no-weed-at
     r2 = rig("scenario4", device="device_2", weeds=WeedModel(spawn_probability=0.0))
-    result = r2.dispatch(steps)
+    result = r2.dispatch("(move home weederpos)\n(put_down_tool weederpos weeder weederrack)\n"
+                         "(move weederpos posa)\n(detect_weed posa a)")
     assert result.status == DispatchStatus.COMPLETED, result.message
     assert ("posa",) in {i.args for i in r2.kb.propositions("no-weed-at")}
-    assert r2.kb.instances("weed") == ()
+    assert not r2.kb.propositions("weed-at")
+
+
+def test_a_weed_that_cannot_be_removed_fails_the_action_and_a_replan_removes_the_rest(rig):
+    r = rig("scenario4", weeds=WeedModel(spawn_probability=1.0, period=20.0), seed=4)
+    r.client.wait(60_000)
+    detect_then_weed(r)
+    found = r.interface.weeds_at("posa")
+    assert len(found) >= 3
+    r.sim.inject_fault("stall", after=3)                  # the first weed's three moves pass, the second stalls
+    result = r.dispatch("(remove_weed posa)")
+    assert result.status == DispatchStatus.ACTION_FAILED
+    assert f"removed 1 of the {len(found)} weeds around posa" in result.message, result.message
+    assert "Movement error" in result.message
+    # the KB is true to the device: weeds are still there, so weed-at stays and weed-removed is not added
+    assert {i.args for i in r.kb.propositions("weed-at")} == {("posa",)}
+    assert ("posa",) not in {i.args for i in r.kb.propositions("weed-removed")}
+    left = r.interface.weeds_at("posa")
+    assert len(left) == len(found) - 1 and set(left) < set(found)
+    standing = sim_weeds(r)
+    assert {w.id for w in left} <= set(standing) and not ({w.id for w in found} - {w.id for w in left}) & set(standing)
+    # the replan's remove_weed visits only the rest
+    result = r.dispatch("(remove_weed posa)")
+    assert result.status == DispatchStatus.COMPLETED, result.message
+    assert not ({w.id for w in found} & set(sim_weeds(r)))
+    removed_fb = [f for f in r.feedback if f.information and "weeds_removed" in dict(f.information)]
+    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == len(found) - 1
+
+
+def test_weeding_order_is_short():
+
+    def length(start, path):
+        pts = [start] + [(w.x, w.y) for w in path]
+        return sum(math.hypot(a[0] - b[0], a[1] - b[1]) for a, b in zip(pts, pts[1:]))
+
+    rng = random.Random(7)
+    for trial in range(30):
+        start = (0.0, 0.0)
+        weeds = [WeedPoint(rng.uniform(-100, 100), rng.uniform(-100, 100), 15.0, i) for i in range(7)]
+        path = weeding_order(start, weeds)
+        assert sorted(w.id for w in path) == list(range(7))
+        best = min(length(start, p) for p in itertools.permutations(weeds))
+        assert length(start, path) <= best * 1.15, trial
+    # nearest neighbour alone zig-zags along this row (10 + 22 + 42 + 70 + 100 = 244 mm); the best
+    # open path goes left first (140 mm), right first is 160 mm
+    row = [WeedPoint(x, 0.0, 15.0, i) for i, x in enumerate((10.0, -12.0, 30.0, -40.0, 60.0))]
+    assert length((0.0, 0.0), weeding_order((0.0, 0.0), row)) <= 160 + 1e-6
+    assert weeding_order((0.0, 0.0), []) == ()
 
 
 def test_unknown_position_fails_without_a_device_command(rig):
@@ -206,7 +264,7 @@ def test_skip_actions_send_nothing(rig):
     r = rig("scenario2")
     moves = r.sim.moves
     for name, params in (("skip_watering_plant", (("x", "posa"), ("p", "a"))),
-                         ("skip_removing_weed", (("x", "posa"),)), ("finish_removing_weeds", (("x", "posa"), ("p", "a")))):
+                         ("skip_removing_weed", (("x", "posa"),))):
         assert r.interface.execute(DispatchAction(0, 0, name, params), r.kb).success
     assert r.interface.device_commands == 0 and r.sim.moves == moves
 
@@ -235,34 +293,6 @@ def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
     assert len(failed) == 1 and "Emergency locked" in failed[0].reason
     # the KB did not get the move's effects
     assert ("home",) in {i.args for i in r.kb.propositions("farmbot-at")}
-
-
-def test_detect_weed_in_the_cost_domain_adds_move_distances(broker, garden):
-    domain = load_domain(paths.domain_path("cost"))
-    kb = KnowledgeBase(domain)
-    kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / "scenario4-cost.pddl", domain))
-    cfg = SimConfig.from_garden(garden, plants=PLANTS, device="device_3", time_scale=math.inf,
-                                weeds=WeedModel(spawn_probability=1.0))
-    with SimulatedFarmbot(cfg, port=broker.port) as sim, \
-            FarmbotClient(BrokerConfig(port=broker.port, device="device_3"), request_timeout=60) as client:
-        client.wait(20_000)
-        p = garden.location("posb").point
-        client.move_absolute(p.x, p.y, p.z)
-        interface = FarmbotActionInterface(client, garden, domain)
-        outcome = interface.execute(DispatchAction(0, 0, "detect_weed", (("x", "posb"), ("p", "b"))), kb)
-        assert outcome.success, outcome.reason
-        kb.update_array([k for k, _ in outcome.updates], [i for _, i in outcome.updates])
-        (wpos,) = [i.args[0] for i in kb.propositions("weed-at")]
-        positions = set(kb.instances("position", include_constants=True)) - {wpos}
-        wx, wy, _ = interface.point(wpos)
-        for other in positions:
-            there = interface.point(other)
-            expected = round(math.hypot(wx - there[0], wy - there[1]))
-            assert kb.function_value("move-distance", (wpos, other)) == expected
-            assert kb.function_value("move-distance", (other, wpos)) == expected
-        # the weed's coordinates survive a restart of the interface: they are in its name
-        fresh = FarmbotActionInterface(client, garden, domain)
-        assert fresh.point(wpos)[:2] == (round(wx), round(wy))
 
 
 def test_move_with_a_tool_goes_up_first_and_waits_in_front_of_tool_slots(rig, garden):

@@ -6,7 +6,7 @@ import pytest
 from farmbot_rosplan import paths
 from farmbot_rosplan.errors import GardenError
 from farmbot_rosplan.garden import Tool, block_layout, load_garden, row_layout
-from farmbot_rosplan.garden.generator import (INITIAL_WEED_COUNTS, initial_world_problem, problem_positions,
+from farmbot_rosplan.garden.generator import (initial_world_problem, problem_positions,
                                               scenario_problem, watering_problem, with_move_costs)
 from farmbot_rosplan.pddl.model import Atom, FunctionTerm, Literal, Problem
 from farmbot_rosplan.pddl.plan import Plan, move_cost
@@ -62,8 +62,9 @@ def test_initial_world_state_small(domains):
                  ("tool-rack-at", "weederrack", "weeder", "weederpos")]:
         assert Atom(fact[0], fact[1:]) in problem.init
     assert not any(a.predicate in ("plant-at", "carry-tool", "need-water") for a in problem.init)
-    assert Atom("one-less", (f"weeds{INITIAL_WEED_COUNTS}", f"weeds{INITIAL_WEED_COUNTS - 1}")) in problem.init
-    assert Atom("one-less", ("weeds1", "weeds0")) in problem.init
+    # weeds live at plant level (pddl/README.md, "Weeds"): no weed or count objects
+    assert not any(a.predicate in ("weed-at", "one-less", "weeds-left") for a in problem.init)
+    assert set(objects.values()) <= {"position", "plant", "seed"}
 
 
 @pytest.mark.parametrize("name", ["small", "large"])

@@ -5,7 +5,8 @@ moisture -> d2 water -> d1 -> d2, and d3 detect weeds -> d4 remove them -> d3
 -> d4, with sensed facts added between plans the way the action interfaces
 add them (pddl/README.md). Each plan is applied to a state here, so the test
 shows that every transition is re-achievable from the state the last one left
-and that the weeding goal needs every detected weed removed.
+and that the weeding goal needs a remove_weed at every plant where weeds were
+seen (Appendix B's form: the weeds themselves are the action interface's).
 """
 from dataclasses import replace
 
@@ -101,51 +102,40 @@ def test_app_cycles_reachable_again(domain, tmp_path):
         assert len(names(steps, "water_plant")) == 2 and len(names(steps, "skip_watering_plant")) == 2
         assert not any(a.predicate in ("need-water", "not-need-water", "checked-moisture") for a in world.state)
 
-    weed_counter = 0
+    objects_before = set(world.objects)
     for cycle in range(2):
         # d3: detect weeds at every plant position
         steps = world.plan([Atom("checked-weed-exist", (p,)) for p in positions])
         assert len(names(steps, "detect_weed")) == 4
-        # sensing: position1 none, position2 one weed, position3 two, position4 none (cycle 0);
-        # the counts shift in the next cycle
+        # sensing: weeds around position2 and position3 (cycle 0), shifted in the next cycle
         found = {p: (i + cycle) % 3 for i, p in enumerate(positions)}
         for p, k in found.items():
-            if k == 0:
-                world.state.add(Atom("no-weed-at", (p,)))
-                continue
-            for _ in range(k):
-                weed_counter += 1
-                w, wx = f"weed{weed_counter}", f"weedpos{weed_counter}"
-                world.add_object(w, "weed")
-                world.add_object(wx, "position")
-                world.state.add(Atom("weed-at", (wx, w, plants[p])))
-            world.state.add(Atom("weeds-left", (plants[p], f"weeds{k}")))
-        # d4: every plant position weed-removed -> needs every weed removed
+            world.state.add(Atom("weed-at" if k else "no-weed-at", (p,)))
+        # d4: every plant position weed-removed -> one remove_weed where weeds were seen
         steps = world.plan([Atom("weed-removed", (p,)) for p in positions])
-        assert len(names(steps, "remove_weed")) == sum(found.values())
-        assert not any(a.predicate in ("weed-at", "weeds-left", "no-weed-at", "checked-weed-exist")
-                       for a in world.state)
+        assert sorted(s[1] for s in names(steps, "remove_weed")) == sorted(p for p, k in found.items() if k)
+        assert sorted(s[1] for s in names(steps, "skip_removing_weed")) == sorted(
+            p for p, k in found.items() if not k)
+        assert not any(a.predicate in ("weed-at", "no-weed-at", "checked-weed-exist") for a in world.state)
+        assert set(world.objects) == objects_before          # weeds add no objects
 
     # and the watering cycle still works after weeding
     world.plan([Atom("checked-moisture", (p, plants[p])) for p in positions])
 
 
-def test_weeding_goal_unreachable_while_a_weed_is_left(domain, tmp_path):
-    """Removing one of two weeds near a plant does not make its position weed-removed."""
+def test_weeding_goal_unreachable_without_removing(domain, tmp_path):
+    """A plant position with weeds becomes weed-removed only by remove_weed
+    there with the weeder: skip_removing_weed needs (no-weed-at)."""
     garden = small_garden(1)
     problem = initial_world_problem(garden, domain)
     p = garden.position_names[0]
     plant = garden.plant_name(p)
     world = World(domain, problem, tmp_path)
     world.state -= {Atom("no-plant-at", (p,))}
-    world.state |= {Atom("plant-at", (p, plant)), Atom("carry-tool", ("weeder",)),
-                    Atom("weed-at", ("wx1", "w1", plant)), Atom("weed-at", ("wx2", "w2", plant)),
-                    Atom("weeds-left", (plant, "weeds2"))}
-    world.state -= {Atom("tool-mount-free", ()), Atom("tool-at", ("weederpos", "weeder"))}
-    for o in (("w1", "weed"), ("w2", "weed"), ("wx1", "position"), ("wx2", "position")):
-        world.add_object(*o)
-    world.apply([("move", "home", "wx1"), ("remove_weed", "wx1", "w1", plant, "weeds2", "weeds1")])
-    finish = domain.operator("finish_removing_weeds").ground([p, plant])
-    assert not all(world.holds(l) for l in finish.precondition)
+    world.state |= {Atom("plant-at", (p, plant)), Atom("weed-at", (p,)), Atom("checked-weed-exist", (p,))}
+    skip = domain.operator("skip_removing_weed").ground([p])
+    world.apply([("move", "home", p)])
+    assert not all(world.holds(l) for l in skip.precondition)
     steps = world.plan([Atom("weed-removed", (p,))])
-    assert ("remove_weed", "wx2", "w2", plant, "weeds1", "weeds0") in steps
+    assert ("pick_up_tool", "weederpos", "weeder") in steps and ("remove_weed", p) in steps
+    assert not any(s[0] == "skip_removing_weed" for s in steps)

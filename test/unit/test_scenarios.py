@@ -101,11 +101,13 @@ def scenario4(plan):
 
 
 def scenario5(plan):
-    """Picks up the weeder and removes all three weeds."""
+    """Picks up the weeder and removes the weeds around the two plants that have
+    them (Appendix B's form: one remove_weed per plant position; the action
+    interface pulls each of the three weeds around them)."""
     done = work(plan)
     up = index_of(done, "pick_up_tool", "weeder")
     removals = [i for i, s in enumerate(done) if s[0] == "remove_weed"]
-    assert {done[i][1] for i in removals} == {"pos1", "pos2", "pos3"}
+    assert sorted(done[i][1] for i in removals) == ["posa", "posb"]
     assert min(removals) > up
 
 

@@ -226,9 +226,10 @@ def test_weeds_are_detected_as_points_and_pulled_by_the_weeder(make):
     assert all(p["pointer_type"] == "Weed" for p in tree["sim"]["detected_weeds"])
     client.mount_tool("Weeder")
     target = weeds[0]
-    client.move_absolute(target.x, target.y, 0)
+    client.move_absolute(target.x, target.y, -300)                 # at working height: pulls nothing
     before = {w["id"] for w in sim.state_tree()["sim"]["weeds"]}   # more grew while mounting
-    client.move_absolute(target.x, target.y, -300)
+    assert target.id in before
+    client.move_absolute(target.x, target.y, -320)                 # into the soil
     left = {w["id"] for w in sim.state_tree()["sim"]["weeds"]}
     assert target.id in before and left == before - {target.id}
 

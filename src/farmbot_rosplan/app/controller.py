@@ -14,6 +14,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
+from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+
 from .model import Program, Proposition, Transition
 
 log = logging.getLogger(__name__)
@@ -116,7 +118,8 @@ class TransitionRecord:
     total_wall: float
     replans: int
     action_counts: Tuple[Tuple[str, int], ...]
-    weeds_found: int
+    weeds_found: int               # weeds the camera saw for the first time (detect_weed feedback)
+    weeds_removed: int = 0         # weeds the weeder pulled (remove_weed feedback)
     reason: str = ""
 
     @property
@@ -307,7 +310,8 @@ class AppController:
         for a in actions:
             if a.succeeded:
                 counts[a.name] = counts.get(a.name, 0) + 1
-        weeds = sum(int(dict(a.info).get("weeds_found", 0) or 0) for a in actions)
+        weeds = sum(_info_int(a.info, INFO_WEEDS_FOUND) for a in actions)
+        pulled = sum(_info_int(a.info, INFO_WEEDS_REMOVED) for a in actions)
         moves = [a for a in actions if a.name == "move"]
         return TransitionRecord(
             index=index, name=t.name, start=t.start, end=t.end, succeeded=succeeded,
@@ -318,4 +322,12 @@ class AppController:
             exec_wall=dispatch_wall, exec_device=sum(a.device for a in actions),
             move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
             total_wall=self._clock() - begin, replans=replans,
-            action_counts=tuple(sorted(counts.items())), weeds_found=weeds, reason=reason)
+            action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
+            reason=reason)
+
+
+def _info_int(info, key: str) -> int:
+    try:
+        return int(dict(info).get(key, 0) or 0)
+    except (TypeError, ValueError):
+        return 0

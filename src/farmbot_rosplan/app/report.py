@@ -25,7 +25,7 @@ def progress_line(r: TransitionRecord) -> str:
     if r.count("detect_weed"):
         extras.append(f"weeds found {r.weeds_found}")
     if r.count("remove_weed") or r.count("skip_removing_weed"):
-        extras.append(f"weeds removed {r.count('remove_weed')}")
+        extras.append(f"weeds removed {r.weeds_removed} at {r.count('remove_weed')} plant(s)")
     if r.replans:
         extras.append(f"replans {r.replans}")
     return (f"[{r.index + 1:>3}] {r.name} {r.start} -> {r.end}  planner {r.planner} "
@@ -56,6 +56,8 @@ def breakdown(report: RunReport) -> Dict[str, float]:
         "planner_last_plan": sum(r.last_plan_time for r in t),
         "other_wall": other_wall,
         "other_per_transition": other_wall / len(t) if t else 0.0,
+        "weeds_found": sum(r.weeds_found for r in t),
+        "weeds_removed": sum(r.weeds_removed for r in t),
     }
 
 
@@ -94,6 +96,7 @@ def table(report: RunReport) -> str:
     n = len(report.transitions)
     lines.append(f"{n} transition(s): {' '.join(report.sequence)}; other time per transition "
                  f"{1000 * b['other_per_transition']:.1f} ms")
+    lines.append(f"weeds: {b['weeds_found']:g} found, {b['weeds_removed']:g} removed")
     lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
     return "\n".join(lines)
 

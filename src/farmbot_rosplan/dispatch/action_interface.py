@@ -30,6 +30,14 @@ class KnowledgeClient(Protocol):
     def operator(self, name: str): ...
 
 
+#: keys of a success feedback's ``information``, written by action interfaces
+#: and read by the APP controller: one home for each
+INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's clock
+INFO_WALL_SECONDS = "wall_seconds"
+INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
+INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
+
+
 @dataclass(frozen=True)
 class ActionOutcome:
     success: bool

@@ -1,7 +1,9 @@
 """FarmbotActionInterface: ROSPlan dispatch actions -> FarmBot commands (thesis VI-B, Algorithm 1).
 
 Position objects become (x, y, z) mm through the garden (the thesis's lookup
-table); weed positions found by ``detect_weed`` are added to that table. Each
+table). The coordinates of the weeds the camera saw around each plant are kept
+here, not in the KB (thesis Appendix B: the KB has ``(weed-at ?x)`` on the
+plant's position), so the planning problem does not grow with the weeds. Each
 action is one or more blocking requests on the one ``FarmbotClient``; the first
 failure (rpc_error, no reply in time, an e-stop, an unknown position) ends the
 action with ACTION_FAILED and its reason, and nothing more is sent for it.
@@ -16,20 +18,20 @@ action with ACTION_FAILED and its reason, and nothing more is sent for it.
 | drop_seed ?x ?s | vacuum off over the bin |
 | check_need_water ?x ?p | read_pin 59 (analog) -> moisture % = value * 100 / 1023; below moisture_threshold adds (need-water ?x ?p), else (not-need-water ?x ?p), removing the other |
 | water_plant ?x ?p | pin 8 on, wait watering_ms, pin 8 off (one request) |
-| detect_weed ?x ?p | execute_script plant-detection; weeds within weed_match_radius of ?x become weed objects `weed<id>` with position objects `weedpos<id>_x<X>_y<Y>` at the weed, (weed-at weedpos… weed<id> ?p), (weeds-left ?p weedsK) (+ move-distance in the cost domain); none: (no-weed-at ?x); dead weed positions of earlier detections are removed |
-| remove_weed ?x ?w ... | the weeder (already over the weed) goes down by weeding_depth and back up; the weed object is removed from the KB |
-| skip_watering_plant, skip_removing_weed, finish_removing_weeds | nothing is sent (thesis VII-B) |
+| detect_weed ?x ?p | execute_script plant-detection; the weeds within weed_match_radius of ?x are kept as the plant's weeds: (weed-at ?x), else (no-weed-at ?x); feedback `weeds_found` = weeds not seen before |
+| remove_weed ?x | visits each kept weed of ?x in a short order (nearest neighbour, then 2-opt) with the weeder at working height (?x's z): across, down by weeding_depth, up; one request per weed, so a failure says which weeds are still standing and a replan removes the rest; feedback `weeds_removed` |
+| skip_watering_plant, skip_removing_weed | nothing is sent (thesis VII-B) |
 """
 from __future__ import annotations
 
 import logging
 import math
-import re
 import time
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
+from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
+                                                       INFO_WEEDS_REMOVED, ActionInterface, ActionOutcome)
 from farmbot_rosplan.errors import DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
@@ -40,10 +42,9 @@ Vec = Tuple[float, float, float]
 
 WATER_PIN, VACUUM_PIN, SOIL_PIN, TOOL_PIN = 8, 9, 59, 63
 ANALOG_MAX = 1023.0
-NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed", "finish_removing_weeds"})
+NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed"})
 SERVED = frozenset({"move", "pick_up_tool", "put_down_tool", "pick_up_seed", "place_seed", "drop_seed",
                     "check_need_water", "water_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
-_WEEDPOS = re.compile(r"^weedpos\w*?_x(-?\d+)_y(-?\d+)$")
 
 
 class ActionFailed(FarmbotRosplanError):
@@ -63,7 +64,6 @@ class FarmbotActionConfig:
     weed_match_radius: float = 150.0   # mm: detected weeds this near the plant belong to it
     move_timeout: float = 600.0        # s (real) for one move or tool change to answer
     command_timeout: float = 60.0      # s for everything else
-    max_weed_count: int = 50
 
     def __post_init__(self) -> None:
         if not 1 <= self.speed <= 100:
@@ -85,26 +85,24 @@ class FarmbotActionInterface(ActionInterface):
         self.domain = domain
         self.config = config
         self.action_names = frozenset(SERVED)
-        self._extra_positions: Dict[str, Vec] = {}
-        self._weed_points: Dict[str, WeedPoint] = {}
+        #: plant position -> the weeds the camera saw around it and not yet removed
+        self._weeds: Dict[str, Tuple[WeedPoint, ...]] = {}
         self._tool_mounted: Optional[bool] = None
         self.device_commands = 0   # requests sent, for tests and benchmarks
 
     # --- lookup table -------------------------------------------------------------
     def point(self, name: str) -> Vec:
         """(x, y, z) mm of a position object; ActionFailed if it is unknown."""
-        key = name.lower()
-        if key in self._extra_positions:
-            return self._extra_positions[key]
-        m = _WEEDPOS.match(key)
         try:
-            p = self.garden.location(key).point
+            p = self.garden.location(name.lower()).point
             return (float(p.x), float(p.y), float(p.z))
         except (LookupError, FarmbotRosplanError, AttributeError):
-            if m:  # a weed position from an earlier run: its coordinates are in its name
-                return (float(m.group(1)), float(m.group(2)), self._soil_z())
-            raise ActionFailed(f"unknown position {name!r}: not in garden {getattr(self.garden, 'name', '?')!r} "
-                               f"and not a detected weed") from None
+            raise ActionFailed(f"unknown position {name!r}: not in garden "
+                               f"{getattr(self.garden, 'name', '?')!r}") from None
+
+    def weeds_at(self, position: str) -> Tuple[WeedPoint, ...]:
+        """The weeds detected around the plant at ``position`` and not yet removed."""
+        return self._weeds.get(position.lower(), ())
 
     def _tool(self, name: str):
         for tool in self.garden.tools:
@@ -118,10 +116,6 @@ class FarmbotActionInterface(ActionInterface):
                 return tool
         return None
 
-    def _soil_z(self) -> float:
-        zs = sorted(float(loc.point.z) for loc in self.garden.positions)
-        return zs[len(zs) // 2] if zs else 0.0
-
     # --- dispatch ---------------------------------------------------------------------
     def execute(self, action, kb) -> ActionOutcome:
         name = action.name.lower()
@@ -132,14 +126,15 @@ class FarmbotActionInterface(ActionInterface):
         args = self._typed_args(action, kb)
         wall0, clock0 = time.monotonic(), self._device_clock(fresh=False)
         try:
-            updates = getattr(self, f"_do_{name}")(args, kb) or ()
+            done = getattr(self, f"_do_{name}")(args, kb)
+            done = done if isinstance(done, _Done) else _Done(tuple(done or ()))
         except ActionFailed as err:
             return ActionOutcome(False, f"{_show(action)}: {err}")
         except DeviceError as err:
             if "Emergency locked" in str(err) or "Device is locked" in str(err):
                 return ActionOutcome(False, f"{_show(action)}: e-stop: {err}")
             return ActionOutcome(False, f"{_show(action)}: {err}")
-        return ActionOutcome(True, "", tuple(updates), self._timing(name, wall0, clock0, updates))
+        return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info)
 
     def _device_clock(self, fresh: bool) -> Optional[float]:
         """The simulated device's clock (status ``sim.clock``); None for a real FarmBot."""
@@ -150,17 +145,12 @@ class FarmbotActionInterface(ActionInterface):
         clock = ((status or {}).get("sim") or {}).get("clock")
         return float(clock) if clock is not None else None
 
-    def _timing(self, name: str, wall0: float, clock0: Optional[float], updates) -> Tuple[Tuple[str, str], ...]:
+    def _timing(self, wall0: float, clock0: Optional[float]) -> Tuple[Tuple[str, str], ...]:
         """How long the action took on the device: the simulator's clock, else wall time (a real FarmBot)."""
         wall = time.monotonic() - wall0
         clock1 = self._device_clock(fresh=True) if clock0 is not None else None
         device = clock1 - clock0 if clock1 is not None else wall
-        info = [("device_seconds", f"{max(0.0, device):.3f}"), ("wall_seconds", f"{wall:.4f}")]
-        if name == "detect_weed":
-            found = sum(1 for kind, item in updates
-                        if kind == UpdateKind.ADD_KNOWLEDGE and item.name == "weed-at")
-            info.append(("weeds_found", str(found)))
-        return tuple(info)
+        return ((INFO_DEVICE_SECONDS, f"{max(0.0, device):.3f}"), (INFO_WALL_SECONDS, f"{wall:.4f}"))
 
     def _typed_args(self, action, kb) -> "Args":
         try:
@@ -275,64 +265,63 @@ class FarmbotActionInterface(ActionInterface):
                    timeout=self.config.command_timeout + ms / 1000.0)
         return []
 
-    def _do_detect_weed(self, args: "Args", kb) -> List:
+    def _do_detect_weed(self, args: "Args", kb) -> "_Done":
         position, plant = args.first("position"), args.first("plant")
-        px, py, pz = self.point(position)
+        px, py, _ = self.point(position)
         points = self.client.detect_weeds(timeout=self.config.command_timeout)
         self.device_commands += 1
-        mine = [w for w in points if math.hypot(w.x - px, w.y - py) <= self.config.weed_match_radius]
-        LOG.info("plant-detection at %s: %d weed(s) near %s", position, len(mine), plant)
-        cleanup = self._dead_weed_positions(kb)
-        if not mine:
-            return cleanup + [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", plant, "")),
-                              (UpdateKind.ADD_KNOWLEDGE, self._fact("no-weed-at", position))]
-        if len(mine) > self.config.max_weed_count:
-            raise ActionFailed(f"{len(mine)} weeds near {position}: more than max_weed_count "
-                               f"{self.config.max_weed_count}")
-        updates = cleanup + [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("no-weed-at", position))]
-        new_positions = []
-        for i, w in enumerate(mine):
-            ident = w.id if w.id is not None else f"{int(round(w.x))}{int(round(w.y))}"
-            weed = f"weed{ident}"
-            wpos = f"weedpos{ident}_x{int(round(w.x))}_y{int(round(w.y))}"
-            self._extra_positions[wpos] = (w.x, w.y, pz)
-            self._weed_points[weed] = w
-            new_positions.append(wpos)
-            updates += [(UpdateKind.ADD_KNOWLEDGE, _instance(weed, "weed")),
-                        (UpdateKind.ADD_KNOWLEDGE, _instance(wpos, "position")),
-                        (UpdateKind.ADD_KNOWLEDGE, self._fact("weed-at", wpos, weed, plant))]
-        if self._has_predicate("weeds-left"):
-            k = len(mine)
-            for n in range(1, k + 1):
-                updates.append((UpdateKind.ADD_KNOWLEDGE, _instance(f"weeds{n}", "weedcount")))
-                updates.append((UpdateKind.ADD_KNOWLEDGE, self._fact("one-less", f"weeds{n}", f"weeds{n - 1}")))
-            updates += [(UpdateKind.REMOVE_KNOWLEDGE, self._fact("weeds-left", plant, "")),
-                        (UpdateKind.ADD_KNOWLEDGE, self._fact("weeds-left", plant, f"weeds{k}"))]
-        # positions removed by the cleanup above get no distances
-        updates += self._distances(new_positions, kb, exclude={item.name for _, item in cleanup})
-        return updates
+        mine = tuple(w for w in points if math.hypot(w.x - px, w.y - py) <= self.config.weed_match_radius)
+        known = {_weed_key(w) for weeds in self._weeds.values() for w in weeds}
+        new = sum(1 for w in mine if _weed_key(w) not in known)
+        LOG.info("plant-detection at %s: %d weed(s) around %s (%d not seen before)", position, len(mine), plant, new)
+        key = position.lower()
+        if mine:
+            self._weeds[key] = mine
+        else:
+            self._weeds.pop(key, None)
+        sensed, other = ("weed-at", "no-weed-at") if mine else ("no-weed-at", "weed-at")
+        return _Done(((UpdateKind.REMOVE_KNOWLEDGE, self._fact(other, position)),
+                      (UpdateKind.ADD_KNOWLEDGE, self._fact(sensed, position))),
+                     ((INFO_WEEDS_FOUND, str(new)),))
 
-    def _do_remove_weed(self, args: "Args", kb) -> List:
-        positions = args.of("position")
-        if not positions:
-            raise ActionFailed(f"remove_weed needs the weed's position, got {args.values}")
-        x, y, z = self.point(positions[0])
-        self._send(celery.move_absolute(x, y, z - self.config.weeding_depth, self.config.speed),
-                   celery.move_absolute(x, y, z, self.config.speed), timeout=self.config.move_timeout)
-        weeds = args.of("weed")
-        # the pulled weed is gone: drop its object (its position may still be where the gantry is;
-        # detect_weed drops dead weed positions later)
-        return [(UpdateKind.REMOVE_KNOWLEDGE, _instance(weeds[0], "weed"))] if weeds else []
+    def _do_remove_weed(self, args: "Args", kb) -> "_Done":
+        position = args.first("position")
+        px, py, pz = self.point(position)
+        cfg = self.config
+        here = self._gantry_xy((px, py))
+        order = weeding_order(here, self.weeds_at(position))
+        removed = 0
+        for i, w in enumerate(order):
+            try:
+                self._send(celery.move_absolute(w.x, w.y, pz, cfg.speed),
+                           celery.move_absolute(w.x, w.y, pz - cfg.weeding_depth, cfg.speed),
+                           celery.move_absolute(w.x, w.y, pz, cfg.speed), timeout=cfg.move_timeout)
+            except DeviceError as err:
+                left = len(order) - i
+                raise ActionFailed(f"removed {removed} of the {len(order)} weeds around {position}; "
+                                   f"{left} still standing, the next at ({w.x:.0f}, {w.y:.0f}): {err}") from err
+            removed += 1
+            self._forget_weed(w)
+        LOG.info("remove_weed at %s: %d weed(s) removed", position, removed)
+        return _Done((), ((INFO_WEEDS_REMOVED, str(removed)),))
 
-    def _dead_weed_positions(self, kb) -> List:
-        """Weed positions this interface made whose weeds are gone and where
-        the gantry is not: removed so later problems stay small."""
+    def _forget_weed(self, weed: WeedPoint) -> None:
+        """A removed weed leaves every plant's list (a weed can be in the camera's view of two plants)."""
+        key = _weed_key(weed)
+        for position in list(self._weeds):
+            rest = tuple(w for w in self._weeds[position] if _weed_key(w) != key)
+            if rest:
+                self._weeds[position] = rest
+            else:
+                del self._weeds[position]
+
+    def _gantry_xy(self, default: Tuple[float, float]) -> Tuple[float, float]:
+        status = self.client.status() or {}
+        pos = (status.get("location_data") or {}).get("position") or {}
         try:
-            alive = {i.args[0] for i in kb.propositions("weed-at")} | {i.args[0] for i in kb.propositions("farmbot-at")}
-            mine = [n for n in kb.instances("position") if _WEEDPOS.match(n)]
-        except Exception:  # a KB client without these reads: keep everything
-            return []
-        return [(UpdateKind.REMOVE_KNOWLEDGE, _instance(n, "position")) for n in mine if n not in alive]
+            return (float(pos["x"]), float(pos["y"]))
+        except (KeyError, TypeError, ValueError):
+            return default
 
     # --- helpers -------------------------------------------------------------------------
     def _mounted(self) -> bool:
@@ -340,15 +329,6 @@ class FarmbotActionInterface(ActionInterface):
             self._tool_mounted = self.client.read_pin(TOOL_PIN, timeout=self.config.command_timeout) == 0
             self.device_commands += 1
         return self._tool_mounted
-
-    def _has_predicate(self, name: str) -> bool:
-        if self.domain is None:
-            return True
-        try:
-            self.domain.predicate(name)
-            return True
-        except Exception:
-            return False
 
     def _keys(self, predicate: str, n: int) -> Sequence[str]:
         if self.domain is not None:
@@ -363,48 +343,6 @@ class FarmbotActionInterface(ActionInterface):
     def _fact(self, predicate: str, *args: str) -> KnowledgeItem:
         return KnowledgeItem(ItemKind.FACT, name=predicate,
                              values=tuple(zip(self._keys(predicate, len(args)), args)))
-
-    def _distances(self, new_positions: Sequence[str], kb, exclude=frozenset()) -> List:
-        """(move-distance a b) both ways between each new weed position and
-        every position of the KB, when the domain has that function."""
-        if not new_positions or not self._has_function("move-distance", kb):
-            return []
-        try:
-            known = [i.name if hasattr(i, "name") else str(i)
-                     for i in kb.instances("position", include_constants=True)]
-        except TypeError:
-            known = list(kb.instances("position"))
-        known = sorted((set(known) - set(exclude)) | set(new_positions))
-        metric = getattr(self.garden, "distance_metric", "euclidean")
-        keys = self._function_keys("move-distance")
-        out = []
-        for a in new_positions:
-            for b in known:
-                if a == b:
-                    continue
-                try:
-                    d = _distance(self.point(a), self.point(b), metric)
-                except ActionFailed:
-                    continue  # a KB position the garden does not place: no distance to give
-                for u, v in ((a, b), (b, a)):
-                    out.append((UpdateKind.ADD_KNOWLEDGE, KnowledgeItem(
-                        ItemKind.FUNCTION, name="move-distance", values=tuple(zip(keys, (u, v))), function_value=d)))
-        return out
-
-    def _has_function(self, name: str, kb) -> bool:
-        if self.domain is not None:
-            return any(f.name.lower() == name for f in getattr(self.domain, "functions", ()))
-        try:
-            return bool(kb.functions(name))
-        except Exception:
-            return False
-
-    def _function_keys(self, name: str) -> Sequence[str]:
-        if self.domain is not None:
-            for f in getattr(self.domain, "functions", ()):
-                if f.name.lower() == name:
-                    return [p.name.lstrip("?").lower() for p in f.parameters]
-        return ["", ""]
 
 
 @dataclass(frozen=True)
@@ -425,14 +363,49 @@ class Args:
         return found[0]
 
 
-def _instance(name: str, type_name: str) -> KnowledgeItem:
-    return KnowledgeItem(ItemKind.INSTANCE, name=name, type=type_name)
+@dataclass(frozen=True)
+class _Done:
+    """What an action did: KB updates and feedback information."""
+
+    updates: Tuple = ()
+    info: Tuple[Tuple[str, str], ...] = ()
 
 
-def _distance(a: Vec, b: Vec, metric: str) -> float:
-    if metric == "manhattan":
-        return float(round(abs(a[0] - b[0]) + abs(a[1] - b[1])))
-    return float(round(math.hypot(a[0] - b[0], a[1] - b[1])))
+def _weed_key(w: WeedPoint):
+    return ("id", w.id) if w.id is not None else ("xy", round(w.x), round(w.y))
+
+
+def weeding_order(start: Tuple[float, float], weeds: Sequence[WeedPoint]) -> Tuple[WeedPoint, ...]:
+    """A short open path from ``start`` through ``weeds``: nearest neighbour,
+    then 2-opt until no reversal shortens it (a plant has a few dozen weeds at
+    most, so the quadratic passes take microseconds)."""
+    left = list(weeds)
+    path: List[WeedPoint] = []
+    x, y = start
+    while left:
+        nxt = min(left, key=lambda w: (math.hypot(w.x - x, w.y - y), w.x, w.y))
+        left.remove(nxt)
+        path.append(nxt)
+        x, y = nxt.x, nxt.y
+    pts = [start] + [(w.x, w.y) for w in path]
+
+    def d(i: int, j: int) -> float:
+        return math.hypot(pts[i][0] - pts[j][0], pts[i][1] - pts[j][1])
+
+    improved = True
+    while improved:
+        improved = False
+        n = len(pts)
+        for i in range(0, n - 2):
+            for j in range(i + 2, n):
+                # reverse pts[i+1..j]; the path is open, so the edge after j exists only if j < n-1
+                before = d(i, i + 1) + (d(j, j + 1) if j + 1 < n else 0.0)
+                after = d(i, j) + (d(i + 1, j + 1) if j + 1 < n else 0.0)
+                if after < before - 1e-9:
+                    pts[i + 1:j + 1] = reversed(pts[i + 1:j + 1])
+                    path[i:j] = reversed(path[i:j])
+                    improved = True
+    return tuple(path)
 
 
 def _show(action) -> str:

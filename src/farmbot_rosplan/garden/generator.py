@@ -23,10 +23,6 @@ from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Prob
 
 DomainLike = Union[Domain, str]
 TASKS = ("initial", "watering")
-#: Weed-count objects weeds1..weedsN put into the APP's initial state, so the
-#: action interface of detect_weed can count up to this many weeds near a
-#: plant without adding objects (pddl/README.md, "Weeds").
-INITIAL_WEED_COUNTS = 9
 TOTAL_COST = FunctionTerm("total-cost", ())
 
 
@@ -132,13 +128,11 @@ def initial_world_problem(garden: Garden, domain: DomainLike, name: str = "initi
     objects = _position_objects(garden, domain)
     objects += [TypedName(garden.plant_name(p), "plant") for p in positions]
     objects += [TypedName(garden.seed_name(p), "seed") for p in positions]
-    objects += [TypedName(f"weeds{k}", "weedcount") for k in range(1, INITIAL_WEED_COUNTS + 1)]
     init = _atoms(("farmbot-at", garden.home.name)) + _bay_facts(garden)
     for p in positions:
         seed, plant = garden.seed_name(p), garden.plant_name(p)
         init += _atoms(("container-has", "seedtray", seed), ("match-seed-type-n-plant-type", seed, plant),
                        ("no-plant-at", p))
-    init += _atoms(*(("one-less", f"weeds{k}", f"weeds{k - 1}") for k in range(1, INITIAL_WEED_COUNTS + 1)))
     problem = Problem(name=name, domain_name=domain.name, objects=tuple(objects), init=frozenset(init))
     return _finish(problem, domain, garden)
 

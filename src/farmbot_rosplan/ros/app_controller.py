@@ -45,6 +45,7 @@ from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.model import Proposition
 from ..app.report import progress_line, table, to_json
+from ..dispatch.action_interface import INFO_DEVICE_SECONDS
 from ..errors import FarmbotRosplanError
 from .common import route_logging_to_rosout
 
@@ -259,7 +260,7 @@ class RosDispatch:
         wall = max(0.0, t1 - t0)
         info = {kv.key: kv.value for kv in fb.information}
         try:
-            device = float(info["device_seconds"])
+            device = float(info[INFO_DEVICE_SECONDS])
         except (KeyError, ValueError):
             device = wall * self._time_scale if math.isfinite(self._time_scale) else wall
         rec = ActionRecord(fb.action_id, msg.name, tuple(kv.value for kv in msg.parameters), wall, device,

@@ -42,9 +42,10 @@ class SimConfig:
     ``reach`` is how near (mm, in x/y) the tool tip must be to a plant, the seed
     tray or the seed bin for the soil sensor, the nozzle and the seeder to
     act on it; ``detection_radius`` is the camera's view for plant-detection;
-    the weeder pulls the weed nearest its tip when a move ends within
-    ``weeder_reach`` of the weed's circle (and, when ``soil_z`` is set, at or
-    below ``soil_z`` + ``weeder_depth``).
+    the weeder pulls the one weed nearest its tip when a move ends within
+    ``weeder_reach`` of the weed's circle with the tip in the soil: at or below
+    ``soil_z`` (None: z = 0) minus half of ``weeder_depth``. Moving across at
+    working height pulls nothing.
     """
 
     device: str = "device_1"
@@ -118,7 +119,7 @@ class SimConfig:
             bed=bed, home=pt(garden.home.point),
             tools=tuple(SimTool(t.display_name, t.name, pt(t.slot.point)) for t in garden.tools),
             seed_tray=pt(garden.seed_tray.point), seed_bin=pt(garden.seed_bin.point), plants=planted,
-            soil_z=(zs[len(zs) // 2] if zs and zs[len(zs) // 2] < 0 else None),
+            soil_z=(zs[len(zs) // 2] if zs else None),
         )
         values.update(overrides)
         return cls(**values)

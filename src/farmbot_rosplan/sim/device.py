@@ -99,7 +99,7 @@ class SimulatedFarmbot:
         self._holding_seed = False
         self._detected: List[dict] = []
         self._seeds_dropped = 0
-        self._faults: Deque[str] = collections.deque()
+        self._faults: Deque[List] = collections.deque()   # [kind, moves or requests to let through]
         self.trajectory: Deque[Vec] = collections.deque(maxlen=1000)  # ends of completed moves
         self.moves = 0           # counters for tests and benchmarks
         self.move_seconds = 0.0  # simulated seconds spent moving
@@ -187,18 +187,24 @@ class SimulatedFarmbot:
         self._publish_status()
         return plant.id
 
-    def inject_fault(self, kind: str) -> None:
-        """Make the device misbehave once, as real ones do: ``"stall"`` fails the
-        next move with ``Movement error. See logs for details.``; ``"silent"``
-        runs the next queued request but never answers it (FarmBot OS #1496)."""
+    def inject_fault(self, kind: str, after: int = 0) -> None:
+        """Make the device misbehave once, as real ones do: ``"stall"`` fails a
+        move with ``Movement error. See logs for details.``; ``"silent"`` runs a
+        queued request but never answers it (FarmBot OS #1496). ``after``: how
+        many moves (stall) or requests (silent) go through normally first."""
         if kind not in ("stall", "silent"):
             raise ValueError(f"fault kind must be 'stall' or 'silent', not {kind!r}")
+        if not isinstance(after, int) or after < 0:
+            raise ValueError(f"after must be a whole number >= 0, not {after!r}")
         with self._lock:
-            self._faults.append(kind)
+            self._faults.append([kind, after])
 
     def _take_fault(self, kind: str) -> bool:
         with self._lock:
-            if self._faults and self._faults[0] == kind:
+            if self._faults and self._faults[0][0] == kind:
+                if self._faults[0][1] > 0:
+                    self._faults[0][1] -= 1
+                    return False
                 self._faults.popleft()
                 return True
             return False
@@ -501,14 +507,15 @@ class SimulatedFarmbot:
 
     def _after_move(self) -> None:
         """Tools act when the tip arrives: the seeder picks a seed from the
-        tray while the vacuum is on; the weeder pulls the weed under it."""
+        tray while the vacuum is on; the weeder, pushed into the soil (at least half
+        its depth below ``soil_z``), pulls the one weed nearest its tip."""
         x, y, z = self._position
         if self._is_mounted("seeder") and self._pins[VACUUM_PIN]["value"] and not self._holding_seed \
                 and _near(self._position, self.config.seed_tray, self.config.reach):
             self._holding_seed = True
             self._log_locked("Seed picked up from the seed tray", "info")
-        if self._is_mounted("weeder") and (self.config.soil_z is None
-                                           or z <= self.config.soil_z + self.config.weeder_depth):
+        soil = self.config.soil_z if self.config.soil_z is not None else 0.0
+        if self._is_mounted("weeder") and z <= soil - self.config.weeder_depth / 2:
             weed = self.garden.remove_weed_near(x, y, self.config.weeder_reach)
             if weed is not None:
                 self._detected = [w for w in self._detected if w["id"] != weed.id]
