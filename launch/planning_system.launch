@@ -9,6 +9,7 @@
   <arg name="data_path" default="/tmp/farmbot_rosplan/" />
   <arg name="use_problem_topic" default="true" />
   <arg name="planner_command" default="" />
+  <arg name="planner_commands" default="{}" />
   <arg name="planner" default="lama-first" />
   <arg name="planner_time_limit" default="30" />
   <arg name="action_timeout" default="120" />
@@ -22,6 +23,7 @@
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_problem_interface.launch">
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg autom_gen_problem_path)" />
+    <arg name="data_path" value="$(arg data_path)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_planner_interface.launch">
     <arg name="domain_path" value="$(arg domain_path)" />
@@ -30,6 +32,7 @@
     <arg name="use_problem_topic" value="$(arg use_problem_topic)" />
     <arg name="planner" value="$(arg planner)" />
     <arg name="planner_command" value="$(arg planner_command)" />
+    <arg name="planner_commands" value="$(arg planner_commands)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch">

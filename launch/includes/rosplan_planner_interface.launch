@@ -7,6 +7,8 @@
   <arg name="use_problem_topic" default="true" />
   <arg name="planner" default="lama-first" />
   <arg name="planner_command" default="" />
+  <!-- more command lines by name, as YAML ({name: "cmd DOMAIN PROBLEM"}); requests may name them -->
+  <arg name="planner_commands" default="{}" />
   <arg name="planner_time_limit" default="30" />
   <arg name="validate" default="true" />
   <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" output="screen">
@@ -17,6 +19,7 @@
     <param name="problem_topic" value="/rosplan_problem_interface/problem_instance" />
     <param name="planner" value="$(arg planner)" />
     <param name="planner_command" value="$(arg planner_command)" />
+    <rosparam param="planner_commands" subst_value="true">$(arg planner_commands)</rosparam>
     <param name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="validate" value="$(arg validate)" />
   </node>

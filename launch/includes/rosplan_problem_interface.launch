@@ -4,9 +4,12 @@
   <arg name="domain_path" />
   <arg name="problem_path" />
   <arg name="knowledge_base" default="rosplan_knowledge_base" />
+  <!-- a request's problem_path must lie under it ("" = the directory of problem_path) -->
+  <arg name="data_path" default="" />
   <node name="rosplan_problem_interface" pkg="farmbot_rosplan" type="rosplan_problem_interface" respawn="false" output="screen">
     <param name="domain_path" value="$(arg domain_path)" />
     <param name="problem_path" value="$(arg problem_path)" />
     <param name="knowledge_base" value="$(arg knowledge_base)" />
+    <param name="data_path" value="$(arg data_path)" />
   </node>
 </launch>

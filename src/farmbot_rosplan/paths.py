@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Iterable, Union
+
+from farmbot_rosplan.errors import RequestError, clip
 
 #: src/farmbot_rosplan/paths.py -> repository root (the catkin package).
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
@@ -28,3 +31,20 @@ def domain_path(kind: str) -> Path:
         return DOMAIN_FILES[kind]
     except KeyError:
         raise ValueError(f"unknown domain kind {kind!r}; expected one of {sorted(DOMAIN_FILES)}") from None
+
+
+def confine(requested: str, root: Union[str, Path], field: str, also: Iterable[Union[str, Path]] = ()) -> Path:
+    """``requested`` as an absolute path when it lies under ``root`` (after
+    resolving ``..`` and symbolic links) or is one of ``also`` (the node's own
+    configured files); else RequestError naming ``field``. Service requests name
+    files a node reads or writes: without this any ROS client reads or writes any
+    file as the node's user. The reason names the path only, never its content."""
+    if not str(root):
+        raise RequestError(f"{clip(requested)!r} refused: the node has no data_path to confine paths to", field)
+    path = Path(os.path.realpath(os.path.join(os.path.realpath(root), os.fspath(requested))))
+    if any(path == Path(os.path.realpath(a)) for a in also if str(a)):
+        return path
+    base = Path(os.path.realpath(root))
+    if path != base and base not in path.parents:
+        raise RequestError(f"{clip(requested)!r} is outside the node's data_path {str(base)!r}", field)
+    return path

@@ -90,7 +90,9 @@ class FarmbotDispatchTest(unittest.TestCase):
         raise AssertionError("farmbot_action_interface never subscribed to action_dispatch")
 
     def run_plan(self, text):
-        with tempfile.NamedTemporaryFile("w", suffix=".plan", delete=False) as f:
+        plans = rospy.get_param("/rosplan_parsing_interface/data_path")   # the only place it reads from
+        os.makedirs(plans, exist_ok=True)
+        with tempfile.NamedTemporaryFile("w", suffix=".plan", dir=plans, delete=False) as f:
             f.write(text)
         try:
             answer = self.parse(f.name)

@@ -1,5 +1,9 @@
 #!/usr/bin/env python3
 """Bad requests are refused with a reason, keep every node up and change nothing."""
+import json
+import os
+import tempfile
+import time
 import unittest
 
 import rosnode
@@ -12,7 +16,7 @@ from test_planning_helpers import ALL_SERVICES, fact_yaml, rosservice, state, up
 ADD, ADD_GOAL = 0, 1
 NODES = ["/rosplan_knowledge_base", "/rosplan_problem_interface", "/rosplan_planner_interface",
          "/rosplan_parsing_interface", "/rosplan_plan_dispatcher"]
-SLEEPER = "python3 -c 'import time; time.sleep(600)' DOMAIN PROBLEM"
+SLEEPER = "sleeper"     # the stub planners of planning_bad_requests.test's planner_commands
 
 
 class BadRequests(unittest.TestCase):
@@ -96,7 +100,7 @@ class BadRequests(unittest.TestCase):
 
     def test_a_planner_command_that_does_not_exist(self):
         self.generate()
-        out, status = self.plan_with("no_such_planner_binary DOMAIN PROBLEM")
+        out, status = self.plan_with("missing")
         self.assertFalse(out["plan_found"])
         self.assertIn("not-installed", out["message"])
         self.assertIn("no_such_planner_binary", out["message"])
@@ -104,10 +108,77 @@ class BadRequests(unittest.TestCase):
 
     def test_a_crashing_planner_keeps_its_exit_status(self):
         self.generate()
-        out, status = self.plan_with("python3 -c 'import sys; sys.exit(3)' DOMAIN PROBLEM")
+        out, status = self.plan_with("crasher")
         self.assertFalse(out["plan_found"])
         self.assertEqual((status.status, status.has_exit_code, status.exit_code), ("error", True, 3))
         self.assertIn("exited 3", out["message"])
+
+    # --- issue 12, severe 2: nobody in ------------------------------------------------------
+    def planning_params(self, **fields):
+        request = {"domain_path": "", "problem_path": "", "data_path": "", "planner_command": "",
+                   "use_problem_topic": False, **fields}
+        yaml = "{" + ", ".join(f"{k}: {json.dumps(v)}" for k, v in request.items()) + "}"
+        code, out = rosservice("/rosplan_planner_interface/planning_server_params", yaml)
+        self.assertEqual(code, 0, out)
+        self.assertFalse(out["plan_found"])
+        return out["message"]
+
+    def test_a_request_cannot_run_a_command_line(self):
+        marker = os.path.join(tempfile.gettempdir(), f"farmbot_rosplan_pwned_{os.getpid()}")
+        for command in (f"/bin/sh -c 'id > {marker}' DOMAIN PROBLEM", f"touch {marker} DOMAIN PROBLEM", "warp"):
+            message = self.planning_params(planner_command=command)
+            self.assertIn("is not a planner of this node", message)
+            self.assertIn("lama-first", message)         # the known names are listed
+            self.assertIn("sleeper", message)
+        time.sleep(1.0)
+        self.assertFalse(os.path.exists(marker), "a request ran a command line")
+
+    def test_planning_paths_outside_data_path_are_refused(self):
+        outside = tempfile.mkdtemp(prefix="farmbot_rosplan_outside_")
+        try:
+            for field, value in (("problem_path", f"{outside}/new/problem.pddl"), ("data_path", f"{outside}/d/"),
+                                 ("domain_path", "/etc/passwd"), ("problem_path", "../../../etc/passwd")):
+                message = self.planning_params(**{field: value})
+                self.assertIn("outside the node's data_path", message)
+                self.assertIn(field, message)
+                self.assertNotIn("root:", message)
+            self.assertEqual(os.listdir(outside), [])        # nothing written, no directory created
+        finally:
+            os.rmdir(outside)
+
+    def test_parse_plan_from_file_reads_nothing_outside_data_path(self):
+        outside = tempfile.NamedTemporaryFile("w", suffix=".plan", delete=False)
+        outside.write("SECRET-FIRST-LINE that is not a plan\n")
+        outside.close()
+        try:
+            for path in (outside.name, "/etc/passwd", "/proc/self/environ", "../../../../etc/hostname"):
+                code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file",
+                                       f"plan_path: {json.dumps(path)}")
+                self.assertEqual(code, 0, out)
+                self.assertFalse(out["plan_parsed"])
+                self.assertIn("outside the node's data_path", out["message"])
+                self.assertNotIn("SECRET", out["message"])
+                self.assertNotIn("root:", out["message"])
+        finally:
+            os.unlink(outside.name)
+
+    def test_problem_generation_writes_nowhere_outside_data_path(self):
+        outside = tempfile.mkdtemp(prefix="farmbot_rosplan_outside_")
+        try:
+            for path in (f"{outside}/deep/dir/p.pddl", "/etc/farmbot_rosplan_test.pddl"):
+                code, out = rosservice("/rosplan_problem_interface/problem_generation_server_params",
+                                       f"{{problem_path: {json.dumps(path)}, problem_string_response: false}}")
+                self.assertEqual(code, 0, out)
+                self.assertFalse(out["problem_generated"])
+                self.assertIn("outside the node's data_path", out["message"])
+            self.assertEqual(os.listdir(outside), [])
+            self.assertFalse(os.path.exists("/etc/farmbot_rosplan_test.pddl"))
+            data = rospy.get_param("/rosplan_planner_interface/data_path")
+            code, out = rosservice("/rosplan_problem_interface/problem_generation_server_params",
+                                   f"{{problem_path: {json.dumps(data + 'sub/p.pddl')}, problem_string_response: false}}")
+            self.assertTrue(out["problem_generated"], out)     # inside data_path it works
+        finally:
+            os.rmdir(outside)
 
     def test_a_problem_with_no_solution(self):
         # plant b stands at posb: watering it at posa is impossible

@@ -7,6 +7,8 @@ Parameters (read once):
   ~plan_path       the plan file the planner interface writes (data_path/plan.pddl; "" = none):
                    parse_plan reads it when it is newer than the last planner_output message
                    (a quick client can ask to parse before the latched message arrives)
+  ~data_path       parse_plan_from_file reads only files under it (default: the directory
+                   of ~plan_path; none when both are empty): any ROS client can call it
 
 Services: ~parse_plan (std_srvs/Empty; fails with the reason),
           ~parse_plan_from_file (ParsingService, with a trailing message)
@@ -28,7 +30,8 @@ from std_srvs.srv import Empty, EmptyResponse
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
-from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
+from farmbot_rosplan.paths import confine
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -39,12 +42,18 @@ class ParsingConfig:
     knowledge_base: str = "rosplan_knowledge_base"
     planner_topic: str = "/rosplan_planner_interface/planner_output"
     plan_path: str = ""
+    data_path: str = ""
+
+    @property
+    def plan_root(self) -> str:
+        """Where parse_plan_from_file may read: data_path, else plan_path's directory."""
+        return self.data_path or (str(Path(self.plan_path).parent) if self.plan_path else "")
 
     @staticmethod
     def from_params() -> "ParsingConfig":
         d = ParsingConfig()
         return ParsingConfig(param("knowledge_base", d.knowledge_base), param("planner_topic", d.planner_topic),
-                             param("plan_path", d.plan_path))
+                             param("plan_path", d.plan_path), param("data_path", d.data_path))
 
 
 class ParsingInterfaceNode:
@@ -99,11 +108,32 @@ class ParsingInterfaceNode:
     @guarded(lambda reason: fs.ParsingServiceResponse(False, reason))
     def parse_file(self, req):
         try:
-            text = Path(req.plan_path).read_text()
-            self.parse_text(text, req.plan_path)
-        except (FarmbotRosplanError, OSError) as err:
+            path = confine(req.plan_path, self.config.plan_root, "parse_plan_from_file plan_path")
+            text = read_plan_file(path)
+        except RequestError as err:
             return fs.ParsingServiceResponse(False, str(err))
+        try:
+            self.parse_text(text, str(path))
+        except FarmbotRosplanError as err:
+            return fs.ParsingServiceResponse(False, clip(err, 500))
         return fs.ParsingServiceResponse(True, "")
+
+
+#: A plan file bigger than this is not a plan (and is not read into memory).
+MAX_PLAN_BYTES = 64 * 1024 * 1024
+
+
+def read_plan_file(path: Path) -> str:
+    """The text of a plan file; RequestError (naming the file, never its content) when
+    it cannot be read as one."""
+    try:
+        if not path.is_file():
+            raise RequestError(f"no plan file {str(path)!r}", "parse_plan_from_file plan_path")
+        if path.stat().st_size > MAX_PLAN_BYTES:
+            raise RequestError(f"{str(path)!r} is larger than {MAX_PLAN_BYTES} bytes", "parse_plan_from_file plan_path")
+        return path.read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise RequestError(f"cannot read {str(path)!r}: {type(err).__name__}", "parse_plan_from_file plan_path") from None
 
 
 def main(argv=None) -> None:

@@ -3,6 +3,7 @@
 Parameters (read once):
   ~planner             adapter name (farmbot_rosplan.planners.PLANNER_NAMES; default lama-first)
   ~planner_command     ROSPlan's command with DOMAIN and PROBLEM; when set it wins over ~planner
+  ~planner_commands    more command lines by name ({name: command}); a request may name them
   ~planner_time_limit  seconds (default 30)
   ~domain_path, ~problem_path, ~data_path (plan.pddl is written there)
   ~use_problem_topic   take the problem from ~problem_topic (default true, as ROSPlan)
@@ -10,7 +11,11 @@ Parameters (read once):
   ~validate            check plans with VAL (default true)
 
 Services: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
-          ~planning_server_params (PlanningService, with a trailing message)
+          ~planning_server_params (PlanningService, with a trailing message). A request's
+          planner_command may only name a planner: an adapter (PLANNER_NAMES), a key of
+          ~planner_commands, or repeat ~planner_command; command lines come only from
+          the node's parameters. Its paths must lie under ~data_path (or be the node's
+          own domain/problem files); anything else is refused with the reason.
 Actions:  ~start_planning (Plan.action)
 Topics:   ~planner_output (std_msgs/String, latched, only when a plan is found: one
           ``t: (action args)  [d]`` line per action), ~planner_status (PlannerStatus,
@@ -35,7 +40,8 @@ from std_srvs.srv import Empty, EmptyResponse
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import plan_text
-from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
+from farmbot_rosplan.paths import confine
 from farmbot_rosplan.planners import PLANNER_NAMES
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 
@@ -51,6 +57,7 @@ class PlannerConfig:
     use_problem_topic: bool = True
     problem_topic: str = "/rosplan_problem_interface/problem_instance"
     validate: bool = True
+    planner_commands: Tuple[Tuple[str, str], ...] = ()   # (name, command line), from the launch file only
 
     @staticmethod
     def from_params() -> "PlannerConfig":
@@ -59,7 +66,17 @@ class PlannerConfig:
                              param("planner_time_limit", d.planner_time_limit), param("domain_path", ""),
                              param("problem_path", ""), param("data_path", d.data_path),
                              param("use_problem_topic", d.use_problem_topic),
-                             param("problem_topic", d.problem_topic), param("validate", d.validate))
+                             param("problem_topic", d.problem_topic), param("validate", d.validate),
+                             planner_commands=named_commands(param("planner_commands", {})))
+
+
+def named_commands(value) -> Tuple[Tuple[str, str], ...]:
+    """~planner_commands ({name: command line}) as sorted pairs; PlannerError when malformed."""
+    if value in (None, "", {}):
+        return ()
+    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in value.items()):
+        raise PlannerError("~planner_commands must map planner names to command lines (strings)")
+    return tuple(sorted(value.items()))
 
 
 @dataclass(frozen=True)
@@ -107,6 +124,35 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     cost = best.cost
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
                            cost, planner.name, best.time, len(result.plans))
+
+
+def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
+                   planner_command: str, use_problem_topic: bool) -> PlannerConfig:
+    """``c`` for one request (no ROS). planner_command may name an adapter (the APP
+    controller's fallback planner), a key of ``c.planner_commands``, or repeat
+    ``c.planner_command``; never a new command line. Paths: "" = the node's own;
+    else under ``c.data_path`` or one of the node's own files."""
+    name = planner_command.strip()
+    planner, command = c.planner, c.planner_command
+    named = dict(c.planner_commands)
+    if name in PLANNER_NAMES:
+        planner, command = name, ""
+    elif name in named:
+        planner, command = name, named[name]
+    elif name and name != c.planner_command.strip():
+        known = ", ".join(list(PLANNER_NAMES) + sorted(named))
+        raise RequestError(f"{clip(name, 80)!r} is not a planner of this node: a request may name one of "
+                           f"{known}; command lines come only from the node's ~planner_command and "
+                           f"~planner_commands parameters", "planning request planner_command")
+    own = (c.domain_path, c.problem_path)
+
+    def path(value: str, default: str, field: str) -> str:
+        return str(confine(value, c.data_path, f"planning request {field}", also=own)) if value else default
+
+    return replace(c, domain_path=path(domain_path, c.domain_path, "domain_path"),
+                   problem_path=path(problem_path, c.problem_path, "problem_path"),
+                   data_path=path(data_path, c.data_path, "data_path"), planner=planner,
+                   planner_command=command, use_problem_topic=use_problem_topic)
 
 
 class NoProblem(FarmbotRosplanError):
@@ -187,17 +233,10 @@ class PlannerInterfaceNode:
             best_plan_time=o.best_plan_time, plans_found=o.plans_found))
 
     def _request_config(self, req) -> PlannerConfig:
-        c = self.config
-        command = req.planner_command.strip()
-        planner = c.planner
-        if command in PLANNER_NAMES:
-            # farmbot_rosplan addition: a planner_command that is an adapter name (no DOMAIN/PROBLEM)
-            # picks that adapter for this call (the APP controller's fallback planner).
-            planner, command = command, ""
-        return replace(c, domain_path=req.domain_path or c.domain_path, problem_path=req.problem_path or c.problem_path,
-                       data_path=req.data_path or c.data_path, planner=planner,
-                       planner_command=command or (c.planner_command if planner == c.planner else ""),
-                       use_problem_topic=bool(req.use_problem_topic))
+        """The config for one request; RequestError when it names a command line
+        or a path outside data_path (any ROS client can call this service)."""
+        return request_config(self.config, req.domain_path, req.problem_path, req.data_path,
+                              req.planner_command, bool(req.use_problem_topic))
 
     @guarded(None)
     def plan_default(self, req):

@@ -5,6 +5,8 @@ Parameters (read once):
   ~problem_path    where problem_generation_server writes the problem
   ~knowledge_base  name of the KB node (default rosplan_knowledge_base)
   ~problem_name    the problem's name (default "task", as ROSPlan)
+  ~data_path       a request's problem_path must lie under it (default: the directory of
+                   ~problem_path): any ROS client can call problem_generation_server_params
 
 Services: ~problem_generation_server (std_srvs/Empty; fails with the reason),
           ~problem_generation_server_params (ProblemService, with a trailing message)
@@ -22,7 +24,8 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from farmbot_rosplan import srv as fs
-from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.errors import FarmbotRosplanError, clip
+from farmbot_rosplan.paths import confine
 from farmbot_rosplan.kb.problem import ProblemGenerator
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -34,12 +37,18 @@ class ProblemInterfaceConfig:
     problem_path: str
     knowledge_base: str = "rosplan_knowledge_base"
     problem_name: str = "task"
+    data_path: str = ""
+
+    @property
+    def write_root(self) -> str:
+        """Where a request may have the problem written: data_path, else problem_path's directory."""
+        return self.data_path or (str(Path(self.problem_path).parent) if self.problem_path else "")
 
     @staticmethod
     def from_params() -> "ProblemInterfaceConfig":
         return ProblemInterfaceConfig(param("domain_path", ""), param("problem_path", "/tmp/problem.pddl"),
                                       param("knowledge_base", "rosplan_knowledge_base"),
-                                      param("problem_name", "task"))
+                                      param("problem_name", "task"), param("data_path", ""))
 
 
 class ProblemInterfaceNode:
@@ -88,9 +97,13 @@ class ProblemInterfaceNode:
     @guarded(lambda reason: fs.ProblemServiceResponse(False, "", reason))
     def generate_params(self, req):
         try:
-            text = self._generate(req.problem_path or self.config.problem_path)
+            path = self.config.problem_path
+            if req.problem_path:
+                path = str(confine(req.problem_path, self.config.write_root, "problem_generation request problem_path",
+                                   also=(self.config.problem_path,)))
+            text = self._generate(path)
         except FarmbotRosplanError as err:
-            return fs.ProblemServiceResponse(False, "", str(err))
+            return fs.ProblemServiceResponse(False, "", clip(err, 500))
         return fs.ProblemServiceResponse(True, text if req.problem_string_response else "", "")
 
 
