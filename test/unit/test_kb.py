@@ -345,3 +345,30 @@ def test_holds_evaluates_equality_and_negation(kb):
 def test_unknown_operator_is_refused_with_the_known_ones(kb):
     with pytest.raises(KnowledgeError, match="unknown operator 'fly'.*move, water"):
         kb.operator("fly")
+
+
+# --- issue 12, item 3: no NaN or infinity in the KB ------------------------------------------
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf"), "nan", "1e999"])
+def test_non_finite_function_values_are_refused_and_change_nothing(kb, value):
+    before = kb.to_problem()
+    with pytest.raises(KnowledgeError, match="not a finite number"):
+        kb.update(ADD, KnowledgeItem(ItemKind.FUNCTION, name="total-cost", function_value=value))
+    with pytest.raises(KnowledgeError, match="not a finite number"):
+        kb.update_array([ADD, ADD], [function("total-cost", value=1),
+                                     KnowledgeItem(ItemKind.FUNCTION, name="distance",
+                                                   values=(("", "pos1"), ("", "pos2")), function_value=value)])
+    assert kb.to_problem() == before
+
+
+def test_a_function_value_that_is_not_a_number_is_refused():
+    with pytest.raises(KnowledgeError, match="is not a number"):
+        KnowledgeItem(ItemKind.FUNCTION, name="total-cost", function_value="twelve")
+    with pytest.raises(KnowledgeError, match="expression constant nan is not a finite number"):
+        Expression.constant(float("nan"))
+
+
+def test_an_overflowing_increase_is_refused(kb):
+    kb.update(ADD, function("total-cost", value=1e308))
+    with pytest.raises(KnowledgeError, match="not a finite number"):
+        kb.update(ADD, function("total-cost", value=1e308, assign_op=AssignOp.INCREASE))
+    assert kb.function_value("total-cost") == 1e308

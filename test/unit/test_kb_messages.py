@@ -83,3 +83,12 @@ def test_feedback_constants_are_rosplans():
             fm.ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, fm.ActionFeedback.ACTION_FAILED) == (0, 1, 2, 10)
     for status in FeedbackStatus:
         assert getattr(fm.ActionFeedback, status.name) == status.value
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")])
+def test_a_message_with_a_non_finite_value_is_refused_at_conversion(value):
+    """The KB's update services convert first and answer a KnowledgeError with its reason."""
+    msg = convert.item_to_msg(function("total-cost", value=1.0))
+    msg.function_value = value
+    with pytest.raises(KnowledgeError, match="not a finite number"):
+        convert.item_from_msg(msg)

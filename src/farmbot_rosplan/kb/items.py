@@ -6,10 +6,23 @@ These mirror ROSPlan's ``KnowledgeItem`` message without ROS: the ROS layer
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 from typing import Optional, Tuple, Union
 
-from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.errors import KnowledgeError, clip
+
+
+def finite(value, what: str) -> float:
+    """``value`` as a finite float; KnowledgeError otherwise. PDDL has no NaN or
+    infinity: one in the KB makes every later problem unreadable for the planner."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise KnowledgeError(f"{what} {clip(value, 40)!r} is not a number") from None
+    if not math.isfinite(number):
+        raise KnowledgeError(f"{what} {number} is not a finite number (PDDL has no NaN or infinity)")
+    return number
 
 
 class ItemKind(enum.IntEnum):
@@ -65,6 +78,8 @@ class ExprToken:
             raise KnowledgeError(f"expression token kind {self.kind!r} is not constant, function or operator")
         if self.kind == "operator" and self.op not in ("+", "-", "*", "/", "uminus"):
             raise KnowledgeError(f"expression operator {self.op!r} is not one of + - * / uminus")
+        if self.kind == "constant":
+            object.__setattr__(self, "constant", finite(self.constant, "expression constant"))
         if self.kind == "function":
             object.__setattr__(self, "function", self.function.lower())
             object.__setattr__(self, "args", tuple(a.lower() for a in self.args))
@@ -172,7 +187,8 @@ class KnowledgeItem:
             values.append(((pair[0] or "").lower(), (pair[1] or "").lower()))
         object.__setattr__(self, "values", tuple(values))
         object.__setattr__(self, "optimization", (self.optimization or "").lower())
-        object.__setattr__(self, "function_value", float(self.function_value))
+        object.__setattr__(self, "function_value",
+                           finite(self.function_value, f"function_value of {clip(self.name or '*', 60)!r}"))
 
     @property
     def args(self) -> Tuple[str, ...]:

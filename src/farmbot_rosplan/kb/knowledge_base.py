@@ -17,6 +17,7 @@ none at all).
 from __future__ import annotations
 
 import logging
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Optional, Sequence, Tuple
@@ -563,6 +564,13 @@ class KnowledgeBase:
 
 
 def _assign(op: AssignOp, old: Optional[float], value: float, label: str) -> float:
+    new = _assign_value(op, old, value, label)
+    if not math.isfinite(new):    # an overflow (1e308 + 1e308): PDDL has no infinity
+        raise KnowledgeError(f"{label}: {op.name.lower().replace('_', '-')} by {value:g} gives {new}, not a finite number")
+    return new
+
+
+def _assign_value(op: AssignOp, old: Optional[float], value: float, label: str) -> float:
     if op in (AssignOp.ASSIGN, AssignOp.ASSIGN_CTS):
         return value
     if old is None:
