@@ -166,3 +166,54 @@ def test_values_are_checked_when_built():
     with pytest.raises(GardenError):
         g.plant_name("home")
     assert isinstance(g, Garden)
+
+
+# --- issue 12, items 6 and 7: names the planners read, z the gantry reaches ---------------------
+@pytest.mark.parametrize("change,field", [
+    (lambda d: d["positions"][1].__setitem__("name", "pos.1"),
+     'positions[1].name: "pos.1" is not a lower-case PDDL name'),
+    (lambda d: d["positions"][0].__setitem__("name", "9pos"),
+     'positions[0].name: "9pos" is not a lower-case PDDL name'),
+    (lambda d: d["positions"][0].__setitem__("name", "pos@1"), "positions[0].name"),
+    (lambda d: d["positions"][0].__setitem__("name", ""), "positions[0].name"),
+    (lambda d: d["home"].__setitem__("name", "ho(me"), "home.name"),
+    (lambda d: d["tools"][0].__setitem__("name", "seed er"), "tools[0].name"),
+    (lambda d: d["tools"][0].__setitem__("rack", "rack;1"), "tools[0].rack"),
+    (lambda d: d.__setitem__("name", "my garden"), "name: "),
+    (lambda d: d["positions"][2].__setitem__("z", 50), "positions[2]: location position3 z = 50 is outside the gantry"),
+    (lambda d: d["tools"][1]["slot"].__setitem__("z", -501), "tools[1].slot: location"),
+    (lambda d: (d["bed"].__setitem__("z", 300), d["positions"][0].__setitem__("z", -301)), "down to -300"),
+])
+def test_names_that_are_not_pddl_names_and_unreachable_z_are_refused_at_load(tmp_path, change, field):
+    data = _small_dict()
+    change(data)
+    path = _write(tmp_path, data)
+    with pytest.raises(GardenError) as err:
+        load_garden(path)
+    assert err.value.source == str(path)
+    assert field in str(err.value)
+
+
+def test_z_within_reach_is_accepted(tmp_path):
+    data = _small_dict()
+    data["positions"][0]["z"] = -500
+    data["positions"][1]["z"] = 0
+    assert load_garden(_write(tmp_path, data)).positions[0].point.z == -500
+    data["bed"]["z"] = 800
+    data["positions"][0]["z"] = -800
+    assert load_garden(_write(tmp_path, data)).z_travel == 800
+
+
+def test_prepare_world_and_generate_problem_fail_on_a_bad_garden(tmp_path, capsys):
+    """They used to exit 0 with unreadable PDDL; farm.launch then started every node."""
+    from farmbot_rosplan.cli import generate_problem, prepare_world
+    data = _small_dict()
+    data["positions"][1]["name"] = "pos.1"
+    path = _write(tmp_path, data)
+    out = tmp_path / "w.pddl"
+    assert prepare_world.main(["--what", "problem", "--garden", str(path), "-o", str(out)]) != 0
+    assert f"{path}: positions[1].name" in capsys.readouterr().err
+    assert not out.exists()
+    assert prepare_world.main(["--what", "app", "--garden", str(path), "-o", str(tmp_path / "a.json")]) != 0
+    code = generate_problem.main(["--garden", str(path), "--task", "watering", "-o", str(out)])
+    assert code != 0 and not out.exists()

@@ -11,8 +11,9 @@ from pathlib import Path
 from typing import Any, Dict, Union
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.errors import GardenError
+from farmbot_rosplan.errors import GardenError, clip
 from farmbot_rosplan.garden.model import Garden, Location, Point, Tool
+from farmbot_rosplan.pddl.model import PDDL_NAME_RULE, is_pddl_name
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -60,6 +61,14 @@ class _Fields:
             raise GardenError(f"{self._field(key)}: expected {kind.__name__}, got {json.dumps(value)}")
         return value
 
+    def name(self, key: str) -> str:
+        """A PDDL name (lower-cased): garden names become objects and constants of the problem."""
+        value = self.get(key, str).lower()
+        if not is_pddl_name(value):
+            raise GardenError(f"{self._field(key)}: {clip(json.dumps(value), 80)} is not a lower-case PDDL name "
+                              f"({PDDL_NAME_RULE})")
+        return value
+
     def sub(self, key: str) -> "_Fields":
         return _Fields(self.get(key, dict), self._field(key))
 
@@ -73,7 +82,7 @@ class _Fields:
 
     def location(self) -> Location:
         try:
-            return Location(self.get("name", str).lower(), self.point())
+            return Location(self.name("name"), self.point())
         except GardenError as exc:
             if exc.reason.startswith(self.where):
                 raise
@@ -85,8 +94,29 @@ def garden_from_dict(data: Dict[str, Any]) -> Garden:
     top = _Fields(data, "")
     positions = top.get("positions", list)
     tools = top.get("tools", list)
+    # where each location is in the file, for the garden's own checks (bounds, duplicates)
+    where = {"home": "home", "seed_tray": "seed_tray", "seed_bin": "seed_bin"}
+    where = {_raw_name(data.get(k)): v for k, v in where.items()}
+    where.update({_raw_name(p): f"positions[{i}]" for i, p in enumerate(positions)})
+    where.update({_raw_name(t.get("slot") if isinstance(t, dict) else None): f"tools[{i}].slot"
+                  for i, t in enumerate(tools)})
+    try:
+        return _garden(top, positions, tools)
+    except GardenError as exc:
+        for name, path in where.items():
+            if name and exc.reason.startswith(f"location {name} "):
+                raise GardenError(f"{path}: {exc.reason}") from None
+        raise
+
+
+def _raw_name(obj: Any) -> str:
+    name = obj.get("name") if isinstance(obj, dict) else None
+    return name.lower() if isinstance(name, str) else ""
+
+
+def _garden(top: _Fields, positions: list, tools: list) -> Garden:
     return Garden(
-        name=top.get("name", str).lower(),
+        name=top.name("name"),
         bed=top.sub("bed").point(),
         home=top.sub("home").location(),
         positions=tuple(_Fields(p, f"positions[{i}]").location() for i, p in enumerate(positions)),
@@ -102,10 +132,10 @@ def garden_from_dict(data: Dict[str, Any]) -> Garden:
 def _tool(fields: _Fields) -> Tool:
     try:
         return Tool(
-            name=fields.get("name", str).lower(),
+            name=fields.name("name"),
             display_name=fields.get("display_name", str),
             slot=fields.sub("slot").location(),
-            rack=fields.get("rack", str).lower(),
+            rack=fields.name("rack"),
         )
     except GardenError as exc:
         if exc.reason.startswith(fields.where):

@@ -10,16 +10,19 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
-from farmbot_rosplan.errors import GardenError
+from farmbot_rosplan.errors import GardenError, clip
+from farmbot_rosplan.pddl.model import PDDL_NAME_RULE, is_pddl_name
 
 METRICS = ("euclidean", "manhattan")
 
+#: How far the z axis travels down from 0 when the bed's z (its depth) is not given:
+#: FarmBot Genesis's z travel (mm). FarmBot's z is 0 at the top and negative down.
+DEFAULT_Z_TRAVEL = 500.0
+
 
 def _check_name(name: object, what: str) -> str:
-    if not isinstance(name, str) or not name or name != name.lower() or any(
-        c.isspace() or c in "()?;" for c in name
-    ):
-        raise GardenError(f"{what}: {name!r} is not a lower-case PDDL name")
+    if not is_pddl_name(name):
+        raise GardenError(f"{what}: {clip(name, 80)!r} is not a lower-case PDDL name ({PDDL_NAME_RULE})")
     return name
 
 
@@ -104,14 +107,25 @@ class Garden:
         tool_names = [t.name for t in self.tools]
         if len(set(tool_names)) != len(tool_names):
             raise GardenError("tools: a tool appears twice")
+        depth = self.z_travel
         for loc in locations.values():
             p = loc.point
             if not (0 <= p.x <= self.bed.x and 0 <= p.y <= self.bed.y):
                 raise GardenError(
                     f"location {loc.name} ({p.x:g}, {p.y:g}) is outside the bed (0..{self.bed.x:g}, 0..{self.bed.y:g})"
                 )
+            if not -depth <= p.z <= 0:
+                raise GardenError(
+                    f"location {loc.name} z = {p.z:g} is outside the gantry's reach (z runs from 0 at the top "
+                    f"down to -{depth:g}; bed.z sets the depth)"
+                )
         object.__setattr__(self, "_locations", locations)
         object.__setattr__(self, "_service", {l.name for l in self.service_locations})
+
+    @property
+    def z_travel(self) -> float:
+        """How far down the tool can go (mm): bed.z, or DEFAULT_Z_TRAVEL when it is 0."""
+        return abs(self.bed.z) or DEFAULT_Z_TRAVEL
 
     @property
     def service_locations(self) -> Tuple[Location, ...]:

@@ -18,17 +18,16 @@ from __future__ import annotations
 
 import logging
 import math
-import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
-from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Operator, Problem, TypedName
+from farmbot_rosplan.pddl.model import (PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator, Problem,
+                                        TypedName, is_pddl_name)
 
 log = logging.getLogger(__name__)
 
-_NAME = re.compile(r"^[a-z][a-z0-9_\-]*$")
 _ADD_LIKE = (UpdateKind.ADD_KNOWLEDGE, UpdateKind.ADD_GOAL)
 
 
@@ -375,8 +374,8 @@ class KnowledgeBase:
     def _add_instance(self, item: KnowledgeItem) -> None:
         if not item.name:
             raise KnowledgeError("an instance needs a name (instance_name is empty)")
-        if not _NAME.match(item.name):
-            raise KnowledgeError(f"{item.name!r} is not a PDDL name (a letter, then letters, digits, - or _)")
+        if not is_pddl_name(item.name):
+            raise KnowledgeError(f"{item.name!r} is not a PDDL name ({PDDL_NAME_RULE})")
         if item.type not in self._types:
             raise KnowledgeError(f"unknown type {item.type!r} for instance {item.name!r}; the domain has: "
                                  f"{', '.join(sorted(self._types))}")
@@ -566,7 +565,8 @@ class KnowledgeBase:
 def _assign(op: AssignOp, old: Optional[float], value: float, label: str) -> float:
     new = _assign_value(op, old, value, label)
     if not math.isfinite(new):    # an overflow (1e308 + 1e308): PDDL has no infinity
-        raise KnowledgeError(f"{label}: {op.name.lower().replace('_', '-')} by {value:g} gives {new}, not a finite number")
+        verb = op.name.lower().replace('_', '-')
+        raise KnowledgeError(f"{label}: {verb} by {value:g} gives {new}, not a finite number")
     return new
 
 

@@ -6,6 +6,7 @@ without the leading '?'. Every value checks itself when built and raises
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
 
@@ -13,6 +14,16 @@ from farmbot_rosplan.errors import PddlError
 
 NUMERIC_OPS = ("increase", "decrease", "assign", "scale-up", "scale-down")
 OBJECT = "object"
+
+#: A PDDL name as every planner here reads it: a letter, then letters, digits, '-' or '_'
+#: (lower-case: names are kept lower-case). The tokens of BNF PDDL 3.1 without '.' or '@',
+#: which the translators of FF and Fast Downward do not all accept.
+PDDL_NAME = re.compile(r"[a-z][a-z0-9_\-]*")
+PDDL_NAME_RULE = "a letter, then letters, digits, - or _"
+
+
+def is_pddl_name(text: object) -> bool:
+    return isinstance(text, str) and PDDL_NAME.fullmatch(text) is not None
 
 
 def _name(value: object, what: str) -> str:

@@ -133,7 +133,8 @@ def read_plan_file(path: Path) -> str:
             raise RequestError(f"{str(path)!r} is larger than {MAX_PLAN_BYTES} bytes", "parse_plan_from_file plan_path")
         return path.read_text()
     except (OSError, UnicodeDecodeError) as err:
-        raise RequestError(f"cannot read {str(path)!r}: {type(err).__name__}", "parse_plan_from_file plan_path") from None
+        raise RequestError(f"cannot read {str(path)!r}: {type(err).__name__}",
+                           "parse_plan_from_file plan_path") from None
 
 
 def main(argv=None) -> None:
