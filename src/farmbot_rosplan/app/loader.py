@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from ..errors import AppDefinitionError
+from ..errors import AppDefinitionError, clip
 from .model import Program, Proposition, Transition
 
 _TRANSITION_KEYS = ("name", "StartState", "EndState", "Guards", "MaintenanceGoals", "AchievementGoals")
@@ -52,12 +52,14 @@ def load_program(source: Union[str, Path, Mapping], vocabulary: Optional[Vocabul
     are checked against the domain and the world; without one, only structure.
     """
     name = ""
-    if isinstance(source, Mapping):
-        data = source
+    if not isinstance(source, (str, Path)):
+        data = source           # parsed JSON: a mapping, or anything else _build reports
     else:
         name = str(source)
         try:
             text = Path(source).read_text()
+        except UnicodeDecodeError:
+            raise AppDefinitionError("cannot read the program: not UTF-8 text", name) from None
         except OSError as err:
             raise AppDefinitionError(f"cannot read the program: {err.strerror}", name) from None
         try:
@@ -83,7 +85,7 @@ def _build(data, vocabulary, errors: List[str], name: str) -> Optional[Program]:
     seen = set()
     for i, s in enumerate(states):
         if s in seen:
-            errors.append(f"$.States[{i}]: duplicate state {s!r}")
+            errors.append(f"$.States[{i}]: duplicate state {_echo(s)}")
         seen.add(s)
     transitions_data = data.get("Transitions")
     if not isinstance(transitions_data, list):
@@ -96,22 +98,28 @@ def _build(data, vocabulary, errors: List[str], name: str) -> Optional[Program]:
         if not isinstance(t, Mapping):
             errors.append(f"{path}: must be an object")
             continue
-        unknown = sorted(set(t) - set(_TRANSITION_KEYS))
+        unknown = sorted(set(map(str, t)) - set(_TRANSITION_KEYS))
         if unknown:
-            errors.append(f"{path}: unknown key(s) {', '.join(map(repr, unknown))}; expected {', '.join(_TRANSITION_KEYS)}")
+            errors.append(f"{path}: unknown key(s) {clip(', '.join(map(_echo, unknown)), 300)}; "
+                          f"expected {', '.join(_TRANSITION_KEYS)}")
         tname = t.get("name")
         if not isinstance(tname, str) or not tname:
             errors.append(f"{path}.name: a transition needs a name")
             tname = f"<transition {i}>"
         elif tname in names:
-            errors.append(f"{path}.name: duplicate transition name {tname!r}")
+            errors.append(f"{path}.name: duplicate transition name {_echo(tname)}")
         names.add(tname)
         ends = {}
         for key in ("StartState", "EndState"):
             value = t.get(key)
-            if value not in seen:
-                errors.append(f"{path}.{key}: unknown state {value!r}; states are {', '.join(states)}")
-            ends[key] = value if isinstance(value, str) else ""
+            if not isinstance(value, str):
+                # a list or an object is unhashable: checking it against the states raised TypeError
+                errors.append(f"{path}.{key}: must be a state name (a string), not {json_type(value)}")
+                value = ""
+            elif value not in seen:
+                errors.append(f"{path}.{key}: unknown state {_echo(value)}; states are "
+                              f"{clip(', '.join(states), 300)}")
+            ends[key] = value
         lists = {}
         for key, attr in _LISTS:
             raw = t.get(key, [])
@@ -133,7 +141,8 @@ def _proposition(item, path: str, vocabulary: Optional[Vocabulary], errors: List
         return None
     predicate = item["predicate"].lower()
     params = item.get("parameters", {})
-    if not isinstance(params, Mapping) or not all(isinstance(v, str) for v in params.values()):
+    if not isinstance(params, Mapping) or not all(isinstance(k, str) and isinstance(v, str)
+                                                  for k, v in params.items()):
         errors.append(f"{path}.parameters: must map parameter names to object names")
         return None
     given = {k.lower().lstrip("?"): v.lower() for k, v in params.items()}
@@ -141,27 +150,38 @@ def _proposition(item, path: str, vocabulary: Optional[Vocabulary], errors: List
         return Proposition(predicate, tuple(given.items()))
     signature = vocabulary.predicates.get(predicate)
     if signature is None:
-        errors.append(f"{path}.predicate: unknown predicate {predicate!r}")
+        errors.append(f"{path}.predicate: unknown predicate {_echo(predicate)}")
         return None
     expected = [p for p, _ in signature]
     if sorted(given) != sorted(expected):
         errors.append(
             f"{path}.parameters: {predicate} takes {len(expected)} parameter(s) "
-            f"({', '.join(expected) or 'none'}), got {', '.join(sorted(given)) or 'none'}")
+            f"({', '.join(expected) or 'none'}), got {clip(', '.join(sorted(given)), 200) or 'none'}")
         return None
     ok = True
     for pname, ptype in signature:
         obj = given[pname]
         otype = vocabulary.objects.get(obj)
         if otype is None:
-            errors.append(f"{path}.parameters.{pname}: unknown object {obj!r}")
+            errors.append(f"{path}.parameters.{pname}: unknown object {_echo(obj)}")
             ok = False
         elif not vocabulary.is_subtype(otype, ptype):
-            errors.append(f"{path}.parameters.{pname}: object {obj!r} is a {otype}, {predicate} wants a {ptype}")
+            errors.append(f"{path}.parameters.{pname}: object {_echo(obj)} is a {otype}, {predicate} wants a {ptype}")
             ok = False
     if not ok:
         return None
     return Proposition(predicate, tuple((p, given[p]) for p in expected))
+
+
+def _echo(value) -> str:
+    """A value from the file, quoted and cut short (a 1 MB name must not become a 1 MB error)."""
+    return clip(repr(value), 80)
+
+
+def json_type(value) -> str:
+    """The JSON type of a value, for error messages ("a list", "null", ...)."""
+    return {dict: "an object", list: "a list", str: "a string", bool: "a boolean", type(None): "null", int: "a number",
+            float: "a number"}.get(type(value), type(value).__name__)
 
 
 def dump_program(program: Program) -> str:
