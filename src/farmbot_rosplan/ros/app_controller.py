@@ -40,13 +40,15 @@ from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, K
 from farmbot_rosplan.srv import (GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray, PlanningService,
                                  PlanningServiceRequest)
 
-from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome)
+from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome,
+                              RunReport)
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.model import Proposition
 from ..app.report import progress_line, table, to_json
 from ..dispatch.action_interface import INFO_DEVICE_SECONDS
-from ..errors import FarmbotRosplanError
+from ..errors import FarmbotRosplanError, clip
+from ..planners import PLANNER_NAMES
 from .common import route_logging_to_rosout
 
 KB = "/rosplan_knowledge_base"
@@ -316,28 +318,87 @@ class RosDispatch:
                                "" if result.success else (result.message or "dispatch failed"), records, wall=wall)
 
 
+def _config_of(cfg: "NodeConfig") -> Dict:
+    return {"app_path": cfg.app_path, "planner": cfg.controller.planner,
+            "planner_time_limit": cfg.controller.time_limit,
+            "transitions": cfg.controller.transitions, "time_scale": cfg.time_scale}
+
+
+def _write_report(cfg: "NodeConfig", report_pub, text: str) -> None:
+    if cfg.report_path:
+        try:
+            Path(cfg.report_path).parent.mkdir(parents=True, exist_ok=True)
+            Path(cfg.report_path).write_text(text)
+        except OSError as err:
+            rospy.logerr(f"app_controller: cannot write the report to {cfg.report_path}: {err}")
+    report_pub.publish(text)
+
+
+def _refuse_start(cfg: "NodeConfig", report_pub, reason: str) -> None:
+    """The run cannot start: one fatal line, and a report that says why (no traceback)."""
+    rospy.logfatal(f"app_controller: {reason}")
+    _write_report(cfg, report_pub, to_json(RunReport((), False, reason, "", 0.0, ()), _config_of(cfg)))
+    if cfg.shutdown_on_finish:
+        rospy.sleep(1.0)          # let the latched report reach its subscribers
+        rospy.signal_shutdown(f"app_controller did not start: {clip(reason, 200)}")
+    else:
+        rospy.spin()              # keep the latched report available, as after a run
+
+
+def unknown_planners(names: Sequence[Optional[str]], known: Sequence[str]) -> Optional[str]:
+    """The reason to refuse the run when a planner name is not one the planner interface knows."""
+    bad = [n for n in names if n and n.strip().lower() not in known]
+    if not bad:
+        return None
+    return (f"unknown planner {', '.join(repr(clip(n, 60)) for n in bad)}; the known planners are "
+            f"{', '.join(known)}")
+
+
+def _missing_services(names: Sequence[str], timeout: float) -> Sequence[str]:
+    deadline = time.monotonic() + timeout
+    missing = []
+    for name in names:
+        try:
+            rospy.wait_for_service(name, timeout=max(0.1, deadline - time.monotonic()))
+        except rospy.ROSException:      # the timeout; ROSInterruptException (shutdown) is one too
+            missing.append(name)
+    return missing
+
+
 def main() -> None:
     rospy.init_node("app_controller")
     route_logging_to_rosout()
-    cfg = NodeConfig.from_params()
+    try:
+        cfg = NodeConfig.from_params()
+    except (KeyError, TypeError, ValueError) as err:
+        rospy.logfatal(f"app_controller: bad parameters: {clip(err)}")
+        return
     progress = rospy.Publisher("~progress", String, queue_size=100)
     report_pub = rospy.Publisher("~report", String, queue_size=1, latch=True)
-    for srv in (f"{KB}/query_state", f"{PI}/problem_generation_server", f"{PL}/planning_server_params",
-                f"{PA}/parse_plan", f"{DI}/cancel_dispatch"):
-        rospy.wait_for_service(srv, timeout=cfg.service_timeout)
-    dispatch = RosDispatch(cfg.time_scale)
-    if not dispatch.wait_for_server(cfg.service_timeout):
-        rospy.logfatal("app_controller: the dispatcher's action server did not come up")
+    # a planner name the planner interface does not know used to run every transition on the fallback
+    known = tuple(PLANNER_NAMES) + tuple(sorted(rospy.get_param(f"{PL}/planner_commands", {}) or {}))
+    reason = unknown_planners((cfg.controller.planner, cfg.controller.fallback_planner), known)
+    if reason:
+        _refuse_start(cfg, report_pub, reason)
         return
-    try:
+    try:   # bad input first: it needs no service
         domain = load_domain(cfg.domain_path)
         world = load_problem(cfg.problem_path, domain) if cfg.problem_path else None
         program = load_program(cfg.app_path, vocabulary_from(domain, world))
-    except FarmbotRosplanError as err:
-        rospy.logfatal(f"app_controller: {err}")
-        report_pub.publish(json.dumps({"completed": False, "stop_reason": str(err)}))
-        if cfg.shutdown_on_finish:
-            rospy.signal_shutdown("invalid APP")
+    except (FarmbotRosplanError, OSError) as err:
+        _refuse_start(cfg, report_pub, f"invalid APP: {clip(err, 4000)}")
+        return
+    missing = _missing_services((f"{KB}/query_state", f"{PI}/problem_generation_server",
+                                 f"{PL}/planning_server_params", f"{PA}/parse_plan", f"{DI}/cancel_dispatch"),
+                                cfg.service_timeout)
+    if missing:
+        _refuse_start(cfg, report_pub, f"the planning system did not come up within {cfg.service_timeout:g} s: "
+                                       f"no {', '.join(missing)}")
+        return
+    dispatch = RosDispatch(cfg.time_scale)
+    if not dispatch.wait_for_server(cfg.service_timeout):
+        _refuse_start(cfg, report_pub, f"the dispatcher's action server {DI}/dispatch_plan_action did not come up "
+                                       f"within {cfg.service_timeout:g} s")
         return
 
     def on_transition(rec):
@@ -351,13 +412,8 @@ def main() -> None:
     rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "
                   f"running {cfg.controller.transitions or 'until stopped'} transition(s) with {cfg.controller.planner}")
     report = controller.run()
-    text = to_json(report, {"app_path": cfg.app_path, "planner": cfg.controller.planner,
-                            "planner_time_limit": cfg.controller.time_limit,
-                            "transitions": cfg.controller.transitions, "time_scale": cfg.time_scale})
-    if cfg.report_path:
-        Path(cfg.report_path).parent.mkdir(parents=True, exist_ok=True)
-        Path(cfg.report_path).write_text(text)
-    report_pub.publish(text)
+    text = to_json(report, _config_of(cfg))
+    _write_report(cfg, report_pub, text)
     rospy.loginfo("app_controller: run report\n" + table(report))
     if cfg.shutdown_on_finish:
         rospy.sleep(1.0)

@@ -267,5 +267,28 @@ class PlannerInterfaceNode:
 def main(argv=None) -> None:
     rospy.init_node("rosplan_planner_interface", argv=argv)
     route_logging_to_rosout()
-    PlannerInterfaceNode(PlannerConfig.from_params()).setup()
+    try:
+        config = PlannerConfig.from_params()
+        check_planners(config)
+    except (FarmbotRosplanError, TypeError, ValueError) as err:
+        rospy.logfatal("cannot start the planner interface: %s", err)
+        raise SystemExit(1)
+    PlannerInterfaceNode(config).setup()
     rospy.spin()
+
+
+def check_planners(config: PlannerConfig) -> None:
+    """Refuse at start what no request could fix: an unknown ~planner (an unknown name
+    used to run every plan on the caller's fallback), a bad command line."""
+    from farmbot_rosplan.planners import command_planner
+    if not config.planner_command.strip() and config.planner.strip().lower() not in PLANNER_NAMES:
+        raise PlannerError(f"unknown planner {clip(config.planner, 60)!r}; the known planners are "
+                           f"{', '.join(PLANNER_NAMES)}")
+    for name, command in config.planner_commands + ((("~planner_command", config.planner_command),)
+                                                    if config.planner_command.strip() else ()):
+        if name in PLANNER_NAMES:
+            raise PlannerError(f"~planner_commands: {name!r} is the name of a planner adapter")
+        try:
+            command_planner(command)
+        except PlannerError as err:
+            raise PlannerError(f"{name}: {err}") from None
