@@ -209,6 +209,15 @@ class SimulatedFarmbot:
                 return True
             return False
 
+    def grow_weeds(self, rounds: int, probability: float = 1.0) -> int:
+        """Run ``rounds`` weed spawn rounds now (staging a garden for a test or a
+        benchmark); returns how many weeds grew."""
+        with self._lock:
+            self._advance()
+            grown = self.garden.spawn_rounds(rounds, probability)
+        self._publish_status()
+        return grown
+
     def set_moisture(self, x: float, y: float, moisture: float) -> None:
         """Set the soil moisture (%) of the plant at (x, y), e.g. to stage a test."""
         with self._lock:

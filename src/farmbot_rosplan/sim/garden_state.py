@@ -146,6 +146,18 @@ class GardenState:
             plant.weeds.remove(weed.id)
         return weed
 
+    def spawn_rounds(self, rounds: int, probability: Optional[float] = None) -> int:
+        """Run ``rounds`` spawn rounds now, with ``probability`` (default: the
+        model's), without advancing time; returns how many weeds grew. For
+        staging a garden in tests and benchmarks."""
+        if rounds < 0 or (probability is not None and not 0 <= probability <= 1):
+            raise InputError(f"rounds must be >= 0 and probability in [0, 1]: {rounds}, {probability}",
+                             "GardenState.spawn_rounds")
+        before = len(self.weeds)
+        for _ in range(rounds):
+            self._spawn_round(probability)
+        return len(self.weeds) - before
+
     # --- queries -------------------------------------------------------------
     def plant_near(self, x: float, y: float, radius: float) -> Optional[SimPlant]:
         best = None
@@ -174,11 +186,12 @@ class GardenState:
         for plant in self.plants.values():
             plant.moisture = max(m.minimum, plant.moisture - m.loss_per_second * dt)
 
-    def _spawn_round(self) -> bool:
+    def _spawn_round(self, probability: Optional[float] = None) -> bool:
         spawned = False
         wm = self.weed_model
+        p_spawn = wm.spawn_probability if probability is None else probability
         for plant in sorted(self.plants.values(), key=lambda p: p.id):
-            if self.rng.random() < wm.spawn_probability:
+            if self.rng.random() < p_spawn:
                 # uniform in the disc (Unity's Random.insideUnitCircle * r)
                 r = wm.spawn_radius * math.sqrt(self.rng.random())
                 a = self.rng.uniform(0.0, 2.0 * math.pi)
