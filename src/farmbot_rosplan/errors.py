@@ -1,6 +1,7 @@
 """The package's exceptions: one base, and errors that say where."""
 from __future__ import annotations
 
+import re
 from typing import Optional
 
 
@@ -16,6 +17,20 @@ def clip(text: object, limit: int = CLIP_LIMIT) -> str:
     return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
+#: Error reasons are built from client input (names, values): no token of a reason is
+#: longer than TOKEN_LIMIT and no reason longer than REASON_LIMIT characters.
+TOKEN_LIMIT = 300
+REASON_LIMIT = 20000
+_LONG_TOKEN = re.compile(r"\S{%d,}" % (TOKEN_LIMIT + 1))
+
+
+def shorten(reason: str) -> str:
+    """``reason`` with each over-long token and the whole cut short (see clip)."""
+    # the cut token stays under TOKEN_LIMIT, so shortening a shortened reason changes nothing
+    reason = _LONG_TOKEN.sub(lambda m: clip(m.group(0), TOKEN_LIMIT - 20), str(reason))
+    return clip(reason, REASON_LIMIT)
+
+
 class FarmbotRosplanError(Exception):
     """Base of every error this package raises on purpose."""
 
@@ -28,6 +43,8 @@ class InputError(FarmbotRosplanError):
     """
 
     def __init__(self, reason: str, source: Optional[str] = None, line: Optional[int] = None):
+        # a 1 MB name in a request must not become a 1 MB reply and megabytes of log
+        reason = shorten(reason)
         self.reason = reason
         self.source = source
         self.line = line

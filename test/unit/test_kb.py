@@ -1,4 +1,6 @@
 """The knowledge base core: ROSPlan's semantics, refusals with reasons, atomic updates."""
+import re
+
 import pytest
 
 from farmbot_rosplan.errors import KnowledgeError
@@ -372,3 +374,27 @@ def test_an_overflowing_increase_is_refused(kb):
     with pytest.raises(KnowledgeError, match="not a finite number"):
         kb.update(ADD, function("total-cost", value=1e308, assign_op=AssignOp.INCREASE))
     assert kb.function_value("total-cost") == 1e308
+
+
+# --- issue 12, item 12: a huge name is not echoed in full ----------------------------------------
+def test_a_1mb_name_gives_a_short_error_and_short_logs(kb, caplog):
+    big = "p" * 1_000_000
+    for item in (fact(big, "pos1"), fact("at", big), instance(big + "!", "position"), instance("x", big),
+                 KnowledgeItem(ItemKind.FUNCTION, name=big, function_value=1.0)):
+        with pytest.raises(KnowledgeError) as err:
+            kb.update(ADD, item)
+        assert len(str(err.value)) < 5000, len(str(err.value))
+        assert re.search(r"\(100000\d characters\)", str(err.value)), str(err.value)[:400]
+    with pytest.raises(KnowledgeError) as err:
+        kb.update_array([ADD], [fact(" ".join(["q" * 100] * 10_000), "pos1")])
+    assert len(str(err.value)) < 25_000
+    caplog.clear()
+    kb.query([fact(big, "pos1")])
+    assert sum(len(r.getMessage()) for r in caplog.records) < 2000
+
+
+def test_errors_shorten_long_tokens_but_keep_short_ones():
+    from farmbot_rosplan.errors import InputError
+    err = InputError("unknown object 'short' and '" + "z" * 5000 + "'", "req")
+    assert "'short'" in str(err) and "(5002 characters)" in str(err) and len(str(err)) < 500
+    assert InputError(err.reason).reason == err.reason          # shortening twice changes nothing

@@ -104,3 +104,9 @@ def test_plan_file_errors_name_the_file_never_its_content(tmp_path):
             read_plan_file(path)
         assert str(path) in str(err.value)
     assert read_plan_file(secret) == "TOP-SECRET-LINE\n"   # confine() decides what may be read
+
+
+def test_a_guarded_handler_answers_a_short_reason_for_a_huge_failure():
+    from farmbot_rosplan.ros.common import guarded
+    handler = guarded(lambda reason: reason)(lambda req: {}["k" * 1_000_000])
+    assert len(handler(None)) < 1000

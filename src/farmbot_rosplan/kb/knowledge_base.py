@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Optional, Sequence, Tuple
 
-from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.errors import KnowledgeError, clip
 from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
 from farmbot_rosplan.pddl.model import (PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator, Problem,
                                         TypedName, is_pddl_name)
@@ -235,7 +235,7 @@ class KnowledgeBase:
                 return any(not neg for table in self._state.facts.values() for neg in table.values())
             if item.name not in self._predicates:
                 # ROSPlan answers false; say why in the log, since the response has no room for it
-                log.warning("query of unknown predicate %r: false", item.name)
+                log.warning("query of unknown predicate %r: false", clip(item.name, 80))
             table = self._state.facts.get(item.name, {})
             positive = self._any_match(table, item.args, want=lambda neg: not neg)
             return (not positive) if item.negated else positive

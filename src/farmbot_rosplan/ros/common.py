@@ -8,6 +8,8 @@ import time
 
 import rospy
 
+from farmbot_rosplan.errors import shorten
+
 
 class RosoutHandler(logging.Handler):
     """Routes the core's ``logging`` records to rosout."""
@@ -66,7 +68,7 @@ def guarded(failure):
             except rospy.ServiceException:
                 raise
             except Exception as err:  # the node must answer and stay up
-                reason = str(err) or type(err).__name__
+                reason = shorten(str(err) or type(err).__name__)   # it may echo a huge client value
                 rospy.logerr("%s: %s", handler.__name__, reason)
                 if failure is None:
                     raise rospy.ServiceException(reason)
