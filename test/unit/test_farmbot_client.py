@@ -387,17 +387,20 @@ def test_garbage_on_every_topic_is_dropped_and_the_client_still_moves(broker, ca
 
 
 def test_malformed_values_in_logs_and_status_are_not_taken(broker):
-    """A read_pin log line without a number (meta a list), then a status whose
-    pin value is NaN, then a good status: the good value is read. A position
+    """read_pin log lines without a number (meta a list, NaN), then a good one:
+    the good value is read. A status pin value of NaN is no value. A position
     that is not a number is a DeviceError, not a TypeError."""
     def script(req):
         label = req["args"]["label"]
         if req["body"][0]["kind"] == "read_pin":
             return [("logs", {"message": "Pin 59 is ", "meta": ["pin_value"]}),
                     ("logs", {"message": "Pin 59 is many", "meta": "x"}),
-                    ("from_device", celery.rpc_ok(label)),
-                    ("status", {"pins": {"59": {"value": float("nan")}}, "sim": "x"}),
-                    ("status", {"pins": {"59": {"value": 512}}})]
+                    ("logs", {"message": "Pin 59 is 7", "meta": {"pin_value": float("nan")}}),
+                    ("logs", {"message": "Pin 59 is 512 (analog)", "meta": {}}),
+                    ("from_device", celery.rpc_ok(label))]
+        if req["body"][0]["kind"] == "read_status" and len(dev.requests) == 2:
+            return [("status", {"pins": {"59": {"value": float("nan")}}, "sim": "x"}),
+                    ("from_device", celery.rpc_ok(label))]
         return [("status", {"location_data": {"position": {"x": "a", "y": 1, "z": 2}}}),
                 ("from_device", celery.rpc_ok(label))]
 
@@ -405,6 +408,8 @@ def test_malformed_values_in_logs_and_status_are_not_taken(broker):
     client = connect(broker, timeout=10)
     try:
         assert client.read_pin(59, celery.ANALOG) == 512.0
+        client.read_status()
+        assert client.pin_value(59) is None                     # NaN is no value
         with pytest.raises(DeviceError, match="without a valid location_data.position"):
             client.position()
     finally:
