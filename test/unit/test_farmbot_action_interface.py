@@ -213,13 +213,15 @@ def test_a_weed_that_cannot_be_removed_fails_the_action_and_a_replan_removes_the
     r.sim.inject_fault("stall", after=3)                  # the first weed's three moves pass, the second stalls
     result = r.dispatch("(remove_weed posa)")
     assert result.status == DispatchStatus.ACTION_FAILED
-    assert f"removed 1 of the {len(found)} weeds around posa" in result.message, result.message
+    # the queued requests after the stalled one still run (as on FarmBot OS): only that weed stands
+    assert f"removed {len(found) - 1} of the {len(found)} weeds around posa; 1 still standing" in result.message, \
+        result.message
     assert "Movement error" in result.message
     # the KB is true to the device: weeds are still there, so weed-at stays and weed-removed is not added
     assert {i.args for i in r.kb.propositions("weed-at")} == {("posa",)}
     assert ("posa",) not in {i.args for i in r.kb.propositions("weed-removed")}
     left = r.interface.weeds_at("posa")
-    assert len(left) == len(found) - 1 and set(left) < set(found)
+    assert len(left) == 1 and set(left) < set(found)
     standing = sim_weeds(r)
     assert {w.id for w in left} <= set(standing) and not ({w.id for w in found} - {w.id for w in left}) & set(standing)
     # the replan's remove_weed visits only the rest
@@ -227,7 +229,7 @@ def test_a_weed_that_cannot_be_removed_fails_the_action_and_a_replan_removes_the
     assert result.status == DispatchStatus.COMPLETED, result.message
     assert not ({w.id for w in found} & set(sim_weeds(r)))
     removed_fb = [f for f in r.feedback if f.information and "weeds_removed" in dict(f.information)]
-    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == len(found) - 1
+    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == 1
 
 
 def test_weeding_order_is_short():

@@ -19,7 +19,7 @@ action with ACTION_FAILED and its reason, and nothing more is sent for it.
 | check_need_water ?x ?p | read_pin 59 (analog) -> moisture % = value * 100 / 1023; below moisture_threshold adds (need-water ?x ?p), else (not-need-water ?x ?p), removing the other |
 | water_plant ?x ?p | pin 8 on, wait watering_ms, pin 8 off (one request) |
 | detect_weed ?x ?p | execute_script plant-detection; the weeds within weed_match_radius of ?x are kept as the plant's weeds: (weed-at ?x), else (no-weed-at ?x); feedback `weeds_found` = weeds not seen before |
-| remove_weed ?x | visits each kept weed of ?x in a short order (nearest neighbour, then 2-opt) with the weeder at working height (?x's z): across, down by weeding_depth, up; one request per weed, so a failure says which weeds are still standing and a replan removes the rest; feedback `weeds_removed` |
+| remove_weed ?x | visits each kept weed of ?x in a short order (nearest neighbour, then 2-opt) with the weeder at working height (?x's z): across, down by weeding_depth, up; one request per weed, all queued at once, so each reply says whether that weed was pulled; any failure fails the action with the weeds still standing, which a replan removes; feedback `weeds_removed` |
 | skip_watering_plant, skip_removing_weed | nothing is sent (thesis VII-B) |
 """
 from __future__ import annotations
@@ -288,20 +288,33 @@ class FarmbotActionInterface(ActionInterface):
         position = args.first("position")
         px, py, pz = self.point(position)
         cfg = self.config
-        here = self._gantry_xy((px, py))
-        order = weeding_order(here, self.weeds_at(position))
-        removed = 0
-        for i, w in enumerate(order):
+        order = weeding_order(self._gantry_xy((px, py)), self.weeds_at(position))
+        # One request per weed, all sent at once: the device runs them first in first out and
+        # answers each, so a reply says which weed was pulled without a round trip between
+        # weeds (at a time scale of 200 a 50 ms round trip is 10 device seconds of garden ageing).
+        pending, failures = [], []
+        for w in order:
             try:
-                self._send(celery.move_absolute(w.x, w.y, pz, cfg.speed),
-                           celery.move_absolute(w.x, w.y, pz - cfg.weeding_depth, cfg.speed),
-                           celery.move_absolute(w.x, w.y, pz, cfg.speed), timeout=cfg.move_timeout)
+                pending.append((w, self.client.submit(
+                    celery.move_absolute(w.x, w.y, pz, cfg.speed),
+                    celery.move_absolute(w.x, w.y, pz - cfg.weeding_depth, cfg.speed),
+                    celery.move_absolute(w.x, w.y, pz, cfg.speed), timeout=cfg.move_timeout)))
+                self.device_commands += 1
             except DeviceError as err:
-                left = len(order) - i
-                raise ActionFailed(f"removed {removed} of the {len(order)} weeds around {position}; "
-                                   f"{left} still standing, the next at ({w.x:.0f}, {w.y:.0f}): {err}") from err
+                failures.append((w, str(err)))
+        removed = 0
+        for w, request in pending:
+            try:
+                request.wait()
+            except DeviceError as err:
+                failures.append((w, str(err)))
+                continue
             removed += 1
             self._forget_weed(w)
+        if failures:
+            w, why = failures[0]
+            raise ActionFailed(f"removed {removed} of the {len(order)} weeds around {position}; {len(failures)} "
+                               f"still standing, the first at ({w.x:.0f}, {w.y:.0f}): {why}")
         LOG.info("remove_weed at %s: %d weed(s) removed", position, removed)
         return _Done((), ((INFO_WEEDS_REMOVED, str(removed)),))
 
