@@ -37,6 +37,10 @@
   <arg name="weed_spawn_probability" default="0.1" />
   <arg name="weed_spawn_radius" default="100.0" />
   <arg name="wait_for_applicable" default="0" />
+  <!-- The live view in a browser (farm_view): view_port 0 = a free port; it prints its URL. -->
+  <arg name="view" default="true" />
+  <arg name="view_port" default="8080" />
+  <arg name="view_host" default="127.0.0.1" />
 
   <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
@@ -100,5 +104,15 @@
     <arg name="report_path" value="$(arg report_path)" />
     <arg name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
     <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
+  </include>
+
+  <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">
+    <arg name="host" value="$(arg view_host)" />
+    <arg name="port" value="$(arg view_port)" />
+    <arg name="garden" value="$(arg garden)" />
+    <arg name="device" value="$(arg device)" />
+    <arg name="sim" value="$(arg sim)" />
+    <arg name="mqtt_host" value="$(arg mqtt_host)" />
+    <arg name="mqtt_port" value="$(arg mqtt_port)" />
   </include>
 </launch>

@@ -17,7 +17,9 @@ Uses: /rosplan_knowledge_base/{query_state,update_array,state/goals,domain/predi
 /rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
 (+ ~planner_status topic), /rosplan_parsing_interface/parse_plan (+ complete_plan),
 /rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
-Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end.
+Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end;
+~state (std_msgs/String JSON, latched): the program graph, the current state, the history counts, the
+current transition and its goals, the figures so far (view/app_state.py), at each transition's start and end.
 """
 from __future__ import annotations
 
@@ -49,6 +51,7 @@ from ..app.report import progress_line, table, to_json
 from ..dispatch.action_interface import INFO_DEVICE_SECONDS
 from ..errors import FarmbotRosplanError, clip
 from ..planners import PLANNER_NAMES
+from ..view.app_state import AppStateTracker, KnowledgeWatch
 from .common import route_logging_to_rosout
 
 KB = "/rosplan_knowledge_base"
@@ -406,12 +409,22 @@ def main() -> None:
         rospy.loginfo(line)
         progress.publish(line)
 
-    controller = AppController(program, RosKnowledge(), RosPlanning(), dispatch, cfg.controller,
-                               on_transition=on_transition)
+    # For watchers (the live view): latched, so one that connects late still gets the state.
+    state_pub = rospy.Publisher("~state", String, queue_size=1, latch=True)
+    tracker = AppStateTracker(program, lambda msg: state_pub.publish(json.dumps(msg)))
+
+    def on_transition(rec, _progress=on_transition):
+        _progress(rec)
+        tracker.on_transition(rec)
+
+    controller = AppController(program, KnowledgeWatch(RosKnowledge(), tracker.on_goals), RosPlanning(), dispatch,
+                               cfg.controller, on_transition=on_transition)
+    tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)
     rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "
                   f"running {cfg.controller.transitions or 'until stopped'} transition(s) with {cfg.controller.planner}")
     report = controller.run()
+    tracker.finished(report)
     text = to_json(report, _config_of(cfg))
     _write_report(cfg, report_pub, text)
     rospy.loginfo("app_controller: run report\n" + table(report))

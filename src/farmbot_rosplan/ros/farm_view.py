@@ -1,0 +1,220 @@
+"""The ``farm_view`` node: the live view of a run in the browser (farmbot_rosplan.view).
+
+It only listens: to the planning system's topics, to the APP controller's
+state, to the device's status and logs over MQTT (read-only: it subscribes,
+never publishes to the device), and it reads the KB's facts; it feeds them to
+a ``ViewState`` and serves that with a ``ViewServer`` on its own thread. It
+prints the page's URL at start.
+
+Parameters (read once, ``~``):
+  host (str, 127.0.0.1)     where the page is served; port (int, 8080; 0 = a free port;
+                            a busy port falls back to a free one, with a warning)
+  garden (str, small)       the garden drawn (small, large or a garden file), as the action interface has it
+  device (str, device_1), sim (bool, true), mqtt_host, mqtt_port (0 = the mqtt_broker node's),
+  broker_port_param, mqtt_username: the device's broker, as farmbot_action_interface reads them
+                            (sim false: a real FarmBot account, credentials from the environment)
+  moisture_threshold (float, 50)  % below which a plant needs water (drawn on the colour scale)
+  kb_poll_interval (float, 0.5)   s between KB reads, and only after something may have changed it
+  knowledge_base (str, rosplan_knowledge_base); app_state_topic (str, /app_controller/state)
+  route_before_topic (str, "")    a std_msgs/String JSON list of position names: the plan's route
+                                  before the route optimiser, drawn dashed when set
+Subscribes: /rosplan_parsing_interface/complete_plan, /rosplan_plan_dispatcher/action_dispatch,
+  /rosplan_plan_dispatcher/action_feedback, the app state topic; MQTT bot/<device>/status and /logs.
+Calls: <knowledge_base>/state/propositions.
+Sets ~url (str): the page's address, for scripts and tests.
+"""
+from __future__ import annotations
+
+import json
+import threading
+import time
+import uuid
+
+import paho.mqtt.client as mqtt
+import rospy
+from std_msgs.msg import String
+
+from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan
+from farmbot_rosplan.srv import GetAttributeService
+from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
+from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.view.server import ViewServer
+from farmbot_rosplan.view.state import ViewState
+
+PARSER = "/rosplan_parsing_interface"
+DISPATCHER = "/rosplan_plan_dispatcher"
+
+
+class DeviceWatch:
+    """Read-only MQTT subscriber to the device's status and logs."""
+
+    def __init__(self, config, state: ViewState):
+        self.state = state
+        self.topic = f"bot/{config.device}"
+        self.client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2,
+                                  client_id=f"farmbot-rosplan-view-{uuid.uuid4().hex[:10]}")
+        if config.username:
+            self.client.username_pw_set(config.username, config.password)
+        if config.tls:
+            import ssl
+            self.client.tls_set(cert_reqs=ssl.CERT_REQUIRED)
+        self.client.reconnect_delay_set(min_delay=1, max_delay=30)
+        self.client.on_connect = self._on_connect
+        self.client.on_disconnect = self._on_disconnect
+        self.client.on_message = self._on_message
+        self.config = config
+
+    def start(self) -> None:
+        self.client.connect_async(self.config.host, self.config.port, keepalive=self.config.keepalive)
+        self.client.loop_start()
+
+    def stop(self) -> None:
+        try:
+            self.client.disconnect()
+            self.client.loop_stop()
+        except Exception:
+            pass
+
+    def _on_connect(self, client, _userdata, _flags, reason_code, _props=None):
+        if reason_code.is_failure:
+            rospy.logwarn("farm_view: the broker refused the connection: %s", reason_code)
+            return
+        client.subscribe([(f"{self.topic}/status", 0), (f"{self.topic}/logs", 0)])
+        self.state.on_device_connection(True)
+
+    def _on_disconnect(self, _client, _userdata, _flags, reason_code, _props=None):
+        self.state.on_device_connection(False)
+
+    def _on_message(self, _client, _userdata, msg):
+        try:
+            data = json.loads(msg.payload)
+        except ValueError:
+            return   # not JSON: nothing the view can draw
+        if not isinstance(data, dict):
+            return
+        try:
+            if msg.topic.endswith("/status"):
+                self.state.on_status(data)
+            else:
+                self.state.on_log(data)
+        except Exception as err:  # a bad message must not stop paho's thread
+            rospy.logwarn_throttle(10.0, f"farm_view: skipped a device message: {err}")
+
+
+class KnowledgePoll:
+    """Reads the KB's facts on its own thread, at most every ``interval`` s and only when
+    an action finished or a plan arrived since the last read: the KB is never asked while
+    nothing changes, and a slow KB only delays the view."""
+
+    def __init__(self, state: ViewState, knowledge_base: str, interval: float):
+        self.state = state
+        self.interval = max(0.05, interval)
+        self.service = f"/{knowledge_base.strip('/')}/state/propositions"
+        self._dirty = threading.Event()
+        self._dirty.set()
+        self._thread = threading.Thread(target=self._run, name="farm_view_kb", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def touch(self) -> None:
+        self._dirty.set()
+
+    def _run(self) -> None:
+        proxy = None
+        while not rospy.is_shutdown():
+            if not self._dirty.wait(1.0):
+                continue
+            self._dirty.clear()
+            try:
+                if proxy is None:
+                    rospy.wait_for_service(self.service, timeout=5.0)
+                    proxy = rospy.ServiceProxy(self.service, GetAttributeService, persistent=True)
+                items = proxy(predicate_name="").attributes
+                self.state.on_facts((i.attribute_name, tuple(kv.value for kv in i.values))
+                                    for i in items if not i.is_negative)
+            except (rospy.ROSException, rospy.ServiceException, OSError) as err:
+                self.state.on_kb_error(f"{self.service}: {err}")
+                if proxy is not None:
+                    proxy.close()
+                proxy = None
+                self._dirty.set()   # try again after the interval
+            time.sleep(self.interval)   # wall time: the KB's load, not the device's clock, sets the pace
+
+
+def main(argv=None) -> None:
+    rospy.init_node("farm_view", argv=argv)
+    route_logging_to_rosout()
+    from farmbot_rosplan.garden import load_garden
+    from farmbot_rosplan.ros.farmbot_action_interface import broker_config
+    defaults = FarmbotActionConfig()
+    try:
+        garden = load_garden(param("garden", "small"))
+    except Exception as err:
+        rospy.logfatal("farm_view: %s", err)
+        raise SystemExit(1)
+    state = ViewState(garden, moisture_threshold=param("moisture_threshold", defaults.moisture_threshold),
+                      weed_match_radius=param("weed_match_radius", defaults.weed_match_radius))
+
+    host, port = param("host", "127.0.0.1"), param("port", 8080)
+    server = ViewServer(state, host=host, port=port)
+    try:
+        url = server.start()
+    except OSError as err:
+        if port == 0:
+            rospy.logfatal("farm_view: cannot serve on %s: %s", host, err)
+            raise SystemExit(1)
+        # Another run (or program) has the port: a view on another port beats no view.
+        rospy.logwarn("farm_view: port %d on %s: %s; serving on a free port instead", port, host, err)
+        server = ViewServer(state, host=host, port=0)
+        url = server.start()
+    rospy.set_param("~url", url)
+    print(f"farm_view: the garden, live: {url}", flush=True)
+    rospy.loginfo("farm_view: serving %s", url)
+    rospy.on_shutdown(server.stop)
+
+    kb = KnowledgePoll(state, param("knowledge_base", "rosplan_knowledge_base"), param("kb_poll_interval", 0.5))
+
+    def on_plan(msg: CompletePlan):
+        state.on_plan([(a.action_id, a.name, [kv.value for kv in a.parameters]) for a in msg.plan])
+        kb.touch()
+
+    def on_dispatch(msg: ActionDispatch):
+        state.on_dispatch(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
+
+    def on_feedback(msg: ActionFeedback):
+        state.on_feedback(msg.action_id, msg.status)
+        if msg.status in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
+            kb.touch()
+
+    def on_app(msg: String):
+        try:
+            data = json.loads(msg.data)
+        except ValueError as err:
+            rospy.logwarn_throttle(10.0, f"farm_view: the APP state is not JSON: {err}")
+            return
+        state.on_app(data)
+        kb.touch()
+
+    def on_route_before(msg: String):
+        try:
+            names = json.loads(msg.data)
+        except ValueError:
+            names = None
+        state.on_route_before([str(n) for n in names] if isinstance(names, list) else None)
+
+    rospy.Subscriber(f"{PARSER}/complete_plan", CompletePlan, on_plan, queue_size=5)
+    rospy.Subscriber(f"{DISPATCHER}/action_dispatch", ActionDispatch, on_dispatch, queue_size=200)
+    rospy.Subscriber(f"{DISPATCHER}/action_feedback", ActionFeedback, on_feedback, queue_size=200)
+    rospy.Subscriber(param("app_state_topic", "/app_controller/state"), String, on_app, queue_size=5)
+    if param("route_before_topic", ""):
+        rospy.Subscriber(param("route_before_topic", ""), String, on_route_before, queue_size=5)
+    kb.start()
+
+    try:
+        device = DeviceWatch(broker_config(), state)
+        device.start()
+        rospy.on_shutdown(device.stop)
+    except Exception as err:  # no device (yet): the rest of the view still works
+        rospy.logerr("farm_view: no device status: %s", err)
+    rospy.spin()
