@@ -7,6 +7,7 @@ problem of data/planner_outputs/inputs/ (direct road cost 100, detour 2).
 import os
 import signal
 import sys
+import tempfile
 import textwrap
 import time
 from pathlib import Path
@@ -265,3 +266,67 @@ def test_the_watcher_keeps_each_overwritten_plan_and_completes_partial_reads(tmp
     assert [s.text for s in watcher.snapshots] == [
         DIRECT, DETOUR, "(drive start hub)\n(drive hub start)\n(drive start hub)\n(drive hub goal)\n"]
     assert [s.time for s in watcher.snapshots][1] <= 0.2
+
+
+# --- issue 12, item 5: the planner does not outlive its caller ---------------------------------
+CALLER = """
+import sys, time
+sys.path[:0] = {paths!r}
+from pathlib import Path
+from test_planner_adapter import stub, DOMAIN, PROBLEM
+planner = stub(Path({tmp!r}), '''
+    import subprocess
+    search = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    open(os.path.join(work, "..", "pids"), "w").write("%d %d %s" % (os.getpid(), search.pid, work))
+    time.sleep(600)
+''')
+planner.solve(DOMAIN, PROBLEM, time_limit=600, validate=False)
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_a_killed_caller_takes_the_planner_and_its_temp_dir_with_it(tmp_path, sig):
+    """Like Fast Downward (a driver and its search) under a planner interface that dies mid-plan."""
+    import subprocess
+    pids = Path(tempfile.gettempdir()) / "pids"       # the stub writes next to its workdir
+    pids.unlink(missing_ok=True)
+    here = str(Path(__file__).parent)
+    caller = subprocess.Popen([sys.executable, "-c", CALLER.format(paths=[here] + sys.path, tmp=str(tmp_path))])
+    try:
+        deadline = time.monotonic() + 60
+        while not (pids.exists() and len(pids.read_text().split()) == 3):
+            assert time.monotonic() < deadline and caller.poll() is None, "the stub planner never started"
+            time.sleep(0.1)
+        driver, search, work = pids.read_text().split()
+        assert Path(work).is_dir()
+        caller.send_signal(sig)
+        caller.wait(30)
+        deadline = time.monotonic() + 15
+        while not (_gone(int(driver)) and _gone(int(search)) and not Path(work).exists()):
+            assert time.monotonic() < deadline, "the planner outlived its caller (or its temp dir stayed)"
+            time.sleep(0.1)
+    finally:
+        if caller.poll() is None:
+            caller.kill()
+        pids.unlink(missing_ok=True)
+
+
+def test_the_planners_own_limit_stops_it_when_nobody_else_does(tmp_path):
+    import subprocess
+    from farmbot_rosplan.planners.base import WATCHDOG
+    start = time.monotonic()
+    proc = subprocess.run([sys.executable, "-S", str(WATCHDOG), str(os.getpid()), "1.0", "1.0", str(tmp_path), "--",
+                           "/bin/sh", "-c", "trap '' TERM; sleep 600 & wait"], timeout=60)
+    assert time.monotonic() - start < 10
+    assert proc.returncode == -signal.SIGKILL         # it ignored SIGTERM, so the grace period ended it
+    assert tmp_path.exists()                           # the caller lives: its workdir is its own to remove
+
+
+def test_the_watchdog_passes_the_exit_status_through(tmp_path):
+    import subprocess
+    from farmbot_rosplan.planners.base import WATCHDOG
+    run = lambda *argv: subprocess.run([sys.executable, "-S", str(WATCHDOG), str(os.getpid()), "60", "1",
+                                        str(tmp_path), "--", *argv], timeout=60).returncode
+    assert run("/bin/sh", "-c", "exit 23") == 23
+    assert run("/bin/sh", "-c", "kill -SEGV $$") == -signal.SIGSEGV
+    assert run("/nonexistent/planner") == 127

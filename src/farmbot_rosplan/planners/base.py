@@ -14,11 +14,14 @@ and output mean (``explain_failure``).
 from __future__ import annotations
 
 import abc
+import errno
 import logging
 import os
 import re
+import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass
@@ -41,6 +44,10 @@ POLL_INTERVAL = 0.05
 KILL_GRACE = 2.0
 #: Characters of the planner's output kept in PlanResult.log.
 LOG_TAIL = 4000
+#: The planner's own limit (enforced by the watchdog, for when this process dies) is the
+#: caller's time limit plus the grace period plus this many seconds.
+OWN_LIMIT_MARGIN = 5.0
+WATCHDOG = Path(__file__).with_name("watchdog.py")
 
 
 @dataclass(frozen=True)
@@ -190,7 +197,11 @@ class ExternalPlanner(Planner):
         with open(out_path, "wb") as out, open(err_path, "wb") as err:
             start = time.monotonic()
             watcher.start(time.time())
-            proc = subprocess.Popen(argv, cwd=workdir, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+            _check_runnable(argv[0])
+            # the watchdog leads the group: it stops the planner and removes workdir if this process dies
+            kept = [sys.executable, "-S", str(WATCHDOG), str(os.getpid()),
+                    f"{time_limit + KILL_GRACE + OWN_LIMIT_MARGIN:.3f}", str(KILL_GRACE), str(workdir), "--", *argv]
+            proc = subprocess.Popen(kept, cwd=workdir, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
                                     start_new_session=True, env=self.environment())
             timed_out = False
             try:
@@ -310,6 +321,15 @@ class _PlanFileWatcher:
                 self.snapshots[self.snapshots.index(previous)] = Snapshot(path, text, previous.time)
             else:
                 self.snapshots.append(Snapshot(path, text, when))
+
+
+def _check_runnable(program: str) -> None:
+    """OSError when ``program`` cannot be run (the watchdog would only say "exit 127")."""
+    if os.sep in program:
+        if not (os.path.isfile(program) and os.access(program, os.X_OK)):
+            raise FileNotFoundError(errno.ENOENT, "no such executable file", program)
+    elif shutil.which(program) is None:
+        raise FileNotFoundError(errno.ENOENT, "not found on PATH", program)
 
 
 def _stop_group(proc: subprocess.Popen) -> None:
