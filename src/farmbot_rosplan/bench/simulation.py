@@ -29,7 +29,7 @@ from ..errors import InputError
 COLUMNS = ("garden", "domain", "planner", "repetition", "seed", "time_scale", "planner_time_limit",
            "transitions", "completed", "stop_reason", "total_time", "dispatch_exec", "move", "rest",
            "planner_limit", "planner_time", "planner_last", "other", "other_per_transition",
-           "wall_time", "sequence")
+           "wall_time", "sequence", "weeds_found", "weeds_removed")
 
 #: The thesis's four domain/planner pairs and their time limits (section VIII-A).
 PAIRS = (("classical", "bfws"), ("classical", "ff"), ("cost", "lama"), ("cost", "dual-bfws"))
@@ -107,7 +107,8 @@ def run_one(run: SimRun, transitions: int, time_scale: float, timeout: float, lo
         planner_limit=round(b["planner_limit"], 3), planner_time=round(b["planner_time"], 3),
         planner_last=round(b["planner_last_plan"], 3), other=round(b["other_wall"], 3),
         other_per_transition=round(b["other_per_transition"], 4),
-        sequence=" ".join(report.get("sequence", [])))
+        sequence=" ".join(report.get("sequence", [])),
+        weeds_found=b.get("weeds_found", ""), weeds_removed=b.get("weeds_removed", ""))
     return row
 
 
@@ -124,6 +125,15 @@ def done_keys(rows: Iterable[Dict]) -> set:
 
 def append_row(path: Path, row: Dict) -> None:
     new = not path.exists()
+    if not new:
+        with open(path, newline="") as f:
+            header = next(csv.reader(f), [])
+        if tuple(header) != COLUMNS:  # a CSV from before a column was added: rewrite it with the new header
+            rows = read_rows(path)
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+                w.writeheader()
+                w.writerows(rows)
     with open(path, "a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
         if new:
