@@ -329,3 +329,29 @@ def test_optimise_result_without_distances_says_so(classical_domain, tmp_path):
 def test_route_suffix():
     assert split_route_suffix("FF+route") == ("ff", True)
     assert split_route_suffix("lama-first") == ("lama-first", False)
+
+
+def test_the_watering_yardstick_matches_the_issue_and_the_grid():
+    from farmbot_rosplan.routes.yardstick import watering_optimum
+
+    small = watering_optimum(load_garden("small"))
+    assert small.exact and small.cost == small.bound == 11638  # issue 10, proven by Held-Karp and a MILP
+    large = watering_optimum(load_garden("large"))
+    assert large.exact and large.cost == 20186
+    # block layout: one step to the tool, one to the first plant, then one per plant
+    block = watering_optimum(layout("block", 60))
+    assert block.exact and block.cost == 61
+
+
+def test_the_default_solver_falls_back_on_matrices_it_cannot_take(cost_domain):
+    garden = load_garden("small")
+    problem = _watering(garden, cost_domain)
+    plan = _water_plan(garden, _shuffled(garden.position_names))
+
+    def one_way(a, b):  # asymmetric: fast-tsp refuses it
+        return garden.distance(a, b) + (1 if a < b else 0)
+
+    report = RouteOptimizer().optimise(cost_domain, problem, plan, one_way)
+    assert report.changed and "elkai" in report.solver
+    with pytest.raises(RouteError, match="symmetric"):
+        solve_path([[0, 1, 2], [2, 0, 1], [1, 1, 0]], None, "fast-tsp")

@@ -90,6 +90,8 @@ LINE_FIGURES: Tuple[LineFigure, ...] = (
                "Fig. 23: planning time, all planners"),
 )
 LAYOUT_FIGURE = "fig08_layouts_lama_cost"
+#: Issue 10: each planner's move cost over the optimal route's, one figure per layout.
+RATIO_FIGURE = "fig26_cost_ratio"
 IMPROVEMENT_FIGURES = ("fig24_improvement_over_time", "fig25_improvement_over_log_time")
 #: Every figure stem, in the thesis's order.
 FIGURES: Tuple[str, ...] = (LAYOUT_FIGURE,) + tuple(f.stem for f in LINE_FIGURES) + IMPROVEMENT_FIGURES
@@ -104,10 +106,17 @@ class PlotReport:
 # -- selecting and aggregating ----------------------------------------------------------
 
 
+def _base(planner: str) -> Tuple[str, bool]:
+    from farmbot_rosplan.routes import split_route_suffix
+
+    return split_route_suffix(planner)
+
+
 def label(series: Series, all_series: Iterable[Series] = ()) -> str:
     planner, domain = series
-    name = DISPLAY_NAMES.get(planner, planner)
-    if PLANNER_DOMAINS.get(planner) != domain or sum(1 for s in all_series if s[0] == planner) > 1:
+    base, route = _base(planner)
+    name = DISPLAY_NAMES.get(base, base) + (" + route" if route else "")
+    if PLANNER_DOMAINS.get(base) != domain or sum(1 for s in all_series if s[0] == planner) > 1:
         name += f" ({domain})"
     return name
 
@@ -130,8 +139,11 @@ def in_group(series: Series, group: str) -> bool:
 
 
 def series_of(runs: Sequence[RunRow], group: str, layout: Optional[str]) -> List[Series]:
-    found = sorted({(r.planner, r.domain) for r in runs if layout is None or r.layout == layout},
-                   key=lambda s: (list(DISPLAY_NAMES).index(s[0]) if s[0] in DISPLAY_NAMES else 99, s))
+    def order(s: Series):
+        base, route = _base(s[0])
+        return (list(DISPLAY_NAMES).index(base) if base in DISPLAY_NAMES else 99, route, s)
+
+    found = sorted({(r.planner, r.domain) for r in runs if layout is None or r.layout == layout}, key=order)
     return [s for s in found if in_group(s, group)]
 
 
@@ -268,12 +280,36 @@ def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path,
         ax.legend()
         _save(fig, out, spec.stem, written, formats)
     _plot_improvement(runs, plans, layout, out, written, skipped, formats)
+    _plot_ratios(runs, out, written, skipped, formats)
     return PlotReport(tuple(written), tuple(skipped))
+
+
+def _plot_ratios(runs, out, written, skipped, formats) -> None:
+    """Fig. 26 (issue 10): cost_ratio by size for every planner, one figure per layout (none for a
+    runs.csv written before the optimum was computed: it has no cost_ratio column)."""
+    if all(r.cost_ratio is None for r in runs):
+        return
+    for layout in sorted({r.layout for r in runs}):
+        chosen = series_of(runs, "all", layout)
+        fig, ax = _new_figure(f"Fig. 26: move cost / optimal move cost ({layout} layout)", "problem size (plants)",
+                              "cost ratio (1 = optimal)")
+        drawn = 0
+        for s in chosen:
+            points = aggregate(select(runs, s, layout), lambda r: r.cost_ratio)
+            if points:
+                _draw_line(ax, points, label(s, chosen))
+                drawn += 1
+        if not drawn:
+            skipped.append((f"{RATIO_FIGURE}_{layout}", f"no run on the {layout} layout has an optimal cost"))
+            continue
+        ax.axhline(1.0, color="grey", linewidth=0.8, linestyle=":")
+        ax.legend()
+        _save(fig, out, f"{RATIO_FIGURE}_{layout}", written, formats)
 
 
 def _plot_layouts(runs, out, written, skipped, formats) -> None:
     """Fig. 8: cost of LAMA's last plan by size, one line per layout."""
-    layouts = sorted({r.layout for r in runs})
+    layouts = sorted({r.layout for r in runs} & {"block", "row"})  # the generators; gardens are in mm
     candidates = [s for s in series_of(runs, "anytime", None)]
     preferred = [s for s in candidates if s == ("lama", "cost")] or candidates
     if len(layouts) < 2 or not preferred:

@@ -2,6 +2,7 @@
 
     make_results                                   # bench-out/planners -> docs/results.md
     make_results --bench /tmp/quick-bench --out /tmp/results.md
+    make_results --bench docs/results --bench bench-out/routes   # merged (the document copies the merge)
 
 Reads the scale-up benchmark's runs.csv and plans.csv (``bench_planners``)
 and, when present, the simulation benchmark's runs.csv (columns garden,
@@ -21,14 +22,15 @@ import math
 import shutil
 import statistics
 import sys
+import tempfile
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from farmbot_rosplan.bench import plots
-from farmbot_rosplan.bench.scaleup import (PLANS_CSV, RUNS_CSV, BenchmarkError, PlanRow, RunRow, read_plans,
-                                           read_runs)
+from farmbot_rosplan.bench.scaleup import (PLANS_CSV, RUNS_CSV, BenchmarkError, PlanRow, ResultStore, RunRow,
+                                           read_plans, read_runs)
 from farmbot_rosplan.errors import FarmbotRosplanError
 from farmbot_rosplan.paths import PACKAGE_ROOT
 
@@ -96,6 +98,63 @@ def summary_table(runs: Sequence[RunRow], max_groups: int = 80) -> Tuple[List[st
             mean_std([r.cost_last for r in g], 0), mean_std([r.length_last for r in g], 0),
         ])
     return headers, rows
+
+
+# -- optimal routes (issue 10) -------------------------------------------------------------
+
+#: A route within this fraction of the optimum counts as optimal enough (issue 10's target).
+ROUTE_TOLERANCE = 0.01
+
+
+def is_thesis_run(run: RunRow) -> bool:
+    """A run of the thesis's experiment: a planner alone on a layout generator (not NAME+route, not a garden)."""
+    from farmbot_rosplan.routes import split_route_suffix
+
+    return not split_route_suffix(run.planner)[1] and run.layout in ("block", "row")
+
+
+def routes_section(runs: Sequence[RunRow]) -> List[str]:
+    """How far each planner's route is from the optimum, with and without the optimiser."""
+    rated = [r for r in runs if r.cost_ratio is not None]
+    if not rated:
+        return []
+    groups: Dict[tuple, List[RunRow]] = defaultdict(list)
+    for run in rated:
+        groups[(run.planner, run.domain, run.layout, run.size)].append(run)
+    headers = ["planner", "domain", "layout", "size", "runs", "optimal cost", "cost last", "ratio (mean)",
+               "ratio (worst)", f"within {ROUTE_TOLERANCE:.0%}", "optimiser s (worst)"]
+    rows = []
+    for key in sorted(groups, key=lambda k: (k[2], k[3], _order(k[:2]))):
+        g = groups[key]
+        ratios = [r.cost_ratio for r in g]
+        exact = all(r.optimal_exact for r in g)
+        route_times = [r.route_time for r in g if r.route_time is not None]
+        rows.append([plots.label(key[:2]), key[1], key[2], str(key[3]), str(len(g)),
+                     fmt(g[0].optimal_cost, 0) + ("" if exact else " (bound)"), mean_std([r.cost_last for r in g], 0),
+                     f"{statistics.fmean(ratios):.3f}", f"{max(ratios):.3f}",
+                     f"{sum(x <= 1 + ROUTE_TOLERANCE for x in ratios)}/{len(ratios)}",
+                     f"{max(route_times):.3f}" if route_times else "-"])
+    by_planner: Dict[tuple, List[RunRow]] = defaultdict(list)
+    for run in rated:
+        by_planner[(run.planner, run.domain)].append(run)
+    verdicts = []
+    for series in sorted(by_planner, key=_order):
+        g = by_planner[series]
+        worst = max(g, key=lambda r: r.cost_ratio)
+        ok = all(r.cost_ratio <= 1 + ROUTE_TOLERANCE for r in g)
+        verdicts.append(f"- {plots.label(series)}: worst {worst.cost_ratio:.3f}x the optimum "
+                        f"({worst.layout} {worst.size}); "
+                        + (f"within {ROUTE_TOLERANCE:.0%} in all {len(g)} runs" if ok else
+                           f"within {ROUTE_TOLERANCE:.0%} in {sum(r.cost_ratio <= 1 + ROUTE_TOLERANCE for r in g)} "
+                           f"of {len(g)} runs"))
+    inexact = sum(not r.optimal_exact for r in rated)
+    return ["## Optimal routes (issue 10)", "",
+            "Each run's move cost over the optimal route of its watering problem (`optimal_cost` in runs.csv: "
+            "exact by a MILP with subtour cuts, or by LKH-3 meeting a lower bound; "
+            + (f"{inexact} runs have only a lower bound, their ratio is an upper bound" if inexact else
+               "every optimum here is exact") + "). `NAME+route` is the planner followed by the route optimiser "
+            "(docs/routes.md); `optimiser s` is the optimiser's time including the replay and VAL.", ""] + \
+        verdicts + ["", markdown_table(headers, rows), ""]
 
 
 # -- findings ---------------------------------------------------------------------------
@@ -454,6 +513,8 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
     fig_dir = out.parent / out.stem
     fig_dir.mkdir(parents=True, exist_ok=True)
     report = plots.plot_all(runs, plan_rows, fig_dir, formats=("png",))  # the document shows PNGs only
+    all_runs, runs = runs, [r for r in runs if is_thesis_run(r)]  # the thesis's findings: its experiment only
+    plan_rows = [p for p in plan_rows if p.key in {r.key for r in runs}]
     for name, path in (copy_files or {}).items():
         if Path(path).exists():
             shutil.copyfile(path, fig_dir / name)
@@ -498,6 +559,7 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
                   markdown_table(headers, rows), ""]
     else:
         lines += ["No scale-up benchmark results were found: run `bench_planners` first.", ""]
+    lines += routes_section(all_runs)
     if simulation:
         lines += simulation_section(simulation)
         for png in simulation_figures:
@@ -512,21 +574,33 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="make_results", description=__doc__.splitlines()[0])
-    parser.add_argument("--bench", type=Path, default=PACKAGE_ROOT / "bench-out" / "planners",
-                        help="directory of the scale-up benchmark's runs.csv and plans.csv (default %(default)s)")
+    parser.add_argument("--bench", type=Path, action="append",
+                        help="directory of the scale-up benchmark's runs.csv and plans.csv (default "
+                             f"{PACKAGE_ROOT / 'bench-out' / 'planners'}); repeat it to merge several benchmarks")
     parser.add_argument("--simulation", type=Path, default=PACKAGE_ROOT / "bench-out" / "simulation" / "runs.csv",
                         help="the simulation benchmark's runs.csv; skipped if missing (default %(default)s)")
     parser.add_argument("--out", type=Path, default=PACKAGE_ROOT / "docs" / "results.md",
                         help="the document to write; figures go to a directory of its stem (default %(default)s)")
     args = parser.parse_args(argv)
     try:
-        runs_path, plans_path = args.bench / RUNS_CSV, args.bench / PLANS_CSV
-        runs = read_runs(runs_path) if runs_path.exists() else []
-        plan_rows = read_plans(plans_path) if plans_path.exists() else []
+        benches = args.bench or [PACKAGE_ROOT / "bench-out" / "planners"]
+        runs, plan_rows = [], []
+        for bench in benches:
+            if (bench / RUNS_CSV).exists():
+                runs += read_runs(bench / RUNS_CSV)
+            if (bench / PLANS_CSV).exists():
+                plan_rows += read_plans(bench / PLANS_CSV)
+        runs_path = benches[0] / RUNS_CSV
+        if len(benches) > 1 and runs:  # the document's copy of the data is the merged data
+            merged = Path(tempfile.mkdtemp(prefix="make_results-"))
+            ResultStore._rewrite(merged / RUNS_CSV, RunRow, runs)
+            ResultStore._rewrite(merged / PLANS_CSV, PlanRow, plan_rows)
+            benches = [merged]
+        runs_path, plans_path = benches[0] / RUNS_CSV, benches[0] / PLANS_CSV
         simulation = read_simulation(args.simulation) if args.simulation.exists() else None
         if not runs and simulation is None:
             raise BenchmarkError(f"no results to report: neither {runs_path} nor {args.simulation} exists")
-        sources = [str(args.bench)] + ([str(args.simulation)] if simulation is not None else [])
+        sources = [str(b) for b in (args.bench or benches)] + ([str(args.simulation)] if simulation is not None else [])
         figures = sorted(args.simulation.parent.glob("fig3[56]*.png")) if simulation is not None else []
         copies = {RUNS_CSV: runs_path, PLANS_CSV: plans_path, "simulation-runs.csv": args.simulation}
         out, report = write_document(runs, plan_rows, args.out, sources=sources, simulation=simulation,

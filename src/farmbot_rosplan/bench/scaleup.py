@@ -51,8 +51,12 @@ PLANNER_DOMAINS: Mapping[str, str] = {
 }
 #: The thesis's four planners, the default.
 THESIS_PLANNERS: Tuple[str, ...] = ("ff", "bfws", "lama", "dual-bfws")
-#: The layout generators of section V-A (block is the thesis's "approach two").
-LAYOUTS: Tuple[str, ...] = ("block", "row")
+#: The layout generators of section V-A (block is the thesis's "approach two"); "garden": the thesis's
+#: real gardens, chosen by size (15: small, 50: large; common/gardens).
+LAYOUTS: Tuple[str, ...] = ("block", "row", "garden")
+REAL_GARDENS: Tuple[str, ...] = ("small", "large")
+#: Seconds the exact optimal route (the yardstick) may take per problem before a bound is used instead.
+OPTIMUM_TIME_LIMIT = 60.0
 DOMAINS: Tuple[str, ...] = ("classical", "cost")
 
 #: Seconds the embedded cluster has to shut down.
@@ -87,6 +91,9 @@ class Job:
             raise BenchmarkError(f"job {self.planner}: unknown domain {self.domain!r}; expected one of {DOMAINS}")
         if self.layout not in LAYOUTS:
             raise BenchmarkError(f"job {self.planner}: unknown layout {self.layout!r}; expected one of {LAYOUTS}")
+        if self.layout == "garden" and self.size not in real_garden_sizes():
+            raise BenchmarkError(f"job {self.planner}: no real garden has {self.size} positions; the "
+                                 f"gardens have {', '.join(f'{n} ({g})' for n, g in real_garden_sizes().items())}")
         if self.size < 1:
             raise BenchmarkError(f"job {self.planner}: problem size must be at least 1, not {self.size}")
         if self.repetition < 0:
@@ -100,6 +107,22 @@ class Job:
 
     def label(self) -> str:
         return f"{self.planner}/{self.domain}/{self.layout}/{self.size}/r{self.repetition}"
+
+
+def real_garden_sizes() -> Dict[int, str]:
+    """{positions: garden name} of the real gardens."""
+    from farmbot_rosplan.garden import load_garden
+
+    return {len(load_garden(name).position_names): name for name in REAL_GARDENS}
+
+
+def bench_garden(layout_name: str, size: int):
+    """The garden of a job: a benchmark layout of ``size`` positions, or the real garden of that size."""
+    from farmbot_rosplan.garden import layout, load_garden
+
+    if layout_name == "garden":
+        return load_garden(real_garden_sizes()[size])
+    return layout(layout_name, size)
 
 
 def _opt_float(text: str) -> Optional[float]:
@@ -149,6 +172,8 @@ class _CsvRow:
         values = {}
         for field in dataclasses.fields(cls):
             text = record.get(field.name)
+            if text is None and field.default is not dataclasses.MISSING:
+                continue  # a column added later (files written before it read as its default)
             if text is None:
                 raise BenchmarkError(f"missing column {field.name!r}", source, line)
             try:
@@ -194,6 +219,14 @@ class RunRow(_CsvRow):
     wall_time: float
     worker: str
     message: str
+    # the yardstick (farmbot_rosplan.routes.yardstick): the optimal move cost of the problem when
+    # optimal_exact, else a lower bound of it; cost_ratio = cost_last / optimal_cost
+    optimal_cost: Optional[float] = None
+    optimal_exact: Optional[bool] = None
+    cost_ratio: Optional[float] = None
+    # NAME+route runs: the planner's own cost before the route optimiser, and the optimiser's seconds
+    route_cost_before: Optional[float] = None
+    route_time: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -221,8 +254,9 @@ class JobOutcome:
 # -- one job --------------------------------------------------------------------
 
 
-def outcome_from_result(job: Job, result, worker: str = "") -> JobOutcome:
-    """The CSV rows of one ``PlanResult`` (farmbot_rosplan.planners)."""
+def outcome_from_result(job: Job, result, worker: str = "", optimum=None, route=None) -> JobOutcome:
+    """The CSV rows of one ``PlanResult`` (farmbot_rosplan.planners); ``optimum``: the problem's
+    ``WateringOptimum``; ``route``: the ``RouteReport`` of a NAME+route run."""
 
     def cost(found) -> Optional[float]:
         if found is None:
@@ -238,6 +272,15 @@ def outcome_from_result(job: Job, result, worker: str = "") -> JobOutcome:
         cost(first), cost(last), first.length if first else None, last.length if last else None,
         verdict, result.wall_time, worker, result.message,
     )
+    if optimum is not None:
+        ratio = cost(last) / optimum.cost if cost(last) is not None and optimum.cost > 0 else None
+        run = dataclasses.replace(run, optimal_cost=optimum.cost if optimum.exact else optimum.bound,
+                                  optimal_exact=optimum.exact,
+                                  cost_ratio=None if ratio is None or not optimum.exact else ratio)
+        if not optimum.exact and cost(last) is not None and optimum.bound > 0:
+            run = dataclasses.replace(run, cost_ratio=cost(last) / optimum.bound)  # an upper bound of the ratio
+    if route is not None:
+        run = dataclasses.replace(run, route_cost_before=route.cost_before, route_time=route.seconds)
     plans = tuple(
         PlanRow(*job.key, i, p.time, cost(p), p.length, p.validation.valid if p.validation is not None else None)
         for i, p in enumerate(result.plans))
@@ -261,22 +304,28 @@ def _worker_address() -> str:
 
 def run_job(job: Job) -> JobOutcome:
     """Generate the problem in a temporary directory, solve it, return the rows (runs on a worker)."""
-    from farmbot_rosplan.garden import layout
     from farmbot_rosplan.garden.generator import watering_garden_problem
     from farmbot_rosplan.planners import make_planner
     from farmbot_rosplan.pddl.reader import load_domain
     from farmbot_rosplan.pddl.writer import format_problem
+    from farmbot_rosplan.routes import optimise_result, split_route_suffix
+    from farmbot_rosplan.routes.yardstick import watering_optimum
 
     domain_file = domain_path(job.domain)
     domain = load_domain(domain_file)
-    garden = layout(job.layout, job.size)  # the same garden gives the problem and the move costs
+    garden = bench_garden(job.layout, job.size)  # the same garden gives the problem and the move costs
     problem = watering_garden_problem(garden, domain, name=f"watering-{job.layout}-{job.size}")
-    planner = make_planner(job.planner)
+    name, route = split_route_suffix(job.planner)
+    planner = make_planner(name)
+    report = None
     with tempfile.TemporaryDirectory(prefix="farmbot_rosplan-bench-") as tmp:
         problem_file = Path(tmp) / f"watering-{job.layout}-{job.size}-{job.domain}.pddl"
         problem_file.write_text(format_problem(problem, domain))
         result = planner.solve(domain_file, problem_file, job.time_limit, validate=True, distance=garden.distance)
-    return outcome_from_result(job, result, _worker_address())
+        if route:
+            result, report = optimise_result(result, domain_file, problem_file, garden.distance)
+    optimum = watering_optimum(garden, OPTIMUM_TIME_LIMIT)
+    return outcome_from_result(job, result, _worker_address(), optimum, report)
 
 
 # -- the benchmark's configuration -------------------------------------------------
@@ -299,8 +348,10 @@ def parse_sizes(text: str) -> Tuple[int, ...]:
 
 
 def parse_planners(text: str) -> Tuple[Tuple[str, str], ...]:
-    """'ff,bfws,lama' or 'lama-first:classical' -> ((planner, domain), ...); the domain defaults per planner."""
+    """'ff,bfws,lama', 'lama-first:classical' or 'ff+route' (the planner, then the route optimiser)
+    -> ((planner, domain), ...); the domain defaults per planner."""
     from farmbot_rosplan.planners import PLANNER_NAMES
+    from farmbot_rosplan.routes import split_route_suffix
 
     pairs = []
     for part in text.split(","):
@@ -308,10 +359,11 @@ def parse_planners(text: str) -> Tuple[Tuple[str, str], ...]:
         if not part:
             continue
         name, _, domain = part.partition(":")
-        if name not in PLANNER_NAMES:
+        base, _ = split_route_suffix(name)
+        if base not in PLANNER_NAMES:
             raise BenchmarkError(f"--planners {text!r}: unknown planner {name!r}; expected one of "
-                                 f"{', '.join(PLANNER_NAMES)}")
-        domain = domain or PLANNER_DOMAINS.get(name, "cost")
+                                 f"{', '.join(PLANNER_NAMES)}, each optionally with +route")
+        domain = domain or PLANNER_DOMAINS.get(base, "cost")
         if domain not in DOMAINS:
             raise BenchmarkError(f"--planners {text!r}: unknown domain {domain!r} for {name}; expected "
                                  f"{' or '.join(DOMAINS)}")
@@ -324,9 +376,10 @@ def parse_planners(text: str) -> Tuple[Tuple[str, str], ...]:
 
 def is_anytime(planner: str) -> bool:
     from farmbot_rosplan.planners import make_planner
+    from farmbot_rosplan.routes import split_route_suffix
 
     try:
-        return make_planner(planner).anytime
+        return make_planner(split_route_suffix(planner)[0]).anytime
     except PlannerError:
         return False
 
@@ -358,10 +411,11 @@ class BenchConfig:
         """Repetition by repetition, so that an interrupted run has whole repetitions."""
         limits = {name: (self.time_limit if is_anytime(name) else self.classical_time_limit)
                   for name, _ in self.planners}
+        real = real_garden_sizes() if "garden" in self.layouts else {}
         return [Job(name, domain, layout, size, rep, limits[name])
                 for rep in range(self.repetitions)
                 for size in self.sizes
-                for layout in self.layouts
+                for layout in self.layouts if layout != "garden" or size in real  # the gardens have 15, 50
                 for name, domain in self.planners]
 
 
@@ -374,7 +428,8 @@ def _read_rows(path: Path, row_type) -> List:
     rows = []
     with open(path, newline="") as handle:
         reader = csv.DictReader(handle)
-        missing = [c for c in row_type.columns() if c not in (reader.fieldnames or ())]
+        required = [f.name for f in dataclasses.fields(row_type) if f.default is dataclasses.MISSING]
+        missing = [c for c in required if c not in (reader.fieldnames or ())]
         if missing:
             raise BenchmarkError(f"not a {row_type.__name__} file: missing columns {', '.join(missing)}", str(path), 1)
         for record in reader:

@@ -5,11 +5,16 @@
     bench_planners --sizes 15,50,100 --planners ff,lama --repetitions 3 --time-limit 30
     bench_planners --scheduler tcp://10.0.0.5:8786  # on a cluster of `dask scheduler` / `dask worker`
     bench_planners --plots-only --out bench-out/planners
+    bench_planners --layout block,garden --sizes 15,50,100 --planners ff,ff+route,lama-first+route
 
 Each run solves the watering problem of section V-A (N plants, all to be
 watered) with one planner on its domain: FF and BFWS on the classical
 domain, LAMA and Dual-BFWS on the action-cost domain (``name:domain``
-overrides, e.g. ``lama-first:classical``). Results go to OUT/runs.csv and
+overrides, e.g. ``lama-first:classical``; ``NAME+route`` adds the route
+optimiser after the planner, docs/routes.md). Every run is compared with
+the problem's optimal route (``optimal_cost``, ``cost_ratio`` in runs.csv).
+Layout ``garden`` runs the thesis's real gardens (sizes 15 and 50 only; other
+sizes are left out for it). Results go to OUT/runs.csv and
 OUT/plans.csv as they complete; runs already there are skipped, so an
 interrupted benchmark resumes where it stopped. Jobs run on Dask: an
 embedded cluster of --workers processes (one planner per core) unless
@@ -48,6 +53,24 @@ FULL = Profile(sizes="1-100", repetitions=10, time_limit=90.0, classical_time_li
 QUICK = Profile(sizes="1,10,25,50,100", repetitions=2, time_limit=30.0, classical_time_limit=30.0)
 
 
+#: "both": the thesis's two layout generators.
+THESIS_LAYOUTS: Tuple[str, ...] = ("block", "row")
+
+
+def _layouts(text: str) -> Tuple[str, ...]:
+    names = []
+    for part in text.split(","):
+        part = part.strip().lower()
+        for name in (THESIS_LAYOUTS if part == "both" else (part,)):
+            if name not in LAYOUTS:
+                raise argparse.ArgumentTypeError(f"unknown layout {name!r}; expected {', '.join(LAYOUTS)} or both")
+            if name not in names:
+                names.append(name)
+    if not names:
+        raise argparse.ArgumentTypeError("no layout named")
+    return tuple(names)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bench_planners", description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -55,7 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--sizes", help=f"problem sizes, e.g. 1-100 or 15,50,100 (default {FULL.sizes}; "
                                          f"quick {QUICK.sizes})")
     parser.add_argument("--planners", default=",".join(THESIS_PLANNERS),
-                        help="planners, each NAME or NAME:DOMAIN (default %(default)s; also lama-first, lama-fd26)")
+                        help="planners, each NAME or NAME:DOMAIN, NAME+route for the planner then the route "
+                             "optimiser (default %(default)s; also lama-first, lama-fd26)")
     parser.add_argument("--repetitions", type=int, help=f"runs of each setting (default {FULL.repetitions}; "
                                                           f"quick {QUICK.repetitions})")
     parser.add_argument("--time-limit", type=float, help=f"seconds for each anytime planner run "
@@ -63,8 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--classical-time-limit", type=float,
                         help=f"seconds for each run of the other planners (default {FULL.classical_time_limit:g}; "
                              f"quick {QUICK.classical_time_limit:g})")
-    parser.add_argument("--layout", choices=LAYOUTS + ("both",), default="both",
-                        help="garden layout generator (default %(default)s)")
+    parser.add_argument("--layout", type=_layouts, default=THESIS_LAYOUTS,
+                        help=f"garden layouts, comma-separated, of {', '.join(LAYOUTS)}, or both "
+                             f"(= {','.join(THESIS_LAYOUTS)}, the default); garden = the real gardens (15, 50)")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                         help="processes of the embedded Dask cluster (default: one per core, %(default)s)")
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
@@ -88,7 +113,7 @@ def config_from(args: argparse.Namespace) -> BenchConfig:
     return BenchConfig(
         planners=parse_planners(args.planners),
         sizes=parse_sizes(pick(args.sizes, profile.sizes)),
-        layouts=LAYOUTS if args.layout == "both" else (args.layout,),
+        layouts=args.layout,
         repetitions=pick(args.repetitions, profile.repetitions),
         time_limit=pick(args.time_limit, profile.time_limit),
         classical_time_limit=pick(args.classical_time_limit, profile.classical_time_limit),
@@ -100,8 +125,10 @@ def installed_planners(config: BenchConfig) -> Tuple[Tuple[Tuple[str, str], ...]
     from farmbot_rosplan.planners import make_planner
 
     keep, notes = [], []
+    from farmbot_rosplan.routes import split_route_suffix
+
     for name, domain in config.planners:
-        planner = make_planner(name)
+        planner = make_planner(split_route_suffix(name)[0])
         try:
             getattr(planner, "check_installed", lambda: None)()
         except PlannerError as err:

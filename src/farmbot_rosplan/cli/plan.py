@@ -3,6 +3,7 @@
     plan --planner lama --time-limit 10 DOMAIN PROBLEM
     plan --planner ff --distances pddl/problems/scenario2-cost.pddl pddl/domain-classical.pddl pddl/problems/scenario2.pddl
     plan --planner-command "ff -o DOMAIN -f PROBLEM" DOMAIN PROBLEM
+    plan --planner lama-first --route DOMAIN PROBLEM     # then the route optimiser (docs/routes.md)
     plan --json ...
 
 Bad input (a missing file, a PDDL syntax error, an unknown planner, a planner
@@ -57,6 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="wall-clock limit in seconds (default 10); anytime planners use all of it")
     parser.add_argument("--distances", type=Path, metavar="COST_PROBLEM",
                         help="a cost problem whose (move-distance a b) values give STRIPS plans a move cost")
+    parser.add_argument("--route", action="store_true",
+                        help="optimise the route of the plan found (farmbot_rosplan.routes); kept only when "
+                             "valid and cheaper; --json reports the move cost before and after")
+    parser.add_argument("--route-solver", default=None, metavar="NAME",
+                        help="the optimiser's solver (default elkai, LKH-3; see docs/routes.md)")
     parser.add_argument("--no-validate", action="store_true", help="do not run VAL")
     parser.add_argument("--no-check", action="store_true",
                         help="do not read the PDDL first (the check gives file:line for syntax errors)")
@@ -91,7 +97,23 @@ def _distance(args, problem):
     return None
 
 
-def result_to_json(result: PlanResult) -> dict:
+def route_to_json(report) -> Optional[dict]:
+    if report is None:
+        return None
+    return {
+        "changed": report.changed,
+        "move_cost_before": report.cost_before,
+        "move_cost_after": report.cost_after,
+        "saved": report.saved,
+        "seconds": round(report.seconds, 4),
+        "solver": report.solver,
+        "visits": report.visits,
+        "blocks": report.blocks,
+        "message": report.message,
+    }
+
+
+def result_to_json(result: PlanResult, route=None) -> dict:
     best = result.best
     return {
         "planner": result.planner,
@@ -113,6 +135,7 @@ def result_to_json(result: PlanResult) -> dict:
             }
             for found in result.plans
         ],
+        "route": route_to_json(route),
     }
 
 
@@ -179,10 +202,20 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
     distance = _distance(args, _check_inputs(args))
     result = planner.solve(args.domain, args.problem, args.time_limit, validate=not args.no_validate,
                            distance=distance)
+    route = None
+    if args.route or args.route_solver:
+        from farmbot_rosplan.routes import DEFAULT_SOLVER, RouteOptimizer, optimise_result
+
+        result, route = optimise_result(result, args.domain, args.problem, distance,
+                                        RouteOptimizer(args.route_solver or DEFAULT_SOLVER),
+                                        validate=not args.no_validate)
     if args.json:
-        print(json.dumps(result_to_json(result), indent=2))
+        print(json.dumps(result_to_json(result, route), indent=2))
     elif result.plans:
         print(format_result(result, args.all_plans))
+        if route is not None:
+            print("")
+            print(route.summary())
     failure = _failure_line(result, args)
     if failure:
         print(f"{PROG}: {failure}", file=sys.stderr)

@@ -26,9 +26,9 @@ WATER_SLOT = "wateringnozzlepos"
 
 
 def garden_matrix(garden) -> List[List[float]]:
-    """Node 0: the watering nozzle's slot; then the garden's plant positions."""
-    names = [WATER_SLOT] + list(garden.position_names)
-    return [[float(garden.distance(a, b)) for b in names] for a in names]
+    from farmbot_rosplan.routes.yardstick import watering_matrix
+
+    return watering_matrix(garden)
 
 
 def random_matrix(n: int, seed: int = 0) -> List[List[float]]:

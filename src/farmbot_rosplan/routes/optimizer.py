@@ -65,9 +65,10 @@ class RouteReport:
 
 
 class RouteOptimizer:
-    """``solver``: one of ``tsp.SOLVERS``; ``time_limit``: seconds per block for the solvers that take one."""
+    """``solver``: one of ``tsp.SOLVERS``; ``time_limit``: seconds per block for the solvers that take one
+    (fast-tsp stops earlier when its search has converged; docs/routes.md has the measurements)."""
 
-    def __init__(self, solver: str = tsp.DEFAULT_SOLVER, time_limit: float = 1.0):
+    def __init__(self, solver: str = tsp.DEFAULT_SOLVER, time_limit: float = 0.2):
         if solver not in tsp.SOLVERS:
             raise tsp.RouteError(f"unknown route solver {solver!r}; expected one of {', '.join(tsp.SOLVERS)}")
         self.solver = solver
@@ -78,20 +79,22 @@ class RouteOptimizer:
         """``validate(plan) -> Validation`` (``planners.val.validate`` bound to the files) or None."""
         started = time.perf_counter()
         before = move_cost(plan, distance)
+        used: set = set()  # the solvers that ordered a block (the fallback's name shows when it was needed)
 
         def report(new: Optional[Plan], message: str, n_visits: int = 0, n_blocks: int = 0,
                    validation=None) -> RouteReport:
             changed = new is not None
             after = move_cost(new, distance) if changed else before
+            solver = "+".join(sorted(used)) if used else self.solver
             result = RouteReport(new if changed else plan, changed, before, after, time.perf_counter() - started,
-                                 self.solver, n_visits, n_blocks, message, validation)
+                                 solver, n_visits, n_blocks, message, validation)
             log.info("%s", result.summary())
             return result
 
         try:
             grounder = Grounder(domain)
             cut = cut_plan(domain, problem, plan, grounder)
-            candidate, n_blocks = self._reorder(cut, problem, distance)
+            candidate, n_blocks = self._reorder(cut, problem, distance, used)
         except FarmbotRosplanError as err:
             return report(None, f"not optimised: {err}")
         n_visits = len(cut.visits)
@@ -117,7 +120,7 @@ class RouteOptimizer:
         checked = "replayed and VAL-valid" if validate is not None else "replayed (VAL not asked)"
         return report(candidate, checked, n_visits, n_blocks, validation)
 
-    def _reorder(self, cut, problem: Problem, distance: Distance) -> Tuple[Plan, int]:
+    def _reorder(self, cut, problem: Problem, distance: Distance, used: set) -> Tuple[Plan, int]:
         keep_last = goal_fixes_position(problem)
         visits = [v for k, v in enumerate(cut.visits)
                   if not v.empty or (keep_last and k == len(cut.visits) - 1)]
@@ -128,14 +131,14 @@ class RouteOptimizer:
             following = runs[k + 1] if k + 1 < len(runs) else ()
             next_stops = {v.position for v in following}
             end = next(iter(next_stops)) if len(next_stops) == 1 else None
-            stops = self._order_run(run, here, end, distance)
+            stops = self._order_run(run, here, end, distance, used)
             order.extend(stops)
             if stops:
                 here = stops[-1][0]
         return rebuild(cut.start, cut.prefix, order), len(runs)
 
-    def _order_run(self, run: Sequence[Visit], here: str, end: Optional[str],
-                   distance: Distance) -> List[Tuple[str, Tuple[PlanAction, ...]]]:
+    def _order_run(self, run: Sequence[Visit], here: str, end: Optional[str], distance: Distance,
+                   used: set) -> List[Tuple[str, Tuple[PlanAction, ...]]]:
         """The run's stops (one per position, actions in plan order) in the solver's order, or in
         the plan's order when that is no longer (so a block never gets worse)."""
         stops: Dict[str, List[PlanAction]] = {}
@@ -155,7 +158,14 @@ class RouteOptimizer:
                 nodes.append(end)
                 end_index = len(nodes) - 1
         matrix = [[0.0 if a == b else float(distance(a, b)) for b in nodes] for a in nodes]
-        solution = tsp.solve_path(matrix, end_index, self.solver, self.time_limit)
+        try:
+            solution = tsp.solve_path(matrix, end_index, self.solver, self.time_limit)
+        except tsp.RouteError:
+            if self.solver != tsp.DEFAULT_SOLVER:
+                raise
+            # fast-tsp takes symmetric matrices with small weights only
+            solution = tsp.solve_path(matrix, end_index, tsp.FALLBACK_SOLVER, self.time_limit)
+        used.add(solution.solver)
         plan_order = list(range(len(nodes)))
         if end_index is not None and end_index != plan_order[-1]:
             plan_order.remove(end_index)

@@ -8,8 +8,10 @@ solves tours.
 
 Solvers (docs/routes.md has their measurements):
 
-``elkai``     LKH-3 (Helsgaun's Lin-Kernighan-Helsgaun), through the ``elkai`` package; the default
-``fast-tsp``  the ``fast-tsp`` package's local search (symmetric matrices only)
+``fast-tsp``  the ``fast-tsp`` package: exact up to 20 nodes, then a time-bounded local search
+              (symmetric matrices, weights up to 65535); the default
+``elkai``     LKH-3 (Helsgaun's Lin-Kernighan-Helsgaun), through the ``elkai`` package; any matrix,
+              the fallback when fast-tsp cannot take one
 ``ortools``   OR-Tools' routing solver, guided local search
 ``exact``     ``optimal_path``: a MILP (scipy's HiGHS) with subtour cuts; proven optimal or bounded
 
@@ -27,8 +29,11 @@ from typing import List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import InputError
 
-SOLVERS: Tuple[str, ...] = ("elkai", "fast-tsp", "ortools", "exact")
-DEFAULT_SOLVER = "elkai"
+SOLVERS: Tuple[str, ...] = ("fast-tsp", "elkai", "ortools", "exact")
+#: Chosen by measurement (docs/routes.md): optimal or best at every size measured, in a time it is given.
+DEFAULT_SOLVER = "fast-tsp"
+#: For the matrices the default cannot take (asymmetric, or weights above its limit).
+FALLBACK_SOLVER = "elkai"
 #: Non-integer distances are multiplied by this and rounded for the solvers.
 FLOAT_SCALE = 1000
 #: LKH runs (elkai's default is 10); each run is a full LKH descent from a new start.
@@ -81,27 +86,37 @@ def _integers(matrix: Matrix) -> List[List[int]]:
     return [[int(round(d * scale)) for d in row] for row in matrix]
 
 
-def _with_dummy(matrix: List[List[int]], end: Optional[int], symmetric: bool,
-                cap: Optional[int] = None) -> List[List[int]]:
-    """The tour matrix: the dummy (last node) is joined to node 0 and to the end (any node when
-    ``end`` is None) at no cost, to everything else at a cost ``big`` that no path beats
-    (``cap``: at most that, for solvers with a largest weight; ``_path_from_tour`` checks the result)."""
+def _greedy_path(matrix: Sequence[Sequence[int]], end: Optional[int]) -> List[int]:
+    """Nearest neighbour from node 0 (``end`` kept for last): a feasible path, for the dummy's weight."""
     n = len(matrix)
-    big = (n + 1) * max(1, max(max(row) for row in matrix)) + 1
-    if cap is not None:
-        big = min(big, cap)
+    left = set(range(1, n)) - ({end} if end is not None else set())
+    order = [0]
+    while left:
+        here = order[-1]
+        order.append(min(left, key=lambda v: (matrix[here][v], v)))
+        left.discard(order[-1])
+    if end is not None:
+        order.append(end)
+    return order
+
+
+def _with_dummy(matrix: List[List[int]], end: Optional[int], symmetric: bool) -> List[List[int]]:
+    """The tour matrix: the dummy (last node) is joined to node 0 and to the end (any node when
+    ``end`` is None) at no cost, to everything else at a weight ``big`` above a known path's cost,
+    so that a tour using such an edge where it need not costs more than one that does not."""
+    n = len(matrix)
+    big = int(path_cost(matrix, _greedy_path(matrix, end))) + 1
     tour = [row + [0] for row in matrix]
     tour.append([0] * (n + 1))
     for x in range(n):
-        to_dummy = 0 if (end is None or x == end) else big  # x -> dummy: x ends the path
-        from_dummy = 0 if x == 0 else big                     # dummy -> x: x starts it
         if symmetric:
             # one weight per edge: the start's edge costs 0, the end's 0 too when fixed, others big
-            # (open end: exactly one "big" edge in every tour, so the order of costs is kept)
+            # (open end: every tour then has exactly one "big" edge)
             w = 0 if x == 0 or (end is not None and x == end) else big
             tour[x][n] = tour[n][x] = w
         else:
-            tour[x][n], tour[n][x] = to_dummy, from_dummy
+            tour[x][n] = 0 if (end is None or x == end) else big  # x -> dummy: x ends the path
+            tour[n][x] = 0 if x == 0 else big                      # dummy -> x: x starts it
     return tour
 
 
@@ -196,7 +211,11 @@ def solve_path(matrix: Matrix, end: Optional[int] = None, solver: str = DEFAULT_
             symmetric = _symmetric(matrix)
             if solver == "fast-tsp" and not symmetric:
                 raise RouteError("solver fast-tsp: it needs a symmetric distance matrix")
-            tour_matrix = _with_dummy(_integers(matrix), end, symmetric, _WEIGHT_CAPS.get(solver))
+            tour_matrix = _with_dummy(_integers(matrix), end, symmetric)
+            cap = _WEIGHT_CAPS.get(solver)
+            if cap is not None and max(max(row) for row in tour_matrix) > cap:
+                raise RouteError(f"solver {solver}: weights up to {max(max(row) for row in tour_matrix)} "
+                                 f"exceed its largest, {cap}")
             tour = _TOUR_SOLVERS[solver](tour_matrix, time_limit)
             order = _path_from_tour(tour, n, end)
     if sorted(order) != list(range(n)):
@@ -227,7 +246,9 @@ class Optimum:
 def optimal_path(matrix: Matrix, end: Optional[int] = None, time_limit: float = 60.0) -> Optimum:
     """The shortest path from node 0 through all nodes (to ``end``), by a MILP with subtour cuts.
 
-    The path is a tour through a dummy node (joined to node 0, and to ``end``
+    First LKH-3's path is compared with a simple lower bound (each node's
+    cheapest way in); when they meet, that is the optimum. Otherwise the
+    path is a tour through a dummy node (joined to node 0, and to ``end``
     or any node); x_e in {0, 1} for each edge, degree 2 at every node, and
     ``sum x_e (e inside S) <= |S| - 1`` added for each subtour S of a
     solution until the solution is one tour: then it is optimal. When the
@@ -247,6 +268,13 @@ def optimal_path(matrix: Matrix, end: Optional[int] = None, time_limit: float = 
         return Optimum(trivial, cost, cost, True, "trivial", time.perf_counter() - started)
     if not _symmetric(matrix):
         raise RouteError("optimal_path: the MILP needs a symmetric distance matrix")
+    # Every node but the start is entered once, by an edge at least its shortest: when LKH's path
+    # meets that bound it is optimal, with no MILP (the benchmark's grids, with their many ties).
+    lkh = solve_path(matrix, end, "elkai")
+    entry_bound = float(sum(min(matrix[u][v] for u in range(n) if u != v) for v in range(1, n)))
+    if lkh.cost <= entry_bound:
+        return Optimum(lkh.order, lkh.cost, entry_bound, True, "LKH-3 path at the entry lower bound",
+                       time.perf_counter() - started)
     m = n + 1  # with the dummy
     dummy = n
     edges = [(i, j) for i in range(m) for j in range(i + 1, m)]
@@ -291,7 +319,8 @@ def optimal_path(matrix: Matrix, end: Optional[int] = None, time_limit: float = 
             inside = set(component)
             rows.append(np.array([1.0 if i in inside and j in inside else 0.0 for i, j in edges]))
             rhs.append(len(component) - 1.0)
-    best = solve_path(matrix, end, "elkai")
+    best = lkh
+    bound = max(bound, entry_bound)
     return Optimum(best.order, best.cost, min(bound, best.cost), best.cost <= bound,
                    f"LKH-3 best, MILP bound after {time_limit:g} s", time.perf_counter() - started)
 
