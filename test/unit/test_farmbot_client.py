@@ -415,3 +415,45 @@ def test_malformed_values_in_logs_and_status_are_not_taken(broker):
     finally:
         client.close()
         dev.close()
+
+
+# --- issue 12, item 14: the broker's hygiene ------------------------------------------------------
+def test_the_broker_drops_root_and_no_password_reaches_a_command_line(monkeypatch):
+    import os
+    import subprocess
+    seen = []
+    real_run, real_popen = subprocess.run, subprocess.Popen
+
+    def run(argv, *a, **k):
+        seen.append(list(argv))
+        return real_run(argv, *a, **k)
+
+    class Popen(real_popen):
+        def __init__(self, argv, *a, **k):
+            seen.append(list(argv))
+            super().__init__(argv, *a, **k)
+
+    monkeypatch.setattr(subprocess, "run", run)
+    monkeypatch.setattr(subprocess, "Popen", Popen)
+    secret = "s3cret-in-argv-marker"
+    with MosquittoBroker(users={"device_7": secret}) as secured:
+        assert seen and not any(secret in arg for argv in seen for arg in argv), seen
+        with open(f"/proc/{secured.pid}/status") as f:
+            uid = [line.split()[1] for line in f if line.startswith("Uid:")][0]
+        if os.geteuid() == 0:
+            assert uid != "0", "mosquitto runs as root"
+        with open(f"/proc/{secured.pid}/cmdline", "rb") as f:
+            assert secret.encode() not in f.read()
+        conf = [a for argv in seen for a in argv if a.endswith("mosquitto.conf")][0]
+        passwd = os.path.join(os.path.dirname(conf), "passwd")
+        assert secret not in open(passwd).read()                     # hashed, not plain text
+        assert os.stat(passwd).st_mode & 0o077 == 0                  # and private
+        monkeypatch.undo()
+        good = FarmbotClient(BrokerConfig(port=secured.port, device="device_7", username="device_7",
+                                          password=secret)).connect(timeout=30)
+        assert good.connected
+        good.close()
+        bad = FarmbotClient(BrokerConfig(port=secured.port, device="device_7", username="device_7",
+                                         password="wrong"))
+        with pytest.raises(DeviceError, match="could not connect"):
+            bad.connect(timeout=5)

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import logging
 import os
+import pwd
 import shutil
 import socket
 import subprocess
 import tempfile
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Tuple
 
 from farmbot_rosplan.errors import DeviceError
 
@@ -36,12 +37,16 @@ class MosquittoBroker:
     waits until it accepts connections; ``stop()`` terminates that PID.
 
     With ``users`` ({name: password}) anonymous logins are refused and a
-    password file is generated with ``mosquitto_passwd``.
+    password file is generated with ``mosquitto_passwd -U`` (it hashes a
+    plain-text file: no password is ever in a command line, which ``ps``
+    shows to every user). Started as root, mosquitto drops to ``run_as``
+    (its own user): the temp dir is handed to that user, not run as root.
     """
 
     def __init__(self, port: int = 0, host: str = "127.0.0.1", users: Optional[dict] = None,
-                 executable: str = MOSQUITTO):
+                 executable: str = MOSQUITTO, run_as: str = "mosquitto"):
         self.host = host
+        self._run_as = run_as
         self.port = port
         self._users = dict(users or {})
         self._executable = executable
@@ -69,18 +74,25 @@ class MosquittoBroker:
                      "log_type error", "log_type warning", "max_queued_messages 10000",
                      # without it Nagle + delayed ACKs add ~40 ms when a device sends status then reply
                      "set_tcp_nodelay true"]
-            if os.geteuid() == 0:  # else mosquitto drops to user "mosquitto", who cannot read our temp dir
-                lines.append("user root")
+            owner = _unprivileged(self._run_as)
+            if owner is not None:
+                lines.append(f"user {self._run_as}")   # mosquitto drops root after binding
             if self._users:
                 pw = tmp / "passwd"
-                pw.write_text("")
-                for name, password in self._users.items():
-                    subprocess.run(["mosquitto_passwd", "-b", str(pw), name, password], check=True,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                _write_private(pw, "".join(f"{_user_name(n)}:{_password(p)}\n" for n, p in self._users.items()))
+                done = subprocess.run(["mosquitto_passwd", "-U", str(pw)], stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.PIPE, text=True)
+                if done.returncode != 0:
+                    self._cleanup()
+                    raise DeviceError(f"mosquitto_passwd -U failed: {done.stderr.strip()[-300:]}")
+                os.chmod(pw, 0o600)
                 lines += ["allow_anonymous false", f"password_file {pw}"]
             else:
                 lines.append("allow_anonymous true")
             conf.write_text("\n".join(lines) + "\n")
+            if owner is not None:      # the dropped user reads the password file after the drop
+                for path in (tmp, *tmp.iterdir()):
+                    os.chown(path, *owner)
             log = open(tmp / "mosquitto.log", "wb")
             self._proc = subprocess.Popen([self._executable, "-c", str(conf)], stdout=log,
                                           stderr=subprocess.STDOUT, start_new_session=True)
@@ -104,6 +116,7 @@ class MosquittoBroker:
         self._kill()
         self._cleanup()
 
+
     def _kill(self) -> None:
         proc, self._proc = self._proc, None
         if proc is None or proc.poll() is not None:
@@ -125,3 +138,33 @@ class MosquittoBroker:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def _unprivileged(user: str) -> Optional[Tuple[int, int]]:
+    """(uid, gid) of ``user`` when this process is root (mosquitto must drop to it); None otherwise."""
+    if os.geteuid() != 0:
+        return None        # mosquitto runs as this (unprivileged) user and reads our temp dir
+    try:
+        entry = pwd.getpwnam(user)
+    except KeyError:
+        raise DeviceError(f"no system user {user!r} for mosquitto to drop root to "
+                          "(the Debian package mosquitto creates it)") from None
+    return entry.pw_uid, entry.pw_gid
+
+
+def _write_private(path: Path, text: str) -> None:
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+
+
+def _user_name(name: object) -> str:
+    if not isinstance(name, str) or not name or any(c in name for c in ":\n\r"):
+        raise DeviceError("a broker user name must be a non-empty string without ':' or line breaks")
+    return name
+
+
+def _password(password: object) -> str:
+    if not isinstance(password, str) or not password or any(c in password for c in "\n\r"):
+        raise DeviceError("a broker password must be a non-empty string on one line")
+    return password
