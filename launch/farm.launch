@@ -2,6 +2,7 @@
 <!-- The whole system: the garden runs itself.
        roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=cost|classical]
            [planner:=NAME] [planner_time_limit:=S] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
+           [app:=FILE]
      sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
      sim:=false connects the action interface to a real FarmBot, credentials from the environment
      (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS). -->
@@ -37,6 +38,10 @@
   <arg name="weed_spawn_probability" default="0.1" />
   <arg name="weed_spawn_radius" default="100.0" />
   <arg name="wait_for_applicable" default="0" />
+  <!-- The gardener's own program (README, "Your own program"): a JSON file in the thesis's format
+       or a compact foreach template; "" = the thesis's program on the garden. Checked against the
+       domain and the garden before any node starts. -->
+  <arg name="app" default="" />
   <!-- The live view in a browser (farm_view): view_port 0 = a free port; it prints its URL. -->
   <arg name="view" default="true" />
   <arg name="view_port" default="8080" />
@@ -49,7 +54,7 @@
   <!-- Written while the launch file is read, before any node starts: the APP's initial world
        (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
   <param name="/farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
-  <param name="/farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) -o $(arg app_path)" />
+  <param name="/farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) --domain $(arg domain) --app=$(arg app) -o $(arg app_path)" />
 
   <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
     <arg name="domain_path" value="$(arg domain_path)" />

@@ -20,6 +20,9 @@ from .model import Program, Proposition, Transition
 
 log = logging.getLogger(__name__)
 
+#: the planner of a transition whose achievement goals held before planning
+NO_PLANNER = "none"
+
 
 # ---------------------------------------------------------------- ports
 
@@ -34,6 +37,7 @@ class PlanOutcome:
     last_plan_time: Optional[float] = None  # seconds to the best plan (anytime planners)
     length: int = 0
     cost: Optional[float] = None
+    move_saved: Optional[float] = None      # move cost the route optimiser saved (None: it did not run)
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,7 @@ class TransitionRecord:
     weeds_found: int               # weeds the camera saw for the first time (detect_weed feedback)
     weeds_removed: int = 0         # weeds the weeder pulled (remove_weed feedback)
     reason: str = ""
+    move_saved: Optional[float] = None   # move cost the route optimiser saved on the plan (None: it did not run)
 
     @property
     def other_wall(self) -> float:
@@ -266,6 +271,16 @@ class AppController:
                     return f"maintenance goal violated after {rec.name}: {', '.join(map(str, false))}"
             return None
 
+        # Goals that already hold need no plan: a planner would spend its whole limit
+        # (LAMA searches on for a cheaper empty plan) to find that out.
+        if not self.knowledge.false_of(t.achievement):
+            log.info("%s: its achievement goals already hold; no planner call", t.name)
+            return TransitionRecord(
+                index=index, name=t.name, start=t.start, end=t.end, succeeded=True, planner=NO_PLANNER,
+                planning_time=0.0, planner_limit=0.0, last_plan_time=0.0, plan_length=0, plan_cost=None,
+                exec_wall=0.0, exec_device=0.0, move_device=0.0, move_wall=0.0,
+                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0)
+
         while True:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
             planner_used = cfg.planner
@@ -323,7 +338,7 @@ class AppController:
             move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
             total_wall=self._clock() - begin, replans=replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
-            reason=reason)
+            reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None)
 
 
 def _info_int(info, key: str) -> int:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..app.loader import load_program, vocabulary_from
 from ..app.template import instantiate, load_template
-from ..errors import FarmbotRosplanError
+from ..errors import AppDefinitionError, FarmbotRosplanError
 from ..garden import load_garden
 from ..garden.generator import initial_world_problem
 from ..paths import APPS_DIR, domain_path
@@ -29,7 +29,12 @@ def build(garden_name: str, template_path: Path = DEFAULT_TEMPLATE, domain: str 
     data = instantiate(load_template(template_path), garden, str(template_path))
     dom = load_domain(domain_path(domain))
     world = initial_world_problem(garden, dom)
-    load_program(data, vocabulary_from(dom, world))     # validate before writing
+    try:
+        load_program(data, vocabulary_from(dom, world))     # validate before writing
+    except AppDefinitionError as err:
+        # the paths are those of the instantiated program: the same as the file's when it
+        # is in the full format, the expanded lists' when it is a template
+        raise AppDefinitionError(err.reason, err.source or str(template_path)) from None
     return data
 
 

@@ -4,7 +4,10 @@
     prepare_world --garden large --what app --dir /tmp/farm
 
 ``problem`` is the APP's initial world state (thesis section VII-C2) for the
-KB; ``app`` is the APP instantiated on the garden. farm.launch calls it from
+KB; ``app`` is the APP instantiated on the garden: the thesis's program, or
+the user's (``--app FILE``, the full format or a compact ``foreach``
+template), checked against the domain and the garden's objects, every error
+with its JSON path, before anything is written. farm.launch calls it from
 ``<param command=...>`` so the files exist before any node starts, whatever
 garden (a name or a file) the user gave. It prints the path without a newline.
 """
@@ -37,9 +40,10 @@ def write_problem(garden: str, domain: str, directory: Path, path: Path = None) 
     return path
 
 
-def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None) -> Path:
+def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None,
+              domain: str = "classical") -> Path:
     path = path or directory / f"{_stem(garden)}-app.json"
-    path.write_text(json.dumps(build(garden, template), indent=1) + "\n")
+    path.write_text(json.dumps(build(garden, template, domain), indent=1) + "\n")
     return path
 
 
@@ -49,6 +53,8 @@ def main(argv=None) -> int:
     parser.add_argument("--domain", choices=("classical", "cost"), default="cost")
     parser.add_argument("--what", choices=("problem", "app"), required=True)
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
+    parser.add_argument("--app", default="", help="the user's APP (full format or template); "
+                                                  "'' = the thesis's (--template)")
     parser.add_argument("--dir", type=Path, default=Path("/tmp/farmbot_rosplan"))
     parser.add_argument("-o", "--output", type=Path, help="the file to write (default: a name in --dir)")
     args = parser.parse_args(argv)
@@ -57,7 +63,8 @@ def main(argv=None) -> int:
         if args.what == "problem":
             path = write_problem(args.garden, args.domain, args.dir, args.output)
         else:
-            path = write_app(args.garden, args.dir, args.template, args.output)
+            template = Path(args.app).resolve() if args.app else args.template
+            path = write_app(args.garden, args.dir, template, args.output, args.domain)
     except (FarmbotRosplanError, OSError) as err:
         print(f"prepare_world: {err}", file=sys.stderr)
         return 1
