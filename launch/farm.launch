@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The whole system: the garden runs itself.
        roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=cost|classical]
-           [planner:=NAME] [planner_time_limit:=S] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
+           [planner:=NAME] [planner_time_limit:=S] [route:=true|false] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
            [app:=FILE]
      sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
      sim:=false connects the action interface to a real FarmBot, credentials from the environment
@@ -12,6 +12,8 @@
   <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />
   <arg name="fallback_planner" default="lama-first" />
   <arg name="planner_time_limit" default="5" />
+  <!-- the route optimiser after every planner (docs/routes.md): a plan is replaced only by a valid, cheaper one -->
+  <arg name="route" default="true" />
   <arg name="transitions" default="21" />
   <!-- inf = event time: the device's clock advances by the duration of each command, so the
        garden (moisture, weeds) ages by the work done and not by planning time; a number runs
@@ -63,6 +65,7 @@
     <arg name="data_path" value="$(arg work_dir)/" />
     <arg name="planner" value="$(arg planner)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <arg name="route" value="$(arg route)" />
     <arg name="action_timeout" value="$(arg action_timeout)" />
   </include>
 

@@ -12,6 +12,8 @@
   <arg name="planner_commands" default="{}" />
   <arg name="planner" default="lama-first" />
   <arg name="planner_time_limit" default="30" />
+  <!-- the route optimiser after the planner (docs/routes.md) -->
+  <arg name="route" default="true" />
   <arg name="action_timeout" default="120" />
   <arg name="sim_actions" default="false" />
   <arg name="sim_fail_on" default="" />
@@ -34,6 +36,7 @@
     <arg name="planner_command" value="$(arg planner_command)" />
     <arg name="planner_commands" value="$(arg planner_commands)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <arg name="route_optimizer" value="$(arg route)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch">
     <arg name="data_path" value="$(arg data_path)" />

@@ -12,3 +12,10 @@ string message
 # seconds from the planner's start to the plan returned (the best within the limit), and how many plans it wrote
 float64 best_plan_time
 int32 plans_found
+# the route optimiser (~route_optimizer): whether it ran, whether it changed the plan, the plan's move
+# cost before and after it (NaN when it did not run) and its seconds (replay and VAL included)
+bool route_optimized
+bool route_changed
+float64 move_cost_before
+float64 move_cost_after
+float64 route_time

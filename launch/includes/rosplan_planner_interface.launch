@@ -11,6 +11,8 @@
   <arg name="planner_commands" default="{}" />
   <arg name="planner_time_limit" default="30" />
   <arg name="validate" default="true" />
+  <!-- the route optimiser after the planner (docs/routes.md): kept only when valid and cheaper -->
+  <arg name="route_optimizer" default="true" />
   <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" output="screen">
     <param name="domain_path" value="$(arg domain_path)" />
     <param name="problem_path" value="$(arg problem_path)" />
@@ -22,5 +24,6 @@
     <rosparam param="planner_commands" subst_value="true">$(arg planner_commands)</rosparam>
     <param name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="validate" value="$(arg validate)" />
+    <param name="route_optimizer" value="$(arg route_optimizer)" />
   </node>
 </launch>

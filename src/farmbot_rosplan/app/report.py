@@ -26,6 +26,8 @@ def progress_line(r: TransitionRecord) -> str:
         extras.append(f"weeds found {r.weeds_found}")
     if r.count("remove_weed") or r.count("skip_removing_weed"):
         extras.append(f"weeds removed {r.weeds_removed} at {r.count('remove_weed')} plant(s)")
+    if r.move_saved:
+        extras.append(f"route saved {r.move_saved:g}")
     if r.replans:
         extras.append(f"replans {r.replans}")
     return (f"[{r.index + 1:>3}] {r.name} {r.start} -> {r.end}  planner {r.planner} "
@@ -58,6 +60,9 @@ def breakdown(report: RunReport) -> Dict[str, float]:
         "other_per_transition": other_wall / len(t) if t else 0.0,
         "weeds_found": sum(r.weeds_found for r in t),
         "weeds_removed": sum(r.weeds_removed for r in t),
+        # the route optimiser: move cost (move-distance units, mm) saved, over the plans it optimised
+        "move_cost_saved": sum(r.move_saved for r in t if r.move_saved is not None),
+        "route_optimised_plans": sum(r.move_saved is not None for r in t),
     }
 
 
@@ -97,6 +102,11 @@ def table(report: RunReport) -> str:
     lines.append(f"{n} transition(s): {' '.join(report.sequence)}; other time per transition "
                  f"{1000 * b['other_per_transition']:.1f} ms")
     lines.append(f"weeds: {b['weeds_found']:g} found, {b['weeds_removed']:g} removed")
+    if b["route_optimised_plans"]:
+        saved = [r for r in report.transitions if r.move_saved is not None]
+        lines.append(f"route optimiser: move cost saved {b['move_cost_saved']:g} in {len(saved)} plan(s), "
+                     f"{b['move_cost_saved'] / len(saved):.0f} per transition; by transition: "
+                     + " ".join(f"{r.name} {r.move_saved:g}" for r in saved))
     lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
     return "\n".join(lines)
 

@@ -323,7 +323,8 @@ def run_job(job: Job) -> JobOutcome:
         problem_file.write_text(format_problem(problem, domain))
         result = planner.solve(domain_file, problem_file, job.time_limit, validate=True, distance=garden.distance)
         if route:
-            result, report = optimise_result(result, domain_file, problem_file, garden.distance)
+            result, report = optimise_result(result, domain_file, problem_file, garden.distance,
+                                             domain=domain, problem=problem)
     optimum = watering_optimum(garden, OPTIMUM_TIME_LIMIT)
     return outcome_from_result(job, result, _worker_address(), optimum, report)
 

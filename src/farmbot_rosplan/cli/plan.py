@@ -199,7 +199,8 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format=f"{PROG}: %(levelname)s: %(message)s")
     planner = command_planner(args.planner_command) if args.planner_command else make_planner(args.planner)
-    distance = _distance(args, _check_inputs(args))
+    problem = _check_inputs(args)
+    distance = _distance(args, problem)
     result = planner.solve(args.domain, args.problem, args.time_limit, validate=not args.no_validate,
                            distance=distance)
     route = None
@@ -208,7 +209,7 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
 
         result, route = optimise_result(result, args.domain, args.problem, distance,
                                         RouteOptimizer(args.route_solver or DEFAULT_SOLVER),
-                                        validate=not args.no_validate)
+                                        validate=not args.no_validate, problem=problem)
     if args.json:
         print(json.dumps(result_to_json(result, route), indent=2))
     elif result.plans:

@@ -198,13 +198,15 @@ class RosPlanning:
         rospy.logdebug("app_controller: problem %.1f ms, plan+status %.1f ms (planner %.1f ms), parse %.1f ms",
                        *(1000 * (b - a) for a, b in zip(marks, marks[1:2])),
                        1000 * (marks[2] - marks[1]), 1000 * planning_time, 1000 * (marks[3] - marks[2]))
-        cost = last = None
+        cost = last = saved = None
         if status is not None and status.plan_found:
             # VAL's value counts from the KB's current total-cost, which grows plan after plan.
             cost = None if math.isnan(status.plan_cost) else status.plan_cost - base_cost
             last = status.best_plan_time if not math.isnan(status.best_plan_time) else None
+            if status.route_optimized and not math.isnan(status.move_cost_before):
+                saved = status.move_cost_before - status.move_cost_after
         return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
-                           cost=cost, last_plan_time=last)
+                           cost=cost, last_plan_time=last, move_saved=saved)
 
     def _total_cost(self) -> float:
         for item in self._functions(predicate_name="total-cost").attributes:

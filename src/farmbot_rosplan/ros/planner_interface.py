@@ -9,6 +9,9 @@ Parameters (read once):
   ~use_problem_topic   take the problem from ~problem_topic (default true, as ROSPlan)
   ~problem_topic       default /rosplan_problem_interface/problem_instance
   ~validate            check plans with VAL (default true)
+  ~route_optimizer     optimise the plan's route after the planner (farmbot_rosplan.routes; default
+                       true): the shorter plan is kept only when it replays, VAL accepts it and it
+                       moves less; ~planner_status reports the move cost before and after
 
 Services: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
           ~planning_server_params (PlanningService, with a trailing message). A request's
@@ -58,6 +61,7 @@ class PlannerConfig:
     problem_topic: str = "/rosplan_problem_interface/problem_instance"
     validate: bool = True
     planner_commands: Tuple[Tuple[str, str], ...] = ()   # (name, command line), from the launch file only
+    route_optimizer: bool = True
 
     @staticmethod
     def from_params() -> "PlannerConfig":
@@ -67,7 +71,8 @@ class PlannerConfig:
                              param("problem_path", ""), param("data_path", d.data_path),
                              param("use_problem_topic", d.use_problem_topic),
                              param("problem_topic", d.problem_topic), param("validate", d.validate),
-                             planner_commands=named_commands(param("planner_commands", {})))
+                             planner_commands=named_commands(param("planner_commands", {})),
+                             route_optimizer=bool(param("route_optimizer", d.route_optimizer)))
 
 
 def named_commands(value) -> Tuple[Tuple[str, str], ...]:
@@ -91,6 +96,7 @@ class PlanningOutcome:
     planner: str = ""
     best_plan_time: float = math.nan
     plans_found: int = 0
+    route: Optional[object] = None   # routes.RouteReport when the route optimiser ran
 
 
 def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
@@ -110,6 +116,14 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         Path(config.problem_path).write_text(problem_text)
     result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
                            validate=config.validate)
+    route = None
+    if config.route_optimizer:
+        from farmbot_rosplan.routes import optimise_result
+        try:
+            result, route = optimise_result(result, config.domain_path, config.problem_path,
+                                            validate=config.validate)
+        except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
+            result = replace(result, message="; ".join(m for m in (result.message, f"route not optimised: {err}") if m))
     best = result.best
     if best is None:
         message = result.message or f"{planner.name}: {result.status.value}"
@@ -123,7 +137,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         (Path(config.data_path) / "plan.pddl").write_text(text)
     cost = best.cost
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
-                           cost, planner.name, best.time, len(result.plans))
+                           cost, planner.name, best.time, len(result.plans), route)
 
 
 def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
@@ -220,6 +234,8 @@ class PlannerInterfaceNode:
                 self.output_pub.publish(String(outcome.plan_text))
                 rospy.loginfo("plan found by %s in %.2f s (%d actions)", outcome.planner,
                               time.monotonic() - start, outcome.plan_text.count("\n"))
+                if outcome.route is not None:
+                    rospy.loginfo("%s", outcome.route.summary())
             else:
                 rospy.logwarn("no plan: %s: %s", outcome.status, outcome.message)
             self._publish_status(outcome)
@@ -230,7 +246,11 @@ class PlannerInterfaceNode:
             planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
             exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
             plan_cost=o.cost if o.cost is not None else math.nan, message=o.message,
-            best_plan_time=o.best_plan_time, plans_found=o.plans_found))
+            best_plan_time=o.best_plan_time, plans_found=o.plans_found,
+            route_optimized=o.route is not None, route_changed=bool(o.route is not None and o.route.changed),
+            move_cost_before=o.route.cost_before if o.route is not None else math.nan,
+            move_cost_after=o.route.cost_after if o.route is not None else math.nan,
+            route_time=o.route.seconds if o.route is not None else 0.0))
 
     def _request_config(self, req) -> PlannerConfig:
         """The config for one request; RequestError when it names a command line

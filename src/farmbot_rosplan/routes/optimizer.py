@@ -68,7 +68,7 @@ class RouteOptimizer:
     """``solver``: one of ``tsp.SOLVERS``; ``time_limit``: seconds per block for the solvers that take one
     (fast-tsp stops earlier when its search has converged; docs/routes.md has the measurements)."""
 
-    def __init__(self, solver: str = tsp.DEFAULT_SOLVER, time_limit: float = 0.2):
+    def __init__(self, solver: str = tsp.DEFAULT_SOLVER, time_limit: float = 0.1):
         if solver not in tsp.SOLVERS:
             raise tsp.RouteError(f"unknown route solver {solver!r}; expected one of {', '.join(tsp.SOLVERS)}")
         self.solver = solver

@@ -30,11 +30,14 @@ def split_route_suffix(name: str) -> Tuple[str, bool]:
 
 
 def optimise_result(result, domain_path: PathLike, problem_path: PathLike, distance: Optional[Distance] = None,
-                    optimizer: Optional[RouteOptimizer] = None, validate: bool = True):
+                    optimizer: Optional[RouteOptimizer] = None, validate: bool = True, *,
+                    domain=None, problem=None):
     """``(result', report)``; ``report`` is None when ``result`` has no plan to optimise.
 
     ``distance`` defaults to the problem's ``(move-distance a b)`` values (the
     cost domain); a classical problem needs the garden's (``Garden.distance``).
+    ``domain``/``problem``: the files' models when the caller has them (reading
+    a problem with all its move distances takes longer than optimising it).
     """
     from farmbot_rosplan.pddl.reader import load_domain, load_problem
     from farmbot_rosplan.planners import FoundPlan, Validation, problem_has_metric
@@ -45,8 +48,8 @@ def optimise_result(result, domain_path: PathLike, problem_path: PathLike, dista
     if best is None:
         return result, None
     optimizer = optimizer or RouteOptimizer()
-    domain = load_domain(domain_path)
-    problem = load_problem(problem_path, domain)
+    domain = domain or load_domain(domain_path)
+    problem = problem or load_problem(problem_path, domain)
     if distance is None:
         try:
             distance = distances_of(problem, str(problem_path))
