@@ -109,3 +109,30 @@ def test_the_app_report_shows_the_move_cost_saved_per_transition():
     again = app_report.from_json(app_report.to_json(run))
     assert [r.move_saved for r in again.transitions] == [None, 2500.0, 0.0]
     assert not math.isnan(b["move_cost_saved"])
+
+
+def test_make_results_reports_each_planner_against_the_optimum(tmp_path):
+    from farmbot_rosplan.bench import results
+    from farmbot_rosplan.bench.scaleup import JobOutcome, ResultStore, RunRow
+
+    def row(planner, domain, cost, ratio, route_time=None):
+        return RunRow(planner, domain, "garden", 50, 0, 5.0, "solved", 0, 0.1, 0.2, 1, cost, cost, 102, 102, True,
+                      0.3, "", "", optimal_cost=20186.0, optimal_exact=True, cost_ratio=ratio,
+                      route_cost_before=None if route_time is None else 76134.0, route_time=route_time)
+
+    store = ResultStore(tmp_path / "routes")
+    for run in (row("lama-first", "cost", 76134.0, 3.7716), row("lama-first+route", "cost", 20186.0, 1.0, 0.28),
+                RunRow("ff+route", "classical", "garden", 50, 0, 5.0, "timeout", None, None, None, 0, None, None,
+                       None, None, None, 5.0, "", "time limit", optimal_cost=20186.0, optimal_exact=True)):
+        store.append(JobOutcome(run))
+    out = tmp_path / "doc" / "results.md"
+    assert results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "routes"),
+                         "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "## Optimal routes (issue 10)" in text
+    assert "- LAMA-first: worst 3.772x the optimum (garden 50); within 1% in 0 of 1 runs" in text
+    assert "- LAMA-first + route: worst 1.000x the optimum (garden 50); within 1% in all 1 runs" in text
+    assert "| LAMA-first + route | cost | garden | 50 | 1 | 20186 | 20186 | 1.000 | 1.000 | 1/1 | 0.280 |" in text
+    assert (out.parent / "results" / "fig26_cost_ratio_garden.png").exists()
+    assert results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "nowhere"),
+                         "--out", str(out)]) == 2

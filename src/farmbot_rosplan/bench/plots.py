@@ -284,6 +284,16 @@ def plot_all(runs: Sequence[RunRow], plans: Sequence[PlanRow], out: Path,
     return PlotReport(tuple(written), tuple(skipped))
 
 
+def plot_ratios(runs: Sequence[RunRow], out: Path, formats: Sequence[str] = FORMATS) -> PlotReport:
+    """Only Fig. 26 (a route benchmark's runs, kept apart from the thesis's figures)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written: List[Path] = []
+    skipped: List[Tuple[str, str]] = []
+    _plot_ratios(runs, out, written, skipped, formats)
+    return PlotReport(tuple(written), tuple(skipped))
+
+
 def _plot_ratios(runs, out, written, skipped, formats) -> None:
     """Fig. 26 (issue 10): cost_ratio by size for every planner, one figure per layout (none for a
     runs.csv written before the optimum was computed: it has no cost_ratio column)."""

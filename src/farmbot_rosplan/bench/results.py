@@ -118,6 +118,10 @@ def routes_section(runs: Sequence[RunRow]) -> List[str]:
     rated = [r for r in runs if r.cost_ratio is not None]
     if not rated:
         return []
+    unsolved: Dict[tuple, int] = defaultdict(int)
+    for run in runs:
+        if run.cost_ratio is None:
+            unsolved[(run.planner, run.domain)] += 1
     groups: Dict[tuple, List[RunRow]] = defaultdict(list)
     for run in rated:
         groups[(run.planner, run.domain, run.layout, run.size)].append(run)
@@ -146,7 +150,8 @@ def routes_section(runs: Sequence[RunRow]) -> List[str]:
                         f"({worst.layout} {worst.size}); "
                         + (f"within {ROUTE_TOLERANCE:.0%} in all {len(g)} runs" if ok else
                            f"within {ROUTE_TOLERANCE:.0%} in {sum(r.cost_ratio <= 1 + ROUTE_TOLERANCE for r in g)} "
-                           f"of {len(g)} runs"))
+                           f"of {len(g)} runs")
+                        + (f"; {unsolved[series]} run(s) without a plan within the limit" if unsolved[series] else ""))
     inexact = sum(not r.optimal_exact for r in rated)
     return ["## Optimal routes (issue 10)", "",
             "Each run's move cost over the optimal route of its watering problem (`optimal_cost` in runs.csv: "
@@ -506,17 +511,19 @@ def _profile(runs: Sequence[RunRow]) -> List[str]:
 def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Path, *,
                    sources: Sequence[str] = (), simulation: Optional[Sequence[Mapping[str, str]]] = None,
                    simulation_figures: Sequence[Path] = (),
-                   copy_files: Optional[Mapping[str, Path]] = None) -> Tuple[Path, plots.PlotReport]:
+                   copy_files: Optional[Mapping[str, Path]] = None,
+                   route_runs: Sequence[RunRow] = ()) -> Tuple[Path, plots.PlotReport]:
     """Write the results document ``out``; its figures and ``copy_files`` (name: source) go to
     the directory of ``out``'s stem (docs/results.md -> docs/results/)."""
     out = Path(out)
     fig_dir = out.parent / out.stem
     fig_dir.mkdir(parents=True, exist_ok=True)
-    report = plots.plot_all(runs, plan_rows, fig_dir, formats=("png",))  # the document shows PNGs only
-    all_runs, runs = runs, [r for r in runs if is_thesis_run(r)]  # the thesis's findings: its experiment only
+    runs = [r for r in runs if is_thesis_run(r)]  # the thesis's figures and findings: its experiment only
     plan_rows = [p for p in plan_rows if p.key in {r.key for r in runs}]
+    report = plots.plot_all(runs, plan_rows, fig_dir, formats=("png",))  # the document shows PNGs only
+    ratio_report = plots.plot_ratios(route_runs, fig_dir, formats=("png",))
     for name, path in (copy_files or {}).items():
-        if Path(path).exists():
+        if Path(path).exists() and Path(path).resolve() != (fig_dir / name).resolve():
             shutil.copyfile(path, fig_dir / name)
     rel = fig_dir.name
     lines = ["# Results: the thesis's experiments re-run", "",
@@ -559,11 +566,15 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
                   markdown_table(headers, rows), ""]
     else:
         lines += ["No scale-up benchmark results were found: run `bench_planners` first.", ""]
-    lines += routes_section(all_runs)
+    if route_runs:
+        lines += routes_section(route_runs)
+        lines += [f"![{p.stem}]({rel}/{p.name})" for p in ratio_report.written] + [""]
+        lines += [f"- not drawn: {stem}: {why}" for stem, why in ratio_report.skipped]
     if simulation:
         lines += simulation_section(simulation)
         for png in simulation_figures:
-            shutil.copyfile(png, fig_dir / png.name)
+            if png.resolve() != (fig_dir / png.name).resolve():  # regenerated in place from docs/results
+                shutil.copyfile(png, fig_dir / png.name)
             lines += [f"![{png.stem}]({rel}/{png.name})", ""]
     else:
         lines += ["## The simulation (thesis section VIII)", "",
@@ -577,8 +588,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--bench", type=Path, action="append",
                         help="directory of the scale-up benchmark's runs.csv and plans.csv (default "
                              f"{PACKAGE_ROOT / 'bench-out' / 'planners'}); repeat it to merge several benchmarks")
-    parser.add_argument("--simulation", type=Path, default=PACKAGE_ROOT / "bench-out" / "simulation" / "runs.csv",
-                        help="the simulation benchmark's runs.csv; skipped if missing (default %(default)s)")
+    parser.add_argument("--simulation", type=Path, action="append",
+                        help="the simulation benchmark's runs.csv; skipped if missing (default "
+                             f"{PACKAGE_ROOT / 'bench-out' / 'simulation' / 'runs.csv'}); repeat it to merge")
+    parser.add_argument("--routes", type=Path,
+                        help="directory of a bench_planners run with NAME+route planners (issue 10): its runs "
+                             "give the optimal-routes section and Fig. 26 (default: none)")
     parser.add_argument("--out", type=Path, default=PACKAGE_ROOT / "docs" / "results.md",
                         help="the document to write; figures go to a directory of its stem (default %(default)s)")
     args = parser.parse_args(argv)
@@ -597,14 +612,33 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             ResultStore._rewrite(merged / PLANS_CSV, PlanRow, plan_rows)
             benches = [merged]
         runs_path, plans_path = benches[0] / RUNS_CSV, benches[0] / PLANS_CSV
-        simulation = read_simulation(args.simulation) if args.simulation.exists() else None
-        if not runs and simulation is None:
-            raise BenchmarkError(f"no results to report: neither {runs_path} nor {args.simulation} exists")
-        sources = [str(b) for b in (args.bench or benches)] + ([str(args.simulation)] if simulation is not None else [])
-        figures = sorted(args.simulation.parent.glob("fig3[56]*.png")) if simulation is not None else []
-        copies = {RUNS_CSV: runs_path, PLANS_CSV: plans_path, "simulation-runs.csv": args.simulation}
+        sim_paths = [p for p in (args.simulation or [PACKAGE_ROOT / "bench-out" / "simulation" / "runs.csv"])
+                     if p.exists()]
+        simulation = [row for p in sim_paths for row in read_simulation(p)] if sim_paths else None
+        sim_copy = sim_paths[0] if sim_paths else Path("-")
+        if len(sim_paths) > 1:  # the document's copy is the merge
+            sim_copy = Path(tempfile.mkdtemp(prefix="make_results-")) / "simulation-runs.csv"
+            with open(sim_copy, "w", newline="") as handle:
+                columns = list(dict.fromkeys(k for row in simulation for k in row))
+                writer = csv.DictWriter(handle, fieldnames=columns)
+                writer.writeheader()
+                writer.writerows(simulation)
+        route_runs = []
+        if args.routes is not None:
+            if not (args.routes / RUNS_CSV).exists():
+                raise BenchmarkError("no runs.csv here (run bench_planners with NAME+route planners)",
+                                     str(args.routes))
+            route_runs = read_runs(args.routes / RUNS_CSV)
+        if not runs and simulation is None and not route_runs:
+            raise BenchmarkError(f"no results to report: neither {runs_path} nor a simulation runs.csv exists")
+        sources = [str(b) for b in (args.bench or benches)] + [str(p) for p in sim_paths]
+        figures = sorted(sim_paths[0].parent.glob("fig3[56]*.png")) if sim_paths else []
+        copies = {RUNS_CSV: runs_path, PLANS_CSV: plans_path, "simulation-runs.csv": sim_copy}
+        if route_runs:
+            copies["routes-runs.csv"] = args.routes / RUNS_CSV
+            sources.append(str(args.routes))
         out, report = write_document(runs, plan_rows, args.out, sources=sources, simulation=simulation,
-                                     simulation_figures=figures, copy_files=copies)
+                                     simulation_figures=figures, copy_files=copies, route_runs=route_runs)
     except FarmbotRosplanError as err:
         print(f"make_results: {err}", file=sys.stderr)
         return 2

@@ -74,8 +74,12 @@ def run_one(run: SimRun, transitions: int, time_scale: float, timeout: float, lo
     port = _free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
                ROS_HOME=str(work / "ros_home"))
+    from ..routes import split_route_suffix
+
+    planner, route = split_route_suffix(run.planner)  # NAME+route: the route optimiser on (issue 10)
     cmd = ["roslaunch", "--screen", "farmbot_rosplan", "farm.launch",
-           f"garden:={run.garden}", f"domain:={run.domain}", f"planner:={run.planner}",
+           f"garden:={run.garden}", f"domain:={run.domain}", f"planner:={planner}",
+           f"route:={'true' if route else 'false'}",
            f"planner_time_limit:={run.time_limit:g}", f"transitions:={transitions}",
            f"time_scale:={time_scale:g}", f"seed:={run.seed}", f"work_dir:={work}"]
     start = time.monotonic()
