@@ -41,7 +41,11 @@ def test_both_domains_parse(domains):
     assert constants["seedtray"] == "seedcontainer" and constants["seedbin"] == "bin"
     for pos in ("seederpos", "wateringnozzlepos", "weederpos", "soilsensorpos", "posseedtray", "posseedbin"):
         assert constants[pos] == "position"
-    assert [p.name for p in classical.predicate("weed-at").parameters] == ["x", "w", "p"]
+    # weeds at plant level (Appendix B): a mark on the plant's position, remove_weed takes only it
+    assert [p.name for p in classical.predicate("weed-at").parameters] == ["x"]
+    assert [p.name for p in classical.operator("remove_weed").parameters] == ["x"]
+    assert not {"weeds-left", "one-less"} & {p.name for p in classical.predicates}
+    assert "finish_removing_weeds" not in {o.name for o in classical.operators}
 
 
 def test_cost_domain_is_classical_plus_costs(domains):
