@@ -17,10 +17,15 @@
   <arg name="action_timeout" default="120" />
   <arg name="sim_actions" default="false" />
   <arg name="sim_fail_on" default="" />
+  <!-- the KB's store (farm.launch sets them): "" = none -->
+  <arg name="state_db" default="" />
+  <arg name="resume" default="false" />
 
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg problem_path)" />
+    <arg name="state_db" value="$(arg state_db)" />
+    <arg name="resume" value="$(arg resume)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_problem_interface.launch">
     <arg name="domain_path" value="$(arg domain_path)" />

@@ -14,6 +14,10 @@
   <arg name="time_scale" default="1" />
   <arg name="report_path" default="" />
   <arg name="shutdown_on_finish" default="true" />
+  <arg name="state_db" default="" />
+  <arg name="resume" default="false" />
+  <!-- on resume: wait until this parameter holds this launch's /run_id (the device sync is done) -->
+  <arg name="sync_param" default="" />
   <node name="app_controller" pkg="farmbot_rosplan" type="app_controller" output="screen" required="true">
     <param name="app_path" value="$(arg app_path)" />
     <param name="domain_path" value="$(arg domain_path)" />
@@ -27,5 +31,8 @@
     <param name="time_scale" value="$(arg time_scale)" type="str" />
     <param name="report_path" value="$(arg report_path)" />
     <param name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
+    <param name="state_db" value="$(arg state_db)" />
+    <param name="resume" value="$(arg resume)" />
+    <param name="sync_param" value="$(arg sync_param)" />
   </node>
 </launch>

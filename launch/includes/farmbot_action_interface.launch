@@ -14,6 +14,8 @@
   <arg name="watering_ms" default="2000" />
   <arg name="move_timeout" default="600.0" />
   <arg name="command_timeout" default="60.0" />
+  <arg name="state_db" default="" />
+  <arg name="resume" default="false" />
   <node name="farmbot_action_interface" pkg="farmbot_rosplan" type="farmbot_action_interface" respawn="false" output="screen">
     <param name="garden" value="$(arg garden)" />
     <param name="domain_path" value="$(arg domain_path)" />
@@ -28,5 +30,7 @@
     <param name="watering_ms" value="$(arg watering_ms)" />
     <param name="move_timeout" value="$(arg move_timeout)" />
     <param name="command_timeout" value="$(arg command_timeout)" />
+    <param name="state_db" value="$(arg state_db)" />
+    <param name="resume" value="$(arg resume)" />
   </node>
 </launch>

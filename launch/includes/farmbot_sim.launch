@@ -15,6 +15,8 @@
   <arg name="weed_period" default="20.0" />
   <arg name="weed_spawn_probability" default="0.1" />
   <arg name="weed_spawn_radius" default="100.0" />
+  <arg name="state_db" default="" />
+  <arg name="resume" default="false" />
   <node name="farmbot_sim" pkg="farmbot_rosplan" type="farmbot_sim_node" respawn="false" output="screen">
     <param name="garden" value="$(arg garden)" />
     <param name="plants" value="$(arg plants)" />
@@ -30,5 +32,7 @@
     <param name="weed_period" value="$(arg weed_period)" />
     <param name="weed_spawn_probability" value="$(arg weed_spawn_probability)" />
     <param name="weed_spawn_radius" value="$(arg weed_spawn_radius)" />
+    <param name="state_db" value="$(arg state_db)" />
+    <param name="resume" value="$(arg resume)" />
   </node>
 </launch>

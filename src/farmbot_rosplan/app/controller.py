@@ -149,6 +149,32 @@ class RunReport:
         return tuple(t.name for t in self.transitions if t.succeeded)
 
 
+@dataclass(frozen=True)
+class Progress:
+    """Where a run of a program stands: what the store keeps, and what a resume starts from.
+
+    ``pending`` is a transition that was taken and not finished (the process stopped or
+    died during it); a resume realizes it again, replanning from the current knowledge,
+    without counting it twice. ``records`` are the finished transitions of the earlier
+    parts of the run and ``wall`` their wall seconds, so the report covers the whole run.
+    """
+
+    state: str
+    history: Tuple[Tuple[str, int], ...]
+    pending: Optional[str] = None
+    phase: str = ""                  # "planning" or "dispatching" while pending
+    records: Tuple[TransitionRecord, ...] = ()
+    wall: float = 0.0
+
+
+class ProgressPort(Protocol):
+    def started(self, progress: Progress) -> None:
+        """A transition was taken, or its phase changed (``progress.pending`` set; no records)."""
+
+    def finished(self, record: TransitionRecord, progress: Progress) -> None:
+        """A transition ended with ``record``; ``progress`` is the state after it (no records)."""
+
+
 class ApplicabilityFailure(Exception):
     def __init__(self, state: str, failed: Dict[str, Tuple[Proposition, ...]]):
         self.state = state
@@ -170,7 +196,8 @@ class AppController:
     def __init__(self, program: Program, knowledge: KnowledgePort, planning: PlanningPort,
                  dispatch: DispatchPort, config: ControllerConfig = ControllerConfig(),
                  clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep,
-                 on_transition: Optional[Callable[[TransitionRecord], None]] = None):
+                 on_transition: Optional[Callable[[TransitionRecord], None]] = None,
+                 progress: Optional[ProgressPort] = None, resume: Optional[Progress] = None):
         self.program = program
         self.knowledge = knowledge
         self.planning = planning
@@ -182,6 +209,14 @@ class AppController:
         self.state = program.initial_state
         self.history: Dict[str, int] = {t.name: 0 for t in program.transitions}
         self._stop_requested = False
+        self._progress = progress
+        self._resume = resume
+        self._pending: Optional[str] = None
+        self._wall_before = 0.0
+        if resume is not None:
+            self.state = resume.state
+            self.history.update({n: c for n, c in resume.history if n in self.history})
+            self._wall_before = resume.wall
 
     def request_stop(self) -> None:
         """Asks the run to stop after the current transition (e.g. on shutdown)."""
@@ -211,34 +246,65 @@ class AppController:
 
     # Algorithm 2 -------------------------------------------------------
 
+    def progress(self, phase: str = "") -> Progress:
+        """The run's state now, without the records (what the store keeps at each step)."""
+        return Progress(self.state, tuple(self.history.items()), self._pending, phase if self._pending else "",
+                        (), self._wall_before)
+
     def run(self) -> RunReport:
         start = self._clock()
-        records: List[TransitionRecord] = []
+        resumed = self._resume
+        records: List[TransitionRecord] = list(resumed.records) if resumed else []
+        pending = resumed.pending if resumed else None
+        if pending is not None and pending not in self.history:
+            log.warning("the stored pending transition %s is not in the program; choosing anew", pending)
+            pending = None
         stop_reason = ""
         limit = self.config.transitions
         while not self._stop_requested and (limit == 0 or len(records) < limit):
-            try:
-                transition = self._select_or_wait()
-            except ApplicabilityFailure as err:
-                stop_reason = str(err)
-                break
-            self.history[transition.name] += 1
+            if pending is not None:
+                # taken before the restart and not finished: realized again from what the KB
+                # knows now (its guards may no longer hold half-way through), counted once
+                transition, pending = self.program.transition(pending), None
+                log.info("resuming transition %s (%s -> %s): replanning from the current state",
+                         transition.name, transition.start, transition.end)
+            else:
+                try:
+                    transition = self._select_or_wait()
+                except ApplicabilityFailure as err:
+                    stop_reason = str(err)
+                    break
+                self.history[transition.name] += 1
+            self._pending = transition.name
+            self._save_phase("planning")
             record = self._realize(transition, len(records))
+            if not record.succeeded and self._stop_requested:
+                # interrupted, not failed: it stays pending in the store, and a resume replans it
+                log.warning("%s interrupted by the stop request: %s", transition.name, record.reason)
+                break
             records.append(record)
+            if record.succeeded:
+                self.state = transition.end
+            self._pending = None
+            if self._progress is not None:
+                self._progress.finished(record, self.progress())
             if self._on_transition:
                 self._on_transition(record)
             if not record.succeeded:
                 stop_reason = f"transition {record.name} ({record.start} -> {record.end}) failed: {record.reason}"
                 break
-            self.state = transition.end
         completed = not stop_reason and (limit == 0 or len(records) == limit)
         if self._stop_requested and not stop_reason:
             stop_reason = "stop requested"
             completed = limit == 0
         if stop_reason:
             log.warning("APP stopped in state %s after %d transition(s): %s", self.state, len(records), stop_reason)
-        return RunReport(tuple(records), completed, stop_reason, self.state, self._clock() - start,
-                         tuple(self.history.items()))
+        return RunReport(tuple(records), completed, stop_reason, self.state,
+                         self._wall_before + self._clock() - start, tuple(self.history.items()))
+
+    def _save_phase(self, phase: str) -> None:
+        if self._progress is not None:
+            self._progress.started(self.progress(phase))
 
     def _select_or_wait(self) -> Transition:
         deadline = self._clock() + self.config.wait_for_applicable
@@ -286,7 +352,8 @@ class AppController:
             planner_used = cfg.planner
             planning_time += outcome.planning_time
             planner_limit += cfg.time_limit
-            if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner:
+            if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner \
+                    and not self._stop_requested:
                 log.warning("%s: %s found no plan (%s); retrying with %s",
                             t.name, cfg.planner, outcome.reason, cfg.fallback_planner)
                 first_reason = outcome.reason
@@ -301,6 +368,7 @@ class AppController:
                 reason = f"no plan found ({outcome.reason})"
                 break
             last_plan_time += outcome.last_plan_time if outcome.last_plan_time is not None else outcome.planning_time
+            self._save_phase("dispatching")
             result = self.dispatcher.dispatch(after_action)
             actions.extend(result.actions)
             dispatch_wall += result.wall if result.wall is not None else sum(a.wall for a in result.actions)
@@ -315,6 +383,8 @@ class AppController:
                 reason = "plan executed but achievement goals do not hold: " + ", ".join(map(str, missing[:5]))
             else:
                 reason = result.reason or "dispatch failed"
+            if self._stop_requested:      # stopping: no replan (the transition stays pending for a resume)
+                break
             if replans >= cfg.max_replans:
                 reason = f"{reason} (after {replans} replan(s))"
                 break

@@ -7,7 +7,11 @@
 KB; ``app`` is the APP instantiated on the garden: the thesis's program, or
 the user's (``--app FILE``, the full format or a compact ``foreach``
 template), checked against the domain and the garden's objects, every error
-with its JSON path, before anything is written. farm.launch calls it from
+with its JSON path, before anything is written. ``store`` makes the farm's
+store (``--db``) for a new garden, or with ``--resume true`` checks that the
+stored state is of this garden, domain and program (``--app-json``, the
+program as written by ``--what app``), so a foreign or corrupt file is
+refused before any node starts. farm.launch calls it from
 ``<param command=...>`` so the files exist before any node starts, whatever
 garden (a name or a file) the user gave. It prints the path without a newline.
 """
@@ -47,20 +51,42 @@ def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, p
     return path
 
 
+def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Path) -> Path:
+    from ..app.loader import load_program, vocabulary_from
+    from ..store import FarmStore, fresh_store, identity_of
+    dom = load_domain(domain_path(domain))
+    g = load_garden(garden)
+    program = load_program(str(app_json), vocabulary_from(dom, initial_world_problem(g, dom)))
+    identity = identity_of(g, dom, program)
+    if resume:
+        FarmStore(db, identity, check=True).close()
+    else:
+        fresh_store(db, identity).close()
+    return db
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="prepare_world", description=__doc__.splitlines()[0])
     parser.add_argument("--garden", default="small")
     parser.add_argument("--domain", choices=("classical", "cost"), default="cost")
-    parser.add_argument("--what", choices=("problem", "app"), required=True)
+    parser.add_argument("--what", choices=("problem", "app", "store"), required=True)
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
     parser.add_argument("--app", default="", help="the user's APP (full format or template); "
                                                   "'' = the thesis's (--template)")
     parser.add_argument("--dir", type=Path, default=Path("/tmp/farmbot_rosplan"))
+    parser.add_argument("--db", type=Path, help="--what store: the store's file")
+    parser.add_argument("--resume", type=str.lower, choices=("true", "false", "1", "0"), default="false",
+                        help="--what store: check the stored state instead of starting a new one")
+    parser.add_argument("--app-json", type=Path, help="--what store: the program the run uses")
     parser.add_argument("-o", "--output", type=Path, help="the file to write (default: a name in --dir)")
     args = parser.parse_args(argv)
     try:
         (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
-        if args.what == "problem":
+        if args.what == "store":
+            if not args.db or not args.app_json:
+                parser.error("--what store needs --db and --app-json")
+            path = prepare_store(args.db, args.resume in ("true", "1"), args.garden, args.domain, args.app_json)
+        elif args.what == "problem":
             path = write_problem(args.garden, args.domain, args.dir, args.output)
         else:
             template = Path(args.app).resolve() if args.app else args.template

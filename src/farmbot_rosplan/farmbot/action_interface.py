@@ -104,6 +104,23 @@ class FarmbotActionInterface(ActionInterface):
         """The weeds detected around the plant at ``position`` and not yet removed."""
         return self._weeds.get(position.lower(), ())
 
+    def kept_state(self) -> dict:
+        """What this interface keeps of the world, for the farm store: the weeds per plant
+        position and the device's last status."""
+        return {"weeds": {pos: [[w.x, w.y, w.radius, w.id] for w in weeds] for pos, weeds in self._weeds.items()},
+                "status": self.client.status()}
+
+    def restore_kept_state(self, data: dict) -> None:
+        """The weeds back from ``kept_state`` (the status is only a record: a resume reads the device)."""
+        try:
+            weeds = {str(pos).lower(): tuple(WeedPoint(float(x), float(y), float(r), None if i is None else int(i))
+                                             for x, y, r, i in points)
+                     for pos, points in data.get("weeds", {}).items()}
+        except (TypeError, ValueError, AttributeError) as err:
+            raise InputError(f"malformed kept weeds: {err!r}", "FarmbotActionInterface.restore_kept_state") from None
+        self._weeds = {pos: points for pos, points in weeds.items() if points}
+        self._tool_mounted = None      # read from pin 63 when next needed
+
     def _tool(self, name: str):
         for tool in self.garden.tools:
             if tool.name.lower() == name.lower():

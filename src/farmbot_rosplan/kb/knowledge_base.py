@@ -125,6 +125,11 @@ class KnowledgeBase:
                  problem.name, len(state.instances), sum(len(a) for a in state.facts.values()),
                  sum(len(a) for a in state.functions.values()), len(state.goals))
 
+    def restore(self, problem: Problem) -> None:
+        """Replace the state by a stored one (``problem``), keeping the loaded problem for
+        ``reset``. KnowledgeError (KB unchanged) when it does not fit the domain."""
+        self._state = self._state_of(problem)
+
     def _state_of(self, problem: Problem) -> _State:
         saved = self._state
         self._state = _State()

@@ -12,6 +12,9 @@ Parameters (read once at start, ``~``):
   time_scale (float, 1)         the simulated device's time scale, for actions that do not report device time
   report_path (str, "")         where to write the JSON run report
   shutdown_on_finish (bool, true) shut the whole launch down when the run ends
+  state_db (str, "")            the farm store: program state, history counts and records saved at each step
+  resume (bool, false)          go on from the stored progress (a pending transition is replanned)
+  sync_param (str, "")          on resume, wait until this parameter holds /run_id (the device sync is done)
 
 Uses: /rosplan_knowledge_base/{query_state,update_array,state/goals,domain/predicates,state/instances},
 /rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
@@ -71,6 +74,9 @@ class NodeConfig:
     report_path: str
     shutdown_on_finish: bool
     service_timeout: float
+    state_db: str = ""
+    resume: bool = False
+    sync_param: str = ""
 
     @classmethod
     def from_params(cls) -> "NodeConfig":
@@ -91,6 +97,9 @@ class NodeConfig:
             report_path=str(rospy.get_param("~report_path", "")),
             shutdown_on_finish=bool(rospy.get_param("~shutdown_on_finish", True)),
             service_timeout=float(rospy.get_param("~service_timeout", 60.0)),
+            state_db=str(rospy.get_param("~state_db", "")),
+            resume=bool(rospy.get_param("~resume", False)),
+            sync_param=str(rospy.get_param("~sync_param", "")),
         )
 
 
@@ -370,6 +379,27 @@ def _missing_services(names: Sequence[str], timeout: float) -> Sequence[str]:
     return missing
 
 
+def _open_progress(cfg: "NodeConfig", program):
+    """The store's ProgressPort and, on resume, the stored progress (after the device sync)."""
+    from ..store import FarmStore, identity_of
+    from ..store.parts import StoreProgress, load_progress
+    store = FarmStore(cfg.state_db, identity_of(program=program))
+    resumed = load_progress(store) if cfg.resume else None
+    if resumed is not None:
+        rospy.loginfo(f"app_controller: resuming in state {resumed.state} after {len(resumed.records)} "
+                      f"transition(s)" + (f", {resumed.pending} to be replanned ({resumed.phase} when stopped)"
+                                          if resumed.pending else ""))
+        if cfg.sync_param:
+            run_id = rospy.get_param("/run_id", None)
+            deadline = time.monotonic() + cfg.service_timeout
+            while rospy.get_param(cfg.sync_param, None) != run_id and not rospy.is_shutdown():
+                if time.monotonic() > deadline:
+                    raise FarmbotRosplanError(f"the device sync ({cfg.sync_param}) was not done within "
+                                              f"{cfg.service_timeout:g} s")
+                time.sleep(0.1)
+    return StoreProgress(store), resumed
+
+
 def main() -> None:
     rospy.init_node("app_controller")
     route_logging_to_rosout()
@@ -419,8 +449,15 @@ def main() -> None:
         _progress(rec)
         tracker.on_transition(rec)
 
+    store_port, resumed = None, None
+    if cfg.state_db:
+        try:
+            store_port, resumed = _open_progress(cfg, program)
+        except FarmbotRosplanError as err:
+            _refuse_start(cfg, report_pub, f"cannot use the farm store: {clip(err, 2000)}")
+            return
     controller = AppController(program, KnowledgeWatch(RosKnowledge(), tracker.on_goals), RosPlanning(), dispatch,
-                               cfg.controller, on_transition=on_transition)
+                               cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed)
     tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)
     rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "

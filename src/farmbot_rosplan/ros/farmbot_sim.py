@@ -13,6 +13,8 @@ Parameters (read once):
   ~seed          random seed (weeds)
   ~moisture_initial, ~moisture_loss_per_second, ~moisture_per_watering
   ~weed_period, ~weed_spawn_probability, ~weed_spawn_radius
+  ~state_db, ~resume  the farm store: the device and its garden saved after every request and
+                 restored on resume (ros/farm_store.py)
 The device publishes its simulated clock on MQTT (status ``sim.clock`` and
 ``bot/<device>/sim_clock``); nothing is published on ROS topics.
 """
@@ -24,6 +26,7 @@ import rospy
 
 from farmbot_rosplan.cli.farmbot_sim import build_config
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.farm_store import attach_sim_store
 from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.sim.config import parse_time_scale
 from farmbot_rosplan.sim.device import SimulatedFarmbot
@@ -54,6 +57,7 @@ def main(argv=None) -> None:
         port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
         username = param("mqtt_username", "") or None
         sim = SimulatedFarmbot(config, host, port, username, os.environ.get("FARMBOT_SIM_MQTT_PASSWORD"))
+        attach_sim_store(sim, param("garden", ""))   # ~state_db, ~resume: the same garden after a restart
         sim.start(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_sim: %s", err)

@@ -3,6 +3,9 @@
 Parameters (read once):
   ~domain_path   PDDL domain file (required)
   ~problem_path  PDDL problem loaded as the initial state (optional; ``reset`` returns to it)
+  ~state_db      the farm store (SQLite, store/): the state is saved there after every accepted
+                 update ("" = nowhere)
+  ~resume        with state_db: start from the stored state instead of problem_path's
 
 Services (all private):
   domain/name, domain/types, domain/predicates, domain/functions, domain/operators,
@@ -37,10 +40,13 @@ from farmbot_rosplan.ros.common import caller_of, guarded, param, route_logging_
 class KnowledgeBaseConfig:
     domain_path: str
     problem_path: str = ""
+    state_db: str = ""
+    resume: bool = False
 
     @staticmethod
     def from_params() -> "KnowledgeBaseConfig":
-        return KnowledgeBaseConfig(param("domain_path", ""), param("problem_path", ""))
+        return KnowledgeBaseConfig(param("domain_path", ""), param("problem_path", ""), param("state_db", ""),
+                                   bool(param("resume", False)))
 
 
 def build_knowledge_base(config: KnowledgeBaseConfig) -> KnowledgeBase:
@@ -57,8 +63,9 @@ def build_knowledge_base(config: KnowledgeBaseConfig) -> KnowledgeBase:
 class KnowledgeBaseNode:
     """Wires a core KnowledgeBase to ROSPlan's services; see the module docstring."""
 
-    def __init__(self, kb: KnowledgeBase):
+    def __init__(self, kb: KnowledgeBase, store=None):
         self.kb = kb
+        self.store = store          # a store.FarmStore: the state is saved after every change
         self.lock = threading.Lock()
         self._services = []
         self.status_pub = None
@@ -91,6 +98,13 @@ class KnowledgeBaseNode:
         self._services.append(rospy.Service("~" + name, srv_type, handler))
 
     def _changed(self, request) -> None:
+        if self.store is not None:
+            from farmbot_rosplan.store.parts import save_kb
+            try:
+                with self.lock:     # one snapshot and one write at a time, in the order of the changes
+                    save_kb(self.store, self.kb)
+            except Exception as err:  # the KB goes on serving; the store says why it is behind
+                rospy.logerr("KB: cannot save the state to %s: %s", self.store.path, err)
         self.status_pub.publish(StatusUpdate(last_update_client=caller_of(request),
                                              last_update_time=rospy.Time.now()))
 
@@ -241,5 +255,17 @@ def main(argv=None) -> None:
     except FarmbotRosplanError as err:
         rospy.logfatal("cannot start the knowledge base: %s", err)
         raise SystemExit(1)
-    KnowledgeBaseNode(kb).setup()
+    store = None
+    if config.state_db:
+        from farmbot_rosplan.store import FarmStore, identity_of
+        from farmbot_rosplan.store.parts import restore_kb, save_kb
+        try:
+            store = FarmStore(config.state_db, identity_of(domain=kb.domain))
+            if config.resume and restore_kb(store, kb):
+                rospy.loginfo("KB: resumed from %s: %s", config.state_db, kb.counts())
+            save_kb(store, kb)
+        except FarmbotRosplanError as err:
+            rospy.logfatal("cannot start the knowledge base: %s", err)
+            raise SystemExit(1)
+    KnowledgeBaseNode(kb, store).setup()
     rospy.spin()

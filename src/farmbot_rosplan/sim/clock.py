@@ -10,21 +10,28 @@ import time
 
 
 class SimClock:
-    def __init__(self, time_scale: float = 1.0):
+    def __init__(self, time_scale: float = 1.0, start: float = 0.0):
         if not time_scale > 0:
             raise ValueError(f"time scale must be positive (inf for event time), not {time_scale}")
         self.time_scale = float(time_scale)
         self.virtual = math.isinf(self.time_scale)
         self._lock = threading.Lock()
         self._t0 = time.monotonic()
-        self._virtual_now = 0.0
+        self._start = float(start)     # simulated seconds at creation: a restored device goes on from there
+        self._virtual_now = float(start)
 
     def now(self) -> float:
-        """Simulated seconds since the clock was made."""
+        """Simulated seconds since the clock started (``start`` at its creation)."""
         if self.virtual:
             with self._lock:
                 return self._virtual_now
-        return (time.monotonic() - self._t0) * self.time_scale
+        return self._start + (time.monotonic() - self._t0) * self.time_scale
+
+    def set(self, now: float) -> None:
+        """Go on from ``now`` simulated seconds (a device restored from the farm store)."""
+        with self._lock:
+            self._start = self._virtual_now = float(now)
+            self._t0 = time.monotonic()
 
     def sleep(self, seconds: float, abort: threading.Event, max_real: float = math.inf) -> float:
         """Let ``seconds`` of simulated time pass unless ``abort`` is set;

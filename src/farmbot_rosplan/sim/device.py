@@ -103,6 +103,8 @@ class SimulatedFarmbot:
         self.trajectory: Deque[Vec] = collections.deque(maxlen=1000)  # ends of completed moves
         self.moves = 0           # counters for tests and benchmarks
         self.move_seconds = 0.0  # simulated seconds spent moving
+        #: called with ``snapshot()`` after every hardware request and weed spawn (the farm store)
+        self.on_change: Optional[Callable[[dict], None]] = None
 
     # --- lifecycle -------------------------------------------------------------
     @property
@@ -234,6 +236,45 @@ class SimulatedFarmbot:
             self._advance()
             return {(p.x, p.y): p.moisture for p in self.garden.plants.values()}
 
+    def snapshot(self) -> dict:
+        """The device and its garden, enough for ``restore`` to go on as if never stopped."""
+        with self._lock:
+            self._advance()
+            return {"clock": self.clock.now(), "position": list(self._position),
+                    "mounted_tool": self._mounted.name if self._mounted else None,
+                    "pins": {str(p): dict(v) for p, v in self._pins.items()}, "holding_seed": self._holding_seed,
+                    "detected": list(self._detected), "seeds_dropped": self._seeds_dropped, "moves": self.moves,
+                    "move_seconds": self.move_seconds, "garden": self.garden.to_json()}
+
+    def restore(self, data: dict) -> None:
+        """Back to a ``snapshot`` (before ``start``): position, tool, pins, clock and garden.
+        DeviceError on a malformed snapshot, and the device is unchanged."""
+        try:
+            position = tuple(float(v) for v in data["position"])
+            tool = self.config.tool(data["mounted_tool"]) if data.get("mounted_tool") else None
+            if data.get("mounted_tool") and tool is None:
+                raise ValueError(f"unknown tool {data['mounted_tool']!r}")
+            pins = {int(p): {"mode": int(v["mode"]), "value": float(v["value"])} for p, v in data["pins"].items()}
+            clock = float(data["clock"])
+            rest = (bool(data["holding_seed"]), list(data["detected"]), int(data["seeds_dropped"]),
+                    int(data["moves"]), float(data["move_seconds"]))
+            if len(position) != 3:
+                raise ValueError(f"position {position}")
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise DeviceError(f"malformed simulated device state: {err!r}") from None
+        with self._lock:
+            self.garden.restore(data["garden"])
+            self.clock.set(clock)
+            self._position, self._mounted, self._pins = position, tool, pins
+            (self._holding_seed, self._detected, self._seeds_dropped, self.moves, self.move_seconds) = rest
+
+    def _changed(self) -> None:
+        if self.on_change is not None:
+            try:
+                self.on_change(self.snapshot())
+            except Exception:  # a failing store must not stop the device
+                LOG.exception("sim %s: saving the state failed", self.config.device)
+
     # --- MQTT callbacks --------------------------------------------------------
     def _on_connect(self, client, _userdata, _flags, reason_code, _props=None) -> None:
         if reason_code.is_failure:
@@ -300,6 +341,7 @@ class SimulatedFarmbot:
                  "wall_time": time.time()}))
             if spawned:
                 self._publish_status()
+                self._changed()
 
     def _run(self, job: _Job, hardware: bool = True) -> None:
         silent = hardware and self._take_fault("silent")
@@ -318,6 +360,7 @@ class SimulatedFarmbot:
             with self._lock:
                 self._busy = False
             self._publish_status()
+            self._changed()
         if silent:
             LOG.info("sim: injected fault: no reply to %s", job.label)
             return

@@ -178,6 +178,31 @@ class GardenState:
             "weeds": [w.point() for w in self.weeds.values()],
         }
 
+    def to_json(self) -> dict:
+        """Everything that makes this garden go on as it would have: plants, weeds, time,
+        spawn rounds, the next ids and the random generator's state (for the farm store)."""
+        version, internal, gauss = self.rng.getstate()
+        return {"time": self.time, "rounds": self._rounds, "next_plant": self._next_plant,
+                "next_weed": self._next_weed, "rng": [version, list(internal), gauss],
+                "plants": [[p.id, p.x, p.y, p.moisture, list(p.weeds)] for p in self.plants.values()],
+                "weeds": [[w.id, w.x, w.y, w.radius, w.plant_id] for w in self.weeds.values()]}
+
+    def restore(self, data: dict) -> None:
+        """Back to a ``to_json`` state (the models stay this garden's). All or nothing:
+        InputError on a malformed state, and the garden is unchanged."""
+        try:
+            version, internal, gauss = data["rng"]
+            rng = random.Random()
+            rng.setstate((int(version), tuple(int(v) for v in internal), gauss))
+            plants = {int(i): SimPlant(int(i), float(x), float(y), float(m), [int(w) for w in weeds])
+                      for i, x, y, m, weeds in data["plants"]}
+            weeds = {int(i): Weed(int(i), float(x), float(y), float(r), int(p)) for i, x, y, r, p in data["weeds"]}
+            values = (float(data["time"]), int(data["rounds"]), int(data["next_plant"]), int(data["next_weed"]))
+        except (KeyError, TypeError, ValueError) as err:
+            raise InputError(f"malformed simulated garden state: {err!r}", "GardenState.restore") from None
+        self.rng, self.plants, self.weeds = rng, plants, weeds
+        self.time, self._rounds, self._next_plant, self._next_weed = values
+
     # --- internals -----------------------------------------------------------
     def _dry(self, dt: float) -> None:
         if dt <= 0:

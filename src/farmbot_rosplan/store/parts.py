@@ -1,0 +1,103 @@
+"""What each owner keeps in the store, and how it comes back: the KB's state, the program's
+progress (ProgressPort for the APP controller). Anything malformed is a StoreError with the
+store's path and the part, never a half-restored owner."""
+from __future__ import annotations
+
+import logging
+from typing import Optional
+
+from farmbot_rosplan.app.controller import Progress, TransitionRecord
+from farmbot_rosplan.dispatch.action_interface import ActionInterface
+from farmbot_rosplan.errors import FarmbotRosplanError
+
+from .codec import problem_from_json, problem_to_json, record_from_json, record_to_json
+from .db import FarmStore, StoreError
+
+log = logging.getLogger(__name__)
+
+
+def save_kb(store: FarmStore, kb) -> None:
+    """The KB's objects, facts, functions, goals and metric (a kb.KnowledgeBase)."""
+    store.put("kb", problem_to_json(kb.to_problem("stored")))
+
+
+def restore_kb(store: FarmStore, kb) -> bool:
+    """Replaces the KB's state by the stored one; False when none is stored."""
+    data = store.get("kb")
+    if data is None:
+        return False
+    try:
+        problem = problem_from_json(data)
+    except (KeyError, TypeError, ValueError, IndexError, FarmbotRosplanError) as err:
+        raise StoreError(f"part 'kb' is malformed: {err!r}", str(store.path)) from None
+    try:
+        kb.restore(problem)
+    except FarmbotRosplanError as err:
+        raise StoreError(f"the stored KB does not fit the domain: {err}", str(store.path)) from None
+    return True
+
+
+def _progress_json(p: Progress) -> dict:
+    return {"state": p.state, "history": [list(h) for h in p.history], "pending": p.pending, "phase": p.phase,
+            "wall": p.wall}
+
+
+class StoreProgress:
+    """ProgressPort over a FarmStore: the program part at each step, a record per transition.
+
+    ``wall`` accumulates this part's wall seconds so that a resume after a kill still
+    reports the whole run's time (up to the last finished transition)."""
+
+    def __init__(self, store: FarmStore, clock=None):
+        import time
+        self.store = store
+        self._clock = clock or time.monotonic
+        self._t0 = self._clock()
+
+    def _with_wall(self, p: Progress) -> dict:
+        out = _progress_json(p)
+        out["wall"] = p.wall + (self._clock() - self._t0)
+        return out
+
+    def started(self, progress: Progress) -> None:
+        self.store.put("program", self._with_wall(progress))
+
+    def finished(self, record: TransitionRecord, progress: Progress) -> None:
+        self.store.finish_transition(record.index, record_to_json(record), self._with_wall(progress))
+
+
+def load_progress(store: FarmStore) -> Optional[Progress]:
+    """The stored progress with every finished record; None when nothing is stored yet."""
+    data = store.get("program")
+    if data is None:
+        return None
+    try:
+        records = tuple(record_from_json(r) for r in store.transitions())
+        return Progress(str(data["state"]), tuple((str(n), int(c)) for n, c in data["history"]),
+                        data.get("pending") or None, str(data.get("phase", "")), records,
+                        float(data.get("wall", 0.0)))
+    except (KeyError, TypeError, ValueError) as err:
+        raise StoreError(f"part 'program' is malformed: {err!r}", str(store.path)) from None
+
+
+class StoredActionInterface(ActionInterface):
+    """An action interface whose kept world (``kept_state()``: weeds, last status) is saved
+    after every action, before its feedback goes out (``handle`` runs ``execute`` first),
+    so a kill after the feedback never loses what the action saw."""
+
+    def __init__(self, inner, save):
+        self.inner = inner
+        self.action_names = inner.action_names
+        self._save = save
+
+    def serves(self, action) -> bool:
+        return self.inner.serves(action)
+
+    def execute(self, action, kb):
+        try:
+            return self.inner.execute(action, kb)
+        finally:
+            try:
+                self._save(self.inner.kept_state())
+            except Exception as err:  # the action's outcome stands; the store is behind
+                log.error("cannot save the action interface's state: %s", err)

@@ -1,0 +1,180 @@
+"""Issue 13: state that survives a restart. Real farm.launch runs (each with its own master),
+the simulated FarmBot on a real broker, the thesis's program on the small garden.
+
+The whole launch (roslaunch, the master, every node, the broker, any planner) is killed
+with SIGKILL during a dispatch, resumed with resume:=true and killed again during
+planning, then resumed to the end. The transitions over the three parts must equal an
+uninterrupted run's with the same seed in event time, and the final KB must agree with
+the device. A corrupt or foreign store is refused before any node starts."""
+import json
+import os
+import signal
+import socket
+import sqlite3
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+TRANSITIONS = 9
+ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "time_scale:=inf",
+        "seed:=4", f"transitions:={TRANSITIONS}", "view:=false"]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _ours(master_uri):
+    """PIDs of every process of this launch: all carry its ROS_MASTER_URI in their environment
+    (roslaunch starts its nodes in sessions of their own, so a process group is not enough)."""
+    marker = f"ROS_MASTER_URI={master_uri}".encode()
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != os.getpid():
+            try:
+                if marker in (entry / "environ").read_bytes().split(b"\0"):
+                    pids.append(int(entry.name))
+            except OSError:
+                pass
+    return pids
+
+
+def _kill_all(master_uri):
+    for _ in range(3):           # a planner started while we were killing is caught next round
+        pids = _ours(master_uri)
+        if not pids:
+            return
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.3)
+    assert not _ours(master_uri), "processes of the launch survived SIGKILL"
+
+
+class Launch:
+    def __init__(self, tmp_path, name, work, *extra):
+        self.master = f"http://127.0.0.1:{_free_port()}"
+        env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / f"ros_{name}"))
+        self.log = tmp_path / f"{name}.log"
+        with open(self.log, "wb") as f:
+            self.proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *ARGS,
+                                          *extra], env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def text(self):
+        return self.log.read_text(errors="replace")
+
+    def wait(self, timeout=300):
+        try:
+            self.proc.wait(timeout)
+        finally:
+            self.stop()
+        return self.proc.returncode
+
+    def stop(self):
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGINT)
+            try:
+                self.proc.wait(60)
+            except subprocess.TimeoutExpired:
+                pass
+        _kill_all(self.master)
+
+
+def _program(db):
+    try:
+        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
+        try:
+            row = con.execute("SELECT value FROM state WHERE part = 'program'").fetchone()
+            done = con.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return None, 0
+    return (json.loads(row[0]) if row else None), done
+
+
+def _kill_when(launch, db, phase, after, timeout=240):
+    """SIGKILL the whole launch as soon as a transition after the first ``after`` is in ``phase``."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.text()[-3000:]}"
+        program, done = _program(db)
+        if program and program.get("pending") and program.get("phase") == phase and done >= after:
+            _kill_all(launch.master)
+            launch.proc.wait(10)
+            return program
+        time.sleep(0.01)
+    raise AssertionError(f"no {phase} after {after} transitions:\n{launch.text()[-3000:]}")
+
+
+def _report(work):
+    return json.loads((work / "report.json").read_text())
+
+
+def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
+    whole_dir, cut_dir = tmp_path / "whole", tmp_path / "cut"
+    whole = Launch(tmp_path, "whole", whole_dir)
+    assert whole.wait() == 0, whole.text()[-3000:]
+    expected = _report(whole_dir)
+    assert expected["completed"] and len(expected["sequence"]) == TRANSITIONS, expected["stop_reason"]
+
+    db = cut_dir / "farm.db"
+    first = Launch(tmp_path, "part1", cut_dir)
+    killed = _kill_when(first, db, "dispatching", after=2)
+    stored, done = _program(db)
+    assert stored["pending"] == killed["pending"] and stored["phase"] == "dispatching", stored
+
+    second = Launch(tmp_path, "part2", cut_dir, "resume:=true")
+    killed = _kill_when(second, db, "planning", after=done + 2)
+    assert "resuming in state" in second.text() and "device sync" in second.text(), second.text()[-3000:]
+    stored, done2 = _program(db)
+    assert stored["phase"] == "planning" and done2 > done, stored
+
+    third = Launch(tmp_path, "part3", cut_dir, "resume:=true")
+    assert third.wait() == 0, third.text()[-3000:]
+    report = _report(cut_dir)
+    assert report["completed"], report["stop_reason"]
+    assert report["sequence"] == expected["sequence"]
+    assert report["history"] == expected["history"]
+    assert [t["index"] for t in report["transitions"]] == list(range(TRANSITIONS))
+
+    # the final KB agrees with the device (both as the store keeps them at the end)
+    con = sqlite3.connect(db)
+    parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
+    init = [tuple(a) for a in parts["kb"]["init"]]
+    sim = parts["sim"]
+    from farmbot_rosplan.garden import load_garden
+    garden = load_garden("small")
+    from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
+    from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
+    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in init]
+    view = DeviceView(tuple(sim["position"]), sim["mounted_tool"] is not None, sim["mounted_tool"])
+    agree = sync_updates(view, garden, facts)
+    assert agree.updates == () and agree.notes == (), (agree, sim["position"], sim["mounted_tool"])
+    assert len([a for a in init if a[0] == "farmbot-at"]) == 1
+    planted = sorted((garden.location(a[1]).point.x, garden.location(a[1]).point.y) for a in init if a[0] == "plant-at")
+    assert planted == sorted((x, y) for _, x, y, _, _ in sim["garden"]["plants"])
+
+
+def test_a_corrupt_or_foreign_store_is_refused_before_any_node_starts(tmp_path):
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "farm.db").write_bytes(b"not a database " * 500)
+    bad = Launch(tmp_path, "corrupt", work, "resume:=true")
+    assert bad.wait(120) != 0
+    assert f"{work / 'farm.db'}: not a farm store: file is not a database" in bad.text(), bad.text()[-3000:]
+    assert "process[" not in bad.text(), "a node was started"
+    # a store of the large garden, resumed with the small one
+    from farmbot_rosplan.store import StoreIdentity, fresh_store
+    fresh_store(work / "farm.db", StoreIdentity("large@0123456789abcdef", "x@1", "app@2")).close()
+    foreign = Launch(tmp_path, "foreign", work, "resume:=true")
+    assert foreign.wait(120) != 0
+    assert "the stored state is of another garden: stored 'large@0123456789abcdef', this run 'small@" in \
+        foreign.text(), foreign.text()[-3000:]
+    assert "process[" not in foreign.text(), "a node was started"

@@ -1,0 +1,249 @@
+"""The farm store (store/): header and refusals, the KB state, the program's progress and a
+controller resumed from it, the simulated garden and device, and the device sync."""
+import json
+import sqlite3
+
+import pytest
+
+from farmbot_rosplan.app.controller import AppController, ControllerConfig
+from farmbot_rosplan.app.loader import load_program
+from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
+from farmbot_rosplan.garden import load_garden
+from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.sim.config import SimConfig
+from farmbot_rosplan.sim.device import SimulatedFarmbot
+from farmbot_rosplan.sim.garden_state import GardenState, WeedModel
+from farmbot_rosplan.store import FarmStore, StoreError, StoreIdentity, fresh_store, identity_of
+from farmbot_rosplan.store.parts import StoreProgress, load_progress, restore_kb, save_kb
+
+from test_app_controller import FARM, World, empty
+
+ID = StoreIdentity("small@1", "farmbot@2", "app@3")
+
+
+def test_a_fresh_store_opens_with_its_identity_and_keeps_parts(tmp_path):
+    db = tmp_path / "farm.db"
+    with fresh_store(db, ID) as store:
+        store.put("device", {"weeds": {"position1": [[1.0, 2.0, 15.0, 7]]}})
+    with FarmStore(db, ID, check=True) as store:
+        assert store.identity == ID
+        assert store.get("device") == {"weeds": {"position1": [[1.0, 2.0, 15.0, 7]]}}
+        assert store.get("kb") is None
+    assert sqlite3.connect(db).execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+@pytest.mark.parametrize("field", ["garden", "domain", "program"])
+def test_a_store_of_another_garden_domain_or_program_is_refused(tmp_path, field):
+    db = tmp_path / "farm.db"
+    fresh_store(db, ID).close()
+    other = StoreIdentity(**{**ID.__dict__, field: "other@9"})
+    with pytest.raises(StoreError) as err:
+        FarmStore(db, other)
+    assert str(err.value).startswith(f"{db}: the stored state is of another {field}: stored ")
+    assert "'other@9'" in str(err.value)
+    FarmStore(db, StoreIdentity(garden=ID.garden)).close()     # a node checks what it knows
+
+
+def test_corrupt_foreign_and_missing_files_are_refused_with_path_and_reason(tmp_path):
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"this is not a database, just bytes " * 200)
+    with pytest.raises(StoreError, match=f"^{junk}: not a farm store: file is not a database"):
+        FarmStore(junk, ID, check=True)
+    foreign = tmp_path / "foreign.db"
+    sqlite3.connect(foreign).execute("CREATE TABLE plants (x)").connection.commit()
+    with pytest.raises(StoreError, match=r"not a farm store: tables plants \(want header, state, transitions\)"):
+        FarmStore(foreign, ID)
+    with pytest.raises(StoreError, match="no stored state here"):
+        FarmStore(tmp_path / "none.db", ID)
+    db = tmp_path / "farm.db"
+    fresh_store(db, ID).close()
+    con = sqlite3.connect(db)
+    con.execute("UPDATE header SET schema = 99")
+    con.commit()
+    with pytest.raises(StoreError, match="schema version 99"):
+        FarmStore(db, ID)
+
+
+def test_a_half_overwritten_store_is_corrupt_not_half_loaded(tmp_path):
+    db = tmp_path / "farm.db"
+    with fresh_store(db, ID) as store:
+        for i in range(300):
+            store.put(f"part{i}", {"x": "y" * 200})
+    data = bytearray(db.read_bytes())
+    data[4096:12288] = b"\xff" * 8192          # pages of the table, not the file header
+    db.write_bytes(bytes(data))
+    with pytest.raises(StoreError, match=f"^{db}: (corrupt|not a farm store)"):
+        FarmStore(db, ID, check=True)
+
+
+def test_a_new_store_keeps_the_old_one(tmp_path):
+    db = tmp_path / "farm.db"
+    with fresh_store(db, ID) as store:
+        store.put("program", {"state": "p3"})
+    fresh_store(db, ID).close()
+    assert FarmStore(db, ID).get("program") is None
+    assert FarmStore(tmp_path / "farm.db.old", ID).get("program") == {"state": "p3"}
+
+
+def test_identity_is_of_content(tmp_path):
+    small = load_garden("small")
+    assert identity_of(small).garden == identity_of(load_garden("small")).garden
+    assert identity_of(small).garden != identity_of(load_garden("large")).garden
+    p = load_program(FARM)
+    changed = json.loads(json.dumps(FARM))
+    changed["Transitions"][1]["name"] = "d9"
+    assert identity_of(program=p).program != identity_of(program=load_program(changed)).program
+
+
+def test_kb_state_round_trip(tmp_path):
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.garden.generator import initial_world_problem
+    from farmbot_rosplan.kb import KnowledgeBase
+    from farmbot_rosplan.kb.items import fact
+    from farmbot_rosplan.paths import domain_path
+    from farmbot_rosplan.pddl.reader import load_domain
+    domain = load_domain(domain_path("cost"))
+    world = initial_world_problem(load_garden("small"), domain)
+    kb = KnowledgeBase(domain)
+    kb.load_problem(world)
+    kb.update_array([UpdateKind.REMOVE_KNOWLEDGE, UpdateKind.ADD_KNOWLEDGE, UpdateKind.ADD_GOAL],
+                    [fact("farmbot-at", "home"), fact("farmbot-at", "position3"), fact("weed-at", "position2")])
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        save_kb(store, kb)
+        again = KnowledgeBase(domain)
+        again.load_problem(world)
+        assert restore_kb(store, again)
+    assert again.to_problem() == kb.to_problem()
+    again.reset()                           # reset still goes back to the loaded problem
+    assert len(again.propositions("farmbot-at")) == 1 and again.propositions("farmbot-at")[0].values[0][1] == "home"
+
+
+def test_a_foreign_kb_part_is_refused(tmp_path):
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.kb import KnowledgeBase
+    from farmbot_rosplan.paths import domain_path
+    from farmbot_rosplan.pddl.reader import load_domain
+    kb = KnowledgeBase(load_domain(domain_path("cost")))
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        store.put("kb", {"name": "x", "domain": "d", "objects": [], "init": [["flying-at", "moon"]],
+                         "functions": [], "goal": [], "metric": None})
+        with pytest.raises(StoreError, match="the stored KB does not fit the domain"):
+            restore_kb(store, kb)
+        store.put("kb", {"objects": 5})
+        with pytest.raises(StoreError, match="part 'kb' is malformed"):
+            restore_kb(store, kb)
+    assert kb.counts()["facts"] == 0
+
+
+class Interrupting(World):
+    """Stops the controller during the dispatch of its n-th transition (the process dies)."""
+
+    def __init__(self, stop_at, **kw):
+        super().__init__(**kw)
+        self.stop_at, self.controller, self.dispatches = stop_at, None, 0
+
+    def dispatch(self, after_action):
+        self.dispatches += 1
+        if self.dispatches == self.stop_at:
+            self.controller.request_stop()
+            from farmbot_rosplan.app.controller import DispatchOutcome
+            return DispatchOutcome(False, False, "shut down during dispatch")
+        return super().dispatch(after_action)
+
+
+def test_a_run_stopped_mid_transition_resumes_with_the_same_sequence(tmp_path):
+    program = load_program(FARM)
+    whole = AppController(program, *[World(facts=[empty()])] * 3, ControllerConfig(transitions=11)).run()
+    db = tmp_path / "farm.db"
+    world = Interrupting(4, facts=[empty()])
+    with fresh_store(db, ID) as store:
+        ctl = AppController(program, world, world, world, ControllerConfig(transitions=11),
+                            progress=StoreProgress(store))
+        world.controller = ctl
+        first = ctl.run()
+    assert first.sequence == ("d0", "d1", "d2") and first.stop_reason == "stop requested"
+    with FarmStore(db, ID) as store:
+        stored = load_progress(store)
+        assert (stored.state, stored.pending, stored.phase) == ("p1", "d3", "dispatching")
+        assert dict(stored.history)["d3"] == 1 and len(stored.records) == 3
+        world.controller = None
+        world.stop_at = 0
+        second = AppController(program, world, world, world, ControllerConfig(transitions=11),
+                               progress=StoreProgress(store), resume=stored).run()
+    assert second.completed, second.stop_reason
+    assert second.sequence == whole.sequence
+    assert dict(second.history) == dict(whole.history)
+    assert [r.index for r in second.transitions] == list(range(11))
+    with FarmStore(db, ID) as store:
+        done = load_progress(store)
+    assert done.pending is None and len(done.records) == 11 and done.state == whole.final_state
+    # a resume of a finished run has nothing left to do
+    again = AppController(program, world, world, world, ControllerConfig(transitions=11), resume=done).run()
+    assert again.completed and again.sequence == whole.sequence
+
+
+def test_the_simulated_garden_goes_on_as_if_never_stopped():
+    a = GardenState(weeds=WeedModel(spawn_probability=0.3), seed=5)
+    for x in (100, 500, 900):
+        a.add_plant(x, 300)
+    a.advance_to(130.0)
+    b = GardenState(weeds=WeedModel(spawn_probability=0.3), seed=99)
+    b.restore(json.loads(json.dumps(a.to_json())))
+    a.advance_to(900.0)
+    b.advance_to(900.0)
+    assert a.to_json() == b.to_json() and len(a.weeds) > 3
+
+
+def test_the_simulated_device_snapshot_restores_position_tool_clock_and_garden():
+    garden = load_garden("small")
+    cfg = SimConfig.from_garden(garden, plants=("position1", "position2"), time_scale=float("inf"), seed=3)
+    a = SimulatedFarmbot(cfg)
+    a._position, a._mounted = (1000.0, 300.0, -20.0), cfg.tool("Weeder")
+    a.clock.set(345.5)
+    a.garden.spawn_rounds(2, 1.0)
+    snap = json.loads(json.dumps(a.snapshot()))
+    b = SimulatedFarmbot(cfg)
+    b.restore(snap)
+    assert (b.position, b.mounted_tool, b.sim_time()) == ((1000.0, 300.0, -20.0), "Weeder", 345.5)
+    assert b.snapshot() == snap
+    with pytest.raises(Exception, match="malformed simulated device state"):
+        b.restore({"position": [1, 2]})
+    assert b.snapshot() == snap
+
+
+def _facts(*atoms):
+    return [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in atoms]
+
+
+def _show(result):
+    return [("+" if k == UpdateKind.ADD_KNOWLEDGE else "-", i.name, *[v for _, v in i.values]) for k, i in result.updates]
+
+
+def test_device_sync_moves_the_kb_to_the_gantry_and_its_tool():
+    garden = load_garden("small")
+    kb = _facts(("farmbot-at", "home"), ("tool-mount-free",), ("tool-at", "weederpos", "weeder"))
+    # killed after the device mounted the weeder (it stands in front of the slot), before the KB heard
+    view = DeviceView((106.0, 800.0, -340.0), True, "Weeder")
+    assert _show(sync_updates(view, garden, kb)) == [
+        ("-", "farmbot-at", "home"), ("+", "farmbot-at", "weederpos"),
+        ("-", "tool-at", "weederpos", "weeder"), ("+", "carry-tool", "weeder"), ("-", "tool-mount-free")]
+    # killed after a put-down on the device: the KB still carries the nozzle
+    kb = _facts(("farmbot-at", "wateringnozzlepos"), ("carry-tool", "wateringnozzle"))
+    view = DeviceView((6.0, 600.0, 0.0), False)
+    assert _show(sync_updates(view, garden, kb)) == [
+        ("-", "carry-tool", "wateringnozzle"), ("+", "tool-at", "wateringnozzlepos", "wateringnozzle"),
+        ("+", "tool-mount-free")]
+    # agreeing: nothing to do
+    kb = _facts(("farmbot-at", "position4"), ("carry-tool", "soilsensor"))
+    result = sync_updates(DeviceView((4000.0, 300.0, 0.0), True, None), garden, kb)
+    assert result.updates == () and result.notes == ()
+    # between positions: the KB keeps its position, and says so
+    result = sync_updates(DeviceView((2500.0, 300.0, 0.0), True, None), garden, kb)
+    assert result.updates == () and "at no position of the garden" in result.notes[0]
+    # at the last weed pulled around the KB's plant: that is the plant's position
+    result = sync_updates(DeviceView((4090.0, 240.0, 0.0), True, None), garden, kb)
+    assert result.updates == () and result.notes == ()
+    # a tool nobody can name is reported, not guessed
+    result = sync_updates(DeviceView((4000.0, 300.0, 0.0), True, None), garden,
+                          _facts(("farmbot-at", "position4"), ("tool-mount-free",)))
+    assert result.updates == () and "does not say which" in result.notes[0]
