@@ -5,8 +5,14 @@
            [app:=FILE]
      sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
      sim:=false connects the action interface to a real FarmBot, credentials from the environment
-     (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS). -->
+     (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD: start with farm_launch; or FARMBOT_CREDENTIALS). -->
 <launch>
+  <!-- roslaunch logs every node's whole environment: secrets are blanked for every node here, and
+       farm_launch hands them over in a private socket named by FARMBOT_CREDENTIALS. -->
+  <env name="FARMBOT_TOKEN" value="" />
+  <env name="FARMBOT_EMAIL" value="" />
+  <env name="FARMBOT_PASSWORD" value="" />
+  <env name="FARMBOT_MQTT_PASSWORD" value="" />
   <arg name="garden" default="small" />
   <arg name="domain" default="cost" />
   <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />

@@ -16,7 +16,8 @@ LOG="$WORK/roslaunch.log"
 echo "farm.launch: master on $ROS_MASTER_URI, full log in $LOG"
 # roslaunch starts its own master on that port; the APP controller is required,
 # so the launch ends when its run ends. Show only the APP's progress lines.
-roslaunch farmbot_rosplan farm.launch work_dir:="$WORK" "$@" 2>&1 | tee "$LOG" \
+# farm_launch = roslaunch farm.launch with FarmBot credentials handed over outside the environment
+farm_launch work_dir:="$WORK" "$@" 2>&1 | tee "$LOG" \
   | grep --line-buffered -E '\]: \[ *[0-9]+\] d[0-9]|app_controller: [0-9]+ transitions|APP stopped|RLException|ERROR'
 echo
 farm_report "$WORK/report.json"

@@ -457,3 +457,24 @@ def test_the_broker_drops_root_and_no_password_reaches_a_command_line(monkeypatc
                                          password="wrong"))
         with pytest.raises(DeviceError, match="could not connect"):
             bad.connect(timeout=5)
+
+
+# --- issue 12, item 4: credentials handed over outside the environment --------------------------
+def test_the_credential_pipe_takes_secrets_out_of_the_environment_into_a_socket():
+    import os
+    import stat
+    from farmbot_rosplan.farmbot.account import CredentialPipe, mqtt_password_from_env
+    jwt = _jwt({"bot": "device_3", "mqtt": "broker.test"})
+    environ = {"PATH": "/usr/bin", "FARMBOT_TOKEN": jwt, "FARMBOT_PASSWORD": "pw-marker",
+               "FARMBOT_EMAIL": "me@example.test", "FARMBOT_MQTT_PASSWORD": "mqtt-marker"}
+    with CredentialPipe(environ) as env:
+        assert not {"FARMBOT_TOKEN", "FARMBOT_PASSWORD", "FARMBOT_EMAIL", "FARMBOT_MQTT_PASSWORD"} & set(env)
+        assert not any("marker" in v or jwt in v for v in env.values())
+        sock = env["FARMBOT_CREDENTIALS"]
+        assert stat.S_ISSOCK(os.stat(sock).st_mode) and os.stat(os.path.dirname(sock)).st_mode & 0o077 == 0
+        for _ in range(3):                  # every reader (a respawned node too) gets them
+            assert login(credentials_from_env(env)).bot == "device_3"
+        assert mqtt_password_from_env(env) == "mqtt-marker"
+    assert not os.path.exists(os.path.dirname(sock))
+    with CredentialPipe({"PATH": "/usr/bin"}) as env:     # nothing secret: nothing to hand over
+        assert env == {"PATH": "/usr/bin"}

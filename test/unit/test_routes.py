@@ -355,3 +355,23 @@ def test_the_default_solver_falls_back_on_matrices_it_cannot_take(cost_domain):
     assert report.changed and "elkai" in report.solver
     with pytest.raises(RouteError, match="symmetric"):
         solve_path([[0, 1, 2], [2, 0, 1], [1, 1, 0]], None, "fast-tsp")
+
+
+def test_bookkeeping_after_a_move_rides_with_the_stop_before(cost_domain):
+    """skip_watering_plant needs no position: a move made only for it is a waypoint."""
+    garden = load_garden("small")
+    problem = _watering(garden, cost_domain)
+    p1, p2 = garden.position_names[:2]
+    init = (problem.init - {Atom("need-water", (p2, garden.plant_name(p2)))}) | {
+        Atom("not-need-water", (p2, garden.plant_name(p2)))}
+    problem = replace(problem, init=init, goal=problem.goal[:2])
+    plan = Plan.from_steps([("move", "home", "wateringnozzlepos"),
+                            ("pick_up_tool", "wateringnozzlepos", "wateringnozzle"),
+                            ("move", "wateringnozzlepos", p1), ("water_plant", p1, garden.plant_name(p1)),
+                            ("move", p1, p2), ("skip_watering_plant", p2, garden.plant_name(p2))])
+    assert replay(cost_domain, problem, plan) == ""
+    cut = cut_plan(cost_domain, problem, plan)
+    assert cut.visits[-1].empty and [a.name for a in cut.visits[-2].actions] == ["water_plant", "skip_watering_plant"]
+    report = RouteOptimizer().optimise(cost_domain, problem, plan, distances_of(problem))
+    assert report.changed and f"(move {p1} {p2})" not in report.plan.to_text()
+    assert replay(cost_domain, problem, report.plan) == ""

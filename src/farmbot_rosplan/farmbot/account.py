@@ -10,20 +10,33 @@ Credentials come from the environment, never from a launch file:
   ``{"token": …}`` or ``{"email": …, "password": …}``;
 - ``FARMBOT_SERVER``: the web app (default https://my.farm.bot).
 
-Secrets never appear in logs, exceptions or ``repr``.
+Secrets never appear in logs, exceptions or ``repr``. roslaunch writes every
+process's whole environment into its log: ``farm_launch`` (``CredentialPipe``)
+takes the secret variables out of the environment before roslaunch starts and
+hands them to the node through a private Unix socket named by
+``FARMBOT_CREDENTIALS`` (memory only: nothing of the secret is written to any
+file); farm.launch
+blanks the secret variables for every node.
 """
 from __future__ import annotations
 
 import base64
 import json
 import os
+import shutil
+import socket
+import stat
+import tempfile
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Optional
+from typing import Dict, Mapping, Optional
 
 from farmbot_rosplan.errors import DeviceError
 
 DEFAULT_SERVER = "https://my.farm.bot"
+#: The environment variables that carry secrets (farm.launch blanks each for every node).
+SECRET_VARIABLES = ("FARMBOT_TOKEN", "FARMBOT_EMAIL", "FARMBOT_PASSWORD", "FARMBOT_MQTT_PASSWORD")
 
 
 class AccountError(DeviceError):
@@ -96,7 +109,7 @@ def credentials_from_env(environ: Optional[Mapping[str, str]] = None) -> Credent
         if resolved == PACKAGE_ROOT.resolve() or PACKAGE_ROOT.resolve() in resolved.parents:
             raise AccountError(f"{path}: FarmBot credentials must live outside the repository")
         try:
-            data = json.loads(Path(path).read_text())
+            data = json.loads(_read_credentials(path))   # a file, or CredentialPipe's socket
         except (OSError, ValueError) as err:
             raise AccountError(f"{path}: cannot read FarmBot credentials ({type(err).__name__})") from None
         if not isinstance(data, dict):
@@ -108,10 +121,109 @@ def credentials_from_env(environ: Optional[Mapping[str, str]] = None) -> Credent
             return Credentials(email=str(data["email"]), password=str(data["password"]), server=server)
         raise AccountError(f"{path}: expected a JSON object with token or email and password")
     raise AccountError("no FarmBot credentials: set FARMBOT_TOKEN, or FARMBOT_EMAIL and FARMBOT_PASSWORD, "
-                       "or FARMBOT_CREDENTIALS (a JSON file)")
+                       "and start with farm_launch (roslaunch would log them; farm.launch blanks them), "
+                       "or set FARMBOT_CREDENTIALS (a JSON file outside the repository)")
 
 
 def login(credentials: Credentials, timeout: float = 15.0) -> FarmbotToken:
     if credentials.token:
         return token_from_jwt(credentials.token)
     return fetch_token(credentials.email or "", credentials.password or "", credentials.server, timeout)
+
+
+class CredentialPipe:
+    """Secrets out of the environment, into a private socket, for the processes roslaunch starts.
+
+    ``with CredentialPipe(os.environ) as env: subprocess.run(argv, env=env)``:
+    ``env`` has no SECRET_VARIABLES; when the environment had credentials,
+    ``FARMBOT_CREDENTIALS`` names a Unix socket in a private (0700) temp dir, and
+    a thread sends the credentials' JSON to each process that connects (socket
+    data stays in memory: nothing reaches a disk). The directory goes when the
+    block ends. ``FARMBOT_MQTT_PASSWORD`` goes the same way, as ``mqtt_password``.
+    """
+
+    def __init__(self, environ: Mapping[str, str]):
+        self._environ = dict(environ)
+        self._dir: Optional[str] = None
+        self._server: Optional[socket.socket] = None
+
+    def __enter__(self) -> Dict[str, str]:
+        env = {k: v for k, v in self._environ.items() if k not in SECRET_VARIABLES}
+        secrets = {}
+        if self._environ.get("FARMBOT_TOKEN"):
+            secrets["token"] = self._environ["FARMBOT_TOKEN"]
+        elif self._environ.get("FARMBOT_EMAIL") and self._environ.get("FARMBOT_PASSWORD"):
+            secrets.update(email=self._environ["FARMBOT_EMAIL"], password=self._environ["FARMBOT_PASSWORD"])
+        if self._environ.get("FARMBOT_MQTT_PASSWORD"):
+            secrets["mqtt_password"] = self._environ["FARMBOT_MQTT_PASSWORD"]
+        if not secrets:
+            return env
+        if self._environ.get("FARMBOT_SERVER"):
+            secrets["server"] = self._environ["FARMBOT_SERVER"]
+        self._dir = tempfile.mkdtemp(prefix="farmbot_credentials_")      # 0700
+        path = os.path.join(self._dir, "credentials.sock")
+        self._server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._server.bind(path)
+        os.chmod(path, 0o600)
+        self._server.listen(8)
+        threading.Thread(target=self._serve, args=(self._server, json.dumps(secrets).encode()),
+                         name="farmbot-credentials", daemon=True).start()
+        env["FARMBOT_CREDENTIALS"] = path
+        return env
+
+    @staticmethod
+    def _serve(server: socket.socket, payload: bytes) -> None:
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:          # closed by __exit__
+                return
+            try:
+                with conn:
+                    conn.sendall(payload)
+            except OSError:
+                pass                 # that reader went away; the next one is served
+
+    def __exit__(self, *exc) -> None:
+        if self._server is not None:
+            try:
+                self._server.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+            self._server.close()
+            self._server = None
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+
+
+def _read_credentials(path: str) -> str:
+    """The text at FARMBOT_CREDENTIALS: a JSON file, or CredentialPipe's socket."""
+    if stat.S_ISSOCK(os.stat(path).st_mode):
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as conn:
+            conn.settimeout(10.0)
+            conn.connect(path)
+            chunks = []
+            while True:
+                chunk = conn.recv(65536)
+                if not chunk:
+                    return b"".join(chunks).decode()
+                chunks.append(chunk)
+    return Path(path).read_text()
+
+
+def mqtt_password_from_env(environ: Optional[Mapping[str, str]] = None) -> Optional[str]:
+    """The local broker's password: FARMBOT_MQTT_PASSWORD, or ``mqtt_password`` in the
+    FARMBOT_CREDENTIALS file or socket (how farm_launch hands it over)."""
+    env = os.environ if environ is None else environ
+    if env.get("FARMBOT_MQTT_PASSWORD"):
+        return env["FARMBOT_MQTT_PASSWORD"]
+    path = env.get("FARMBOT_CREDENTIALS")
+    if not path:
+        return None
+    try:
+        data = json.loads(_read_credentials(path))
+    except (OSError, ValueError) as err:
+        raise AccountError(f"{path}: cannot read FarmBot credentials ({type(err).__name__})") from None
+    value = data.get("mqtt_password") if isinstance(data, dict) else None
+    return str(value) if value else None

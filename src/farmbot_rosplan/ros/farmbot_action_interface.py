@@ -5,7 +5,8 @@ Parameters (read once):
   ~domain_path   the PDDL domain (for predicate parameter names and move-distance); optional
   ~device        default device_1
   ~sim           true (default): a local broker at ~mqtt_host:~mqtt_port, optional
-                 ~mqtt_username with the password from env FARMBOT_MQTT_PASSWORD;
+                 ~mqtt_username with the password from env FARMBOT_MQTT_PASSWORD
+                 (or farm_launch's FARMBOT_CREDENTIALS socket);
                  false: a real FarmBot account, credentials from the environment
                  (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS)
   ~mqtt_host     default 127.0.0.1; ~mqtt_port default 0 = the mqtt_broker node's port
@@ -13,11 +14,10 @@ Parameters (read once):
   ~knowledge_base, ~action_dispatch_topic, ~action_feedback_topic  (as sim_action_interface)
   ~safe_z, ~moisture_threshold, ~watering_ms, ~move_timeout, ~command_timeout
   ~state_db, ~resume  the farm store (ros/farm_store.py); sets ~synced after a resume's device sync
-Credentials are never read from parameters and never logged.
+Credentials are never read from parameters and never logged; start with farm_launch,
+which hands them over without the environment (roslaunch logs every node's environment).
 """
 from __future__ import annotations
-
-import os
 
 import rospy
 
@@ -34,9 +34,10 @@ def broker_config() -> BrokerConfig:
     device = param("device", "device_1")
     if param("sim", True):
         port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
-        return BrokerConfig(host=param("mqtt_host", "127.0.0.1"), port=port, device=device,
-                            username=param("mqtt_username", "") or None,
-                            password=os.environ.get("FARMBOT_MQTT_PASSWORD"))
+        username = param("mqtt_username", "") or None
+        from farmbot_rosplan.farmbot.account import mqtt_password_from_env
+        return BrokerConfig(host=param("mqtt_host", "127.0.0.1"), port=port, device=device, username=username,
+                            password=mqtt_password_from_env() if username else None)
     from farmbot_rosplan.farmbot.account import credentials_from_env, login
     return BrokerConfig.from_token(login(credentials_from_env()))
 

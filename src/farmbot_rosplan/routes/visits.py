@@ -128,6 +128,12 @@ def cut_plan(domain: Domain, problem: Problem, plan: Plan, grounder: Optional[Gr
             groups[-1][2].append(action)
         else:
             prefix.append(action)
+    # A stop whose actions never ask where the FarmBot is (bookkeeping such as skip_watering_plant) is
+    # a waypoint: its actions go with the stop before it, in the same order, and the move can go.
+    for k, (_, _, acts) in enumerate(groups):
+        if acts and not any(lit.atom.predicate == AT for a in acts for lit in ground(a).precondition):
+            (groups[k - 1][2] if k else prefix).extend(acts)
+            acts.clear()
     visits = tuple(Visit(pos, tuple(acts), _footprint(ground, acts), i) for i, pos, acts in groups)
     return CutPlan(start, tuple(prefix), visits)
 
