@@ -43,6 +43,19 @@ TABLE_SIZES = (1, 10, 15, 20, 25, 40, 50, 60, 100)
 THESIS_FF_TIME_100 = 1.68
 THESIS_BFWS_TIME_100 = 0.33
 THESIS_SIM_RATIOS = {"small": {"bfws": 1.8, "ff": 1.2}, "large": {"bfws": 4.9, "ff": 1.6}}
+#: Thesis Table IV, means of its 5 repetitions (seconds): total, dispatching and execution, of which
+#: move actions and the rest, time taken by the planner, other time.
+THESIS_TABLE_IV = {
+    ("small", "bfws"): (3208.80, 3204.31, 1340.21, 1864.11, 0.003, 4.48),
+    ("small", "ff"): (2131.04, 2127.06, 762.51, 1364.55, 0.012, 3.97),
+    ("small", "lama"): (1831.62, 1821.35, 777.34, 1044.01, 5.22, 4.85),
+    ("small", "dual-bfws"): (1839.45, 1829.04, 726.07, 1102.97, 5.16, 4.53),
+    ("large", "bfws"): (17628.35, 17623.31, 6555.43, 11067.88, 0.063, 4.98),
+    ("large", "ff"): (5873.13, 5867.77, 2063.07, 3804.71, 0.146, 5.21),
+    ("large", "lama"): (3585.48, 3522.30, 1115.68, 2406.62, 50.56, 6.62),
+    ("large", "dual-bfws"): (4004.17, 3963.69, 1561.44, 2402.25, 30.54, 6.75),
+}
+THESIS_TABLE_IV_COLUMNS = ("total_time", "dispatch_exec", "move", "rest", "planner_time", "other")
 
 
 # -- tables ----------------------------------------------------------------------------
@@ -441,7 +454,8 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
     for row in rows:
         if _num(row["total_time"]) is not None:
             groups[(row["garden"], row["domain"], row["planner"])].append(row)
-    headers = ["garden", "domain", "planner", "runs"] + list(SIMULATION_COLUMNS[4:]) + ["total / LAMA"]
+    headers = ["garden", "domain", "planner", "runs"] + list(SIMULATION_COLUMNS[4:]) + ["total / LAMA",
+                                                                                   "weeds found / removed"]
     table, ratios = [], {}
     lama_totals = {}
     for (garden, domain, planner), g in groups.items():
@@ -457,17 +471,36 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
         total = statistics.fmean(_num(r["total_time"]) for r in g)
         ratio = total / lama_totals[garden] if lama_totals.get(garden) else None
         ratios[(garden, planner)] = ratio
+        weeds = [(_num(r.get("weeds_found") or ""), _num(r.get("weeds_removed") or "")) for r in g]
+        weeds = [w for w in weeds if None not in w]
+        weed_cell = (f"{statistics.fmean(w[0] for w in weeds):.0f} / {statistics.fmean(w[1] for w in weeds):.0f}"
+                     if weeds else "-")
         table.append([garden, domain, plots.DISPLAY_NAMES.get(planner, planner), str(len(g))] + means
-                     + [fmt(ratio) if ratio is not None else "-"])
+                     + [fmt(ratio) if ratio is not None else "-", weed_cell])
     lines = ["## The simulation (thesis section VIII, Table IV, Figs 35-36)", "",
              "Means over the repetitions, in simulated seconds where the device's clock is meant.", "",
              markdown_table(headers, table), ""]
     if unfinished:
         lines += [f"{len(unfinished)} run(s) have no total time (they did not complete) and are left out: "
                   + ", ".join(f"{r['garden']} {r['planner']} #{r['repetition']}" for r in unfinished), ""]
+    beside = []
+    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])))):
+        garden, domain, planner = key
+        kind = _garden_kind(garden)
+        thesis = THESIS_TABLE_IV.get((kind, planner)) if kind else None
+        if thesis is None:
+            continue
+        cells = []
+        for column, theirs in zip(THESIS_TABLE_IV_COLUMNS, thesis):
+            values = [_num(r[column]) for r in groups[key] if _num(r[column]) is not None]
+            cells.append(f"{fmt(statistics.fmean(values)) if values else '-'} / {fmt(theirs)}")
+        beside.append([garden, plots.DISPLAY_NAMES.get(planner, planner), f"{len(groups[key])} / 5"] + cells)
+    if beside:
+        lines += ["Beside the thesis's Table IV (re-run mean / thesis mean, seconds):", "",
+                  markdown_table(["garden", "planner", "runs"] + list(THESIS_TABLE_IV_COLUMNS), beside), ""]
     comparisons = []
     for garden in sorted({k[0] for k in ratios}):
-        kind = "small" if ("small" in garden or "15" in garden) else "large" if ("large" in garden or "50" in garden) else None
+        kind = _garden_kind(garden)
         if kind is None:
             continue
         for planner, expected in THESIS_SIM_RATIOS[kind].items():
@@ -484,10 +517,19 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
                   "the large one; FF about 1.2x and 1.6x):", ""] + comparisons + ["",
                   "Why the ratios are smaller here: this simulator moves at FarmBot Genesis speeds, so every "
                   "transition's fixed trips (home, the tool bay at x = 6 mm, the seed tray) weigh more "
-                  "against the part of the route a planner can optimise; and farm.launch spawns weeds at "
-                  "0.03 rather than the thesis's 0.1 (see launch/farm.launch), which shortens the weeding "
-                  "plans where BFWS's poor routes cost the most.", ""]
+                  "against the part of the route a planner can optimise; and pulling the weeds, a large "
+                  "part of the rest, is the action interface's work around each plant (pddl/README.md, "
+                  "\"Weeds\"), whatever route the planner chose between plants.", ""]
     return lines
+
+
+def _garden_kind(garden: str) -> Optional[str]:
+    """Which of the thesis's gardens a run's garden is: "small" (15 positions), "large" (50), or None."""
+    if "small" in garden or "15" in garden:
+        return "small"
+    if "large" in garden or "50" in garden:
+        return "large"
+    return None
 
 
 # -- the document ------------------------------------------------------------------------------
