@@ -30,7 +30,7 @@ import json
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
@@ -180,7 +180,19 @@ class RosPlanning:
             self._plan_msg = msg
             self._cond.notify_all()
 
+    #: set by main(): asks the controller to stop (rospy's flag is set before its shutdown hooks run)
+    on_stop: Optional[Callable[[], None]] = None
+
+    def _stopping(self) -> bool:
+        if rospy.is_shutdown():
+            if self.on_stop is not None:
+                self.on_stop()
+            return True
+        return False
+
     def plan(self, planner: str, time_limit: float) -> PlanOutcome:
+        if self._stopping():      # a shutdown is not a planner failure: no fallback, no replan
+            return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
         marks = [time.monotonic()]
         try:
             base_cost = self._total_cost()
@@ -203,6 +215,8 @@ class RosPlanning:
             plan = self._wait(lambda: self._plan_msg, 10.0)
             marks.append(time.monotonic())
         except rospy.ServiceException as err:
+            if self._stopping():
+                return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
         rospy.logdebug("app_controller: problem %.1f ms, plan+status %.1f ms (planner %.1f ms), parse %.1f ms",
                        *(1000 * (b - a) for a, b in zip(marks, marks[1:2])),
@@ -247,6 +261,9 @@ class RosDispatch:
         self._abort_reason: Optional[str] = None
         rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
         rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
+
+    #: set by main(), as RosPlanning.on_stop
+    on_stop: Optional[Callable[[], None]] = None
 
     def wait_for_server(self, timeout: float) -> bool:
         return self._client.wait_for_server(rospy.Duration(timeout))
@@ -310,8 +327,14 @@ class RosDispatch:
         self._client.send_goal(NonBlockingDispatchGoal())
         while not self._client.wait_for_result(rospy.Duration(0.5)):
             if rospy.is_shutdown():
-                self._client.cancel_goal()
-                return DispatchOutcome(False, False, "shut down during dispatch", tuple(self._records))
+                if self.on_stop is not None:
+                    self.on_stop()           # before the controller looks: a stop, not a failure to replan
+                try:
+                    self._client.cancel_goal()
+                except Exception:            # the connection may already be gone  # noqa: BLE001
+                    pass
+                return DispatchOutcome(False, False, "stopped: shut down during dispatch", tuple(self._records),
+                                       wall=time.monotonic() - start)
         wall = time.monotonic() - start
         result = self._client.get_result()
         # The last action's feedback (or its dispatch message) can arrive just after the result.
@@ -345,7 +368,10 @@ def _write_report(cfg: "NodeConfig", report_pub, text: str) -> None:
             Path(cfg.report_path).write_text(text)
         except OSError as err:
             rospy.logerr(f"app_controller: cannot write the report to {cfg.report_path}: {err}")
-    report_pub.publish(text)
+    try:
+        report_pub.publish(text)
+    except rospy.ROSException as err:      # shutting down: the written report is what remains
+        rospy.logwarn(f"app_controller: report not published: {err}")
 
 
 def _refuse_start(cfg: "NodeConfig", report_pub, reason: str) -> None:
@@ -456,17 +482,23 @@ def main() -> None:
         except FarmbotRosplanError as err:
             _refuse_start(cfg, report_pub, f"cannot use the farm store: {clip(err, 2000)}")
             return
-    controller = AppController(program, KnowledgeWatch(RosKnowledge(), tracker.on_goals), RosPlanning(), dispatch,
+    planning = RosPlanning()
+    controller = AppController(program, KnowledgeWatch(RosKnowledge(), tracker.on_goals), planning, dispatch,
                                cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed)
     tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)
     rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "
                   f"running {cfg.controller.transitions or 'until stopped'} transition(s) with {cfg.controller.planner}")
+    planning.on_stop = dispatch.on_stop = controller.request_stop
     report = controller.run()
     tracker.finished(report)
+    if rospy.is_shutdown() and report.stop_reason == "stop requested":
+        report = replace(report, stop_reason="stopped by a shutdown (SIGINT) before the run ended")
     text = to_json(report, _config_of(cfg))
     _write_report(cfg, report_pub, text)
     rospy.loginfo("app_controller: run report\n" + table(report))
+    if rospy.is_shutdown():
+        return
     if cfg.shutdown_on_finish:
         rospy.sleep(1.0)
         rospy.signal_shutdown("APP run finished")

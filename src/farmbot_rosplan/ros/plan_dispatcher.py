@@ -139,5 +139,9 @@ def main(argv=None) -> None:
     rospy.init_node("rosplan_plan_dispatcher", argv=argv)
     route_logging_to_rosout()
     config = DispatcherConfig.from_params()
-    PlanDispatcherNode(config, KnowledgeServiceClient(config.knowledge_base)).setup()
+    node = PlanDispatcherNode(config, KnowledgeServiceClient(config.knowledge_base))
+    node.setup()
+    # actionlib's execute thread is not a daemon: a dispatch waiting for an action that never
+    # answers kept the process alive until roslaunch's SIGKILL; cancelling wakes it at once
+    rospy.on_shutdown(node.dispatcher.cancel)
     rospy.spin()
