@@ -52,9 +52,10 @@
   <arg name="app" default="" />
   <!-- The farm store (README, "State that survives a restart"): SQLite, saved at every step.
        resume:=true goes on from it (same garden, domain and program, or it is refused);
-       otherwise a new one is started and an existing file is kept as STATE_DB.old. -->
+       otherwise a new one is started and an existing file is kept as STATE_DB.old; none = no store. -->
   <arg name="state_db" default="$(arg work_dir)/farm.db" />
   <arg name="resume" default="false" />
+  <arg name="store" value="$(eval '' if arg('state_db').lower() == 'none' else arg('state_db'))" />
   <!-- The live view in a browser (farm_view): view_port 0 = a free port; it prints its URL. -->
   <arg name="view" default="true" />
   <arg name="view_port" default="8080" />
@@ -68,14 +69,14 @@
        (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
   <param name="/farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
   <param name="/farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) --domain $(arg domain) --app=$(arg app) -o $(arg app_path)" />
-  <param name="/farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db $(arg state_db) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path)" />
+  <param name="/farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path)" />
 
   <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg world_path)" />
     <arg name="autom_gen_problem_path" value="$(arg work_dir)/problem.pddl" />
     <arg name="data_path" value="$(arg work_dir)/" />
-    <arg name="state_db" value="$(arg state_db)" />
+    <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
     <arg name="planner" value="$(arg planner)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
@@ -101,7 +102,7 @@
       <arg name="weed_period" value="$(arg weed_period)" />
       <arg name="weed_spawn_probability" value="$(arg weed_spawn_probability)" />
       <arg name="weed_spawn_radius" value="$(arg weed_spawn_radius)" />
-      <arg name="state_db" value="$(arg state_db)" />
+      <arg name="state_db" value="$(arg store)" />
       <arg name="resume" value="$(arg resume)" />
     </include>
   </group>
@@ -113,7 +114,7 @@
     <arg name="sim" value="$(arg sim)" />
     <arg name="mqtt_host" value="$(arg mqtt_host)" />
     <arg name="mqtt_port" value="$(arg mqtt_port)" />
-    <arg name="state_db" value="$(arg state_db)" />
+    <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
   </include>
 
@@ -130,7 +131,7 @@
     <arg name="report_path" value="$(arg report_path)" />
     <arg name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
     <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
-    <arg name="state_db" value="$(arg state_db)" />
+    <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
     <arg name="sync_param" value="$(eval '/farmbot_action_interface/synced' if str(arg('resume')).lower() in ('true', '1') else '')" />
   </include>

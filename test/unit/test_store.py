@@ -247,3 +247,21 @@ def test_device_sync_moves_the_kb_to_the_gantry_and_its_tool():
     result = sync_updates(DeviceView((4000.0, 300.0, 0.0), True, None), garden,
                           _facts(("farmbot-at", "position4"), ("tool-mount-free",)))
     assert result.updates == () and "does not say which" in result.notes[0]
+
+
+def test_prepare_world_makes_or_checks_the_store_before_any_node(tmp_path, capsys):
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.cli.prepare_world import main as prepare_world
+    app = tmp_path / "app.json"
+    assert prepare_world(["--what", "app", "--garden", "small", "--domain", "cost", "-o", str(app)]) == 0
+    db = tmp_path / "farm.db"
+    store = ["--what", "store", f"--db={db}", "--domain", "cost", "--app-json", str(app)]
+    assert prepare_world(store + ["--garden", "small"]) == 0
+    assert prepare_world(store + ["--garden", "small", "--resume", "true"]) == 0
+    capsys.readouterr()
+    assert prepare_world(store + ["--garden", "large", "--resume", "true"]) == 1
+    err = capsys.readouterr().err
+    assert f"{db}: the stored state is of another garden: stored 'small@" in err and "this run 'large@" in err
+    assert prepare_world(["--what", "store", "--db=", "--garden", "small", "--app-json", str(app)]) == 0
+    assert prepare_world(["--what", "store", "--db=", "--resume", "true", "--app-json", str(app)]) == 1
+    assert "resume:=true needs a store" in capsys.readouterr().err

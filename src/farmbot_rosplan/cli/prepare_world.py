@@ -74,7 +74,7 @@ def main(argv=None) -> int:
     parser.add_argument("--app", default="", help="the user's APP (full format or template); "
                                                   "'' = the thesis's (--template)")
     parser.add_argument("--dir", type=Path, default=Path("/tmp/farmbot_rosplan"))
-    parser.add_argument("--db", type=Path, help="--what store: the store's file")
+    parser.add_argument("--db", default=None, help="--what store: the store's file ('' = no store)")
     parser.add_argument("--resume", type=str.lower, choices=("true", "false", "1", "0"), default="false",
                         help="--what store: check the stored state instead of starting a new one")
     parser.add_argument("--app-json", type=Path, help="--what store: the program the run uses")
@@ -83,9 +83,14 @@ def main(argv=None) -> int:
     try:
         (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
         if args.what == "store":
-            if not args.db or not args.app_json:
+            if args.db is None or not args.app_json:
                 parser.error("--what store needs --db and --app-json")
-            path = prepare_store(args.db, args.resume in ("true", "1"), args.garden, args.domain, args.app_json)
+            if not args.db:         # state_db:="" runs without a store
+                if args.resume in ("true", "1"):
+                    raise FarmbotRosplanError("resume:=true needs a store (state_db is empty)")
+                return 0
+            path = prepare_store(Path(args.db), args.resume in ("true", "1"), args.garden, args.domain,
+                                 args.app_json)
         elif args.what == "problem":
             path = write_problem(args.garden, args.domain, args.dir, args.output)
         else:
