@@ -78,5 +78,20 @@ class PlannerError(FarmbotRosplanError):
     """A planner that cannot be run (not installed, bad command)."""
 
 
+# The reasons of a broker or device fault (farmbot.client's DeviceError messages use them),
+# as opposed to a refusal by the device: a replan after one of these first waits (backs off)
+# for the broker or the device to come back.
+NOT_CONNECTED = "not connected to the FarmBot broker"
+CONNECTION_LOST = "connection to the broker lost"
+NO_REPLY = "sent no reply to"
+NOT_PUBLISHED = "could not publish"
+FAULT_PHRASES = (NOT_CONNECTED, CONNECTION_LOST, NO_REPLY, NOT_PUBLISHED)
+
+
+def is_fault(reason: str) -> bool:
+    """Whether ``reason`` (an action's failure) is a broker or device fault."""
+    return any(phrase in reason for phrase in FAULT_PHRASES)
+
+
 class DeviceError(FarmbotRosplanError):
     """The FarmBot (real or simulated) failed, refused or did not answer."""

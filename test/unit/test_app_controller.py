@@ -210,3 +210,71 @@ def test_report_breakdown_and_lines():
     assert "d1 p1 -> p2" in progress_line(report.transitions[1])
     assert "Cost (move actions)" in table(report)
     assert '"sequence"' in to_json(report)
+
+
+# --- issue 12: replans after a broker or device fault back off ---------------------------------
+class FaultyWorld(World):
+    """The broker is down for the first ``outage`` dispatches: each fails at once with the client's reason."""
+
+    def __init__(self, outage, reason="action 0 (move) failed: not connected to the FarmBot broker 127.0.0.1:1883; "
+                                      "move_absolute not sent", **kw):
+        super().__init__(**kw)
+        self.outage, self.reason = outage, reason
+
+    def dispatch(self, after_action):
+        if self.outage:
+            self.outage -= 1
+            self.calls.append(("dispatch",))
+            return DispatchOutcome(False, False, self.reason, ())
+        return super().dispatch(after_action)
+
+
+class FakeTime:
+    def __init__(self):
+        self.now, self.sleeps = 0.0, []
+
+    def clock(self):
+        return self.now
+
+    def sleep(self, s):
+        self.sleeps.append(s)
+        self.now += s
+
+
+def _one_transition():
+    return load_program({"States": ["s", "t"], "Transitions": [
+        {"name": "go", "StartState": "s", "EndState": "t",
+         "AchievementGoals": [{"predicate": "done", "parameters": {}}]}]})
+
+
+def test_a_30_s_broker_outage_is_survived_with_exponential_back_off():
+    world, t = FaultyWorld(outage=5), FakeTime()
+    report = AppController(_one_transition(), world, world, world, ControllerConfig(transitions=1, max_replans=2),
+                           clock=t.clock, sleep=t.sleep).run()
+    assert report.completed, report.stop_reason
+    assert t.now == 1 + 2 + 4 + 8 + 16 >= 30                  # waited 1, 2, 4, 8, 16 s
+    assert report.transitions[0].replans == 5
+
+
+def test_the_back_off_is_bounded_and_a_longer_outage_ends_the_run():
+    world, t = FaultyWorld(outage=100), FakeTime()
+    cfg = ControllerConfig(transitions=1, max_replans=1, backoff_max=4.0, max_fault_replans=4)
+    report = AppController(_one_transition(), world, world, world, cfg, clock=t.clock, sleep=t.sleep).run()
+    assert not report.completed and "not connected to the FarmBot broker" in report.stop_reason
+    assert t.now == 1 + 2 + 4 + 4                               # capped at backoff_max
+    assert world.calls.count(("dispatch",)) == 4 + 1 + 1        # fault replans, then max_replans, then stop
+
+
+def test_an_action_the_device_refuses_is_replanned_without_waiting():
+    world, t = FaultyWorld(outage=1, reason="action 1 (water_plant) failed: device refused: no tool"), FakeTime()
+    report = AppController(_one_transition(), world, world, world, ControllerConfig(transitions=1),
+                           clock=t.clock, sleep=t.sleep).run()
+    assert report.completed and t.sleeps == []
+
+
+def test_a_stop_request_during_the_back_off_ends_it_at_once():
+    world, t = FaultyWorld(outage=100), FakeTime()
+    ctl = AppController(_one_transition(), world, world, world, ControllerConfig(transitions=1),
+                        clock=t.clock, sleep=lambda s: (t.sleep(s), ctl.request_stop()))
+    report = ctl.run()
+    assert t.now <= 0.5 and not report.completed and "stop" in report.stop_reason

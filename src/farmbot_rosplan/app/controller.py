@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+from farmbot_rosplan.errors import is_fault
 
 from .model import Program, Proposition, Transition
 
@@ -92,6 +93,12 @@ class ControllerConfig:
     max_replans: int = 2               # after an action failure
     wait_for_applicable: float = 0.0   # seconds to keep retrying when nothing is applicable; 0 = stop at once
     retry_interval: float = 2.0
+    # After a broker or device fault (errors.is_fault) the replan waits first, 1, 2, 4 ...
+    # s up to backoff_max, for up to max_fault_replans replans (not counted in max_replans):
+    # 1+2+4+8+16+16 = 47 s, so a 30 s broker outage is survived.
+    backoff_initial: float = 1.0
+    backoff_max: float = 16.0
+    max_fault_replans: int = 6
 
     def __post_init__(self):
         if self.transitions < 0:
@@ -100,6 +107,8 @@ class ControllerConfig:
             raise ValueError("time_limit must be > 0")
         if self.max_replans < 0:
             raise ValueError("max_replans must be >= 0")
+        if self.max_fault_replans < 0 or self.backoff_initial < 0 or self.backoff_max < self.backoff_initial:
+            raise ValueError("max_fault_replans and backoff_initial must be >= 0, backoff_max >= backoff_initial")
 
 
 @dataclass(frozen=True)
@@ -306,6 +315,14 @@ class AppController:
         if self._progress is not None:
             self._progress.started(self.progress(phase))
 
+    def _wait_unless_stopped(self, seconds: float) -> None:
+        deadline = self._clock() + seconds
+        while not self._stop_requested:
+            left = deadline - self._clock()
+            if left <= 0:
+                return
+            self._sleep(min(0.5, left))
+
     def _select_or_wait(self) -> Transition:
         deadline = self._clock() + self.config.wait_for_applicable
         while True:
@@ -324,7 +341,8 @@ class AppController:
         planning_time = last_plan_time = planner_limit = 0.0
         actions: List[ActionRecord] = []
         dispatch_wall = 0.0
-        replans = 0
+        replans = fault_replans = 0
+        backoff = cfg.backoff_initial
         planner_used = cfg.planner
         outcome: Optional[PlanOutcome] = None
         reason = ""
@@ -385,6 +403,15 @@ class AppController:
                 reason = result.reason or "dispatch failed"
             if self._stop_requested:      # stopping: no replan (the transition stays pending for a resume)
                 break
+            if not result.success and is_fault(reason) and fault_replans < cfg.max_fault_replans:
+                fault_replans += 1
+                log.warning("%s: %s; a broker or device fault: replanning in %g s (%d/%d)",
+                            t.name, reason, backoff, fault_replans, cfg.max_fault_replans)
+                self._wait_unless_stopped(backoff)
+                backoff = min(2 * backoff, cfg.backoff_max)
+                if self._stop_requested:
+                    break
+                continue
             if replans >= cfg.max_replans:
                 reason = f"{reason} (after {replans} replan(s))"
                 break
@@ -406,7 +433,7 @@ class AppController:
             plan_cost=outcome.cost if outcome and outcome.found else None,
             exec_wall=dispatch_wall, exec_device=sum(a.device for a in actions),
             move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
-            total_wall=self._clock() - begin, replans=replans,
+            total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None)
 

@@ -30,7 +30,8 @@ from typing import Any, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
-from farmbot_rosplan.errors import DeviceError, InputError, clip
+from farmbot_rosplan.errors import (CONNECTION_LOST, NO_REPLY, NOT_CONNECTED, NOT_PUBLISHED, DeviceError, InputError,
+                                    clip)
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.celery import Reply
 
@@ -198,7 +199,7 @@ class FarmbotClient:
             self._connected = False
             # QoS 0: replies sent while we are away are lost, so fail now
             # rather than waiting for the timeout.
-            self._fail_pending(f"connection to the broker lost ({reason_code})")
+            self._fail_pending(f"{CONNECTION_LOST} ({reason_code})")
         if not self._closed:
             LOG.warning("FarmBot broker connection lost (%s); reconnecting with back-off", reason_code)
 
@@ -267,14 +268,14 @@ class FarmbotClient:
         pending = _Pending(label, celery.command_kinds(request))
         with self._cond:
             if not self._connected:
-                raise DeviceError(f"not connected to the FarmBot broker {self.config.host}:{self.config.port}; "
+                raise DeviceError(f"{NOT_CONNECTED} {self.config.host}:{self.config.port}; "
                                   f"{'/'.join(pending.kinds)} not sent")
             self._pending[label] = pending
         info = self._client.publish(f"{self.topic}/from_clients", json.dumps(request), qos=0)
         if info.rc != mqtt.MQTT_ERR_SUCCESS:
             with self._cond:
                 self._pending.pop(label, None)
-            raise DeviceError(f"could not publish {'/'.join(pending.kinds)} to {self.config.device}: "
+            raise DeviceError(f"{NOT_PUBLISHED} {'/'.join(pending.kinds)} to {self.config.device}: "
                               f"{mqtt.error_string(info.rc)}")
         return PendingRequest(self, pending, self.request_timeout if timeout is None else timeout)
 
@@ -289,7 +290,7 @@ class FarmbotClient:
         if not pending.event.wait(timeout):
             with self._cond:
                 self._pending.pop(pending.label, None)
-            raise DeviceError(f"{self.config.device} sent no reply to {what} within {timeout:g} s "
+            raise DeviceError(f"{self.config.device} {NO_REPLY} {what} within {timeout:g} s "
                               f"(label {pending.label})")
         reply = pending.reply
         assert reply is not None
