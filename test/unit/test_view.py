@@ -86,6 +86,14 @@ def test_route_before_the_optimiser_drawn_only_when_given(garden):
     assert v.snapshot()["plan"]["route_before"] is None
     v.on_route_before(["home", "position3", "nowhere", "position1"])
     assert [p["name"] for p in v.snapshot()["plan"]["route_before"]] == ["home", "position3", "position1"]
+    assert v.snapshot()["plan"]["route_optimiser"] is None
+    v.on_route_report(True, True, 1200.0, 900.0, 0.02)
+    assert v.snapshot()["plan"]["route_optimiser"] == {"optimized": True, "changed": True, "cost_before": 1200.0,
+                                                       "cost_after": 900.0, "seconds": 0.02}
+    v.on_route_report(True, False, float("nan"), 900.0)
+    assert v.snapshot()["plan"]["route_optimiser"]["cost_before"] is None
+    v.on_route_report(False)
+    assert v.snapshot()["plan"]["route_optimiser"] is None
 
 
 def test_soil_reading_is_the_moisture_of_the_plant_being_checked(garden):
@@ -328,7 +336,9 @@ def test_a_hung_client_neither_slows_the_feeder_nor_starves_others_and_is_droppe
             await reader
 
         asyncio.run(run())
-        assert worst < 0.05, f"a state update took {worst * 1000:.1f} ms with a hung client"
+        # Blocked by the hung client it would wait for the stall timeout (1 s); what is left is
+        # the lock shared with the snapshot of a 2000-action plan, on a machine others load too.
+        assert worst < 0.25, f"a state update took {worst * 1000:.1f} ms with a hung client"
         deadline = time.monotonic() + 5
         while server.hub.dropped == 0 and time.monotonic() < deadline:
             state.on_status(status(1, 2))

@@ -14,11 +14,13 @@ Parameters (read once, ``~``):
   broker_port_param, mqtt_username: the device's broker, as farmbot_action_interface reads them
                             (sim false: a real FarmBot account, credentials from the environment)
   moisture_threshold (float, 50)  % below which a plant needs water (drawn on the colour scale)
-  kb_poll_interval (float, 0.5)   s between KB reads, and only after something may have changed it
+  kb_poll_interval (float, 1.0)   s between KB reads, and only after an action has finished (a read
+                                  costs the KB a few ms that an action may wait for)
   knowledge_base (str, rosplan_knowledge_base); app_state_topic (str, /app_controller/state)
   route_before_topic (str, "")    a std_msgs/String JSON list of position names: the plan's route
                                   before the route optimiser, drawn dashed when set
-Subscribes: /rosplan_parsing_interface/complete_plan, /rosplan_plan_dispatcher/action_dispatch,
+Subscribes: /rosplan_parsing_interface/complete_plan, /rosplan_planner_interface/planner_status
+  (the route optimiser's report, when it has one), /rosplan_plan_dispatcher/action_dispatch,
   /rosplan_plan_dispatcher/action_feedback, the app state topic; MQTT bot/<device>/status and /logs.
 Calls: <knowledge_base>/state/propositions.
 Sets ~url (str): the page's address, for scripts and tests.
@@ -34,7 +36,7 @@ import paho.mqtt.client as mqtt
 import rospy
 from std_msgs.msg import String
 
-from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan
+from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
 from farmbot_rosplan.srv import GetAttributeService
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
@@ -42,6 +44,7 @@ from farmbot_rosplan.view.server import ViewServer
 from farmbot_rosplan.view.state import ViewState
 
 PARSER = "/rosplan_parsing_interface"
+PLANNER = "/rosplan_planner_interface"
 DISPATCHER = "/rosplan_plan_dispatcher"
 
 
@@ -102,9 +105,11 @@ class DeviceWatch:
 
 
 class KnowledgePoll:
-    """Reads the KB's facts on its own thread, at most every ``interval`` s and only when
-    an action finished or a plan arrived since the last read: the KB is never asked while
-    nothing changes, and a slow KB only delays the view."""
+    """Reads the KB's facts on its own thread, at most every ``interval`` s and only after an
+    action has finished (the facts change by actions' effects and sensing): the KB is never
+    asked while nothing changes, nor when a transition begins and the APP generates its
+    problem from the KB (that time counts as the APP's other time); a slow KB only delays
+    the view."""
 
     def __init__(self, state: ViewState, knowledge_base: str, interval: float):
         self.state = state
@@ -173,11 +178,10 @@ def main(argv=None) -> None:
     rospy.loginfo("farm_view: serving %s", url)
     rospy.on_shutdown(server.stop)
 
-    kb = KnowledgePoll(state, param("knowledge_base", "rosplan_knowledge_base"), param("kb_poll_interval", 0.5))
+    kb = KnowledgePoll(state, param("knowledge_base", "rosplan_knowledge_base"), param("kb_poll_interval", 1.0))
 
     def on_plan(msg: CompletePlan):
         state.on_plan([(a.action_id, a.name, [kv.value for kv in a.parameters]) for a in msg.plan])
-        kb.touch()
 
     def on_dispatch(msg: ActionDispatch):
         state.on_dispatch(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
@@ -194,7 +198,6 @@ def main(argv=None) -> None:
             rospy.logwarn_throttle(10.0, f"farm_view: the APP state is not JSON: {err}")
             return
         state.on_app(data)
-        kb.touch()
 
     def on_route_before(msg: String):
         try:
@@ -203,7 +206,15 @@ def main(argv=None) -> None:
             names = None
         state.on_route_before([str(n) for n in names] if isinstance(names, list) else None)
 
+    def on_planner_status(msg: PlannerStatus):
+        # The route optimiser's fields (issue 10); a PlannerStatus without them says nothing about it.
+        if hasattr(msg, "route_optimized"):
+            state.on_route_report(msg.route_optimized, getattr(msg, "route_changed", False),
+                                  getattr(msg, "move_cost_before", None), getattr(msg, "move_cost_after", None),
+                                  getattr(msg, "route_time", None))
+
     rospy.Subscriber(f"{PARSER}/complete_plan", CompletePlan, on_plan, queue_size=5)
+    rospy.Subscriber(f"{PLANNER}/planner_status", PlannerStatus, on_planner_status, queue_size=5)
     rospy.Subscriber(f"{DISPATCHER}/action_dispatch", ActionDispatch, on_dispatch, queue_size=200)
     rospy.Subscriber(f"{DISPATCHER}/action_feedback", ActionFeedback, on_feedback, queue_size=200)
     rospy.Subscriber(param("app_state_topic", "/app_controller/state"), String, on_app, queue_size=5)

@@ -52,6 +52,12 @@ def action_text(name: str, args: Sequence[str]) -> str:
     return "(" + " ".join([name, *args]) + ")"
 
 
+def _action(action_id, name, args) -> Dict[str, Any]:
+    name, args = str(name).lower(), [str(a).lower() for a in args]
+    # the text once here, not in every snapshot (taken under the lock, 5 times a second)
+    return {"id": int(action_id), "name": name, "args": args, "text": action_text(name, args), "status": "pending"}
+
+
 class ViewState:
     """The live view's model; thread-safe. See the module docstring."""
 
@@ -95,6 +101,7 @@ class ViewState:
         self._plan_count = 0
         self._current: Optional[int] = None
         self._route_before: Optional[List[Dict[str, Any]]] = None
+        self._route_report: Optional[Dict[str, Any]] = None
 
     # ----------------------------------------------------------------- helpers
     def _changed(self) -> None:
@@ -237,8 +244,7 @@ class ViewState:
     def on_plan(self, actions: Sequence[Tuple[int, str, Sequence[str]]]) -> None:
         """A parsed plan (``complete_plan``): (action_id, name, args) in dispatch order."""
         with self._lock:
-            self._plan = [{"id": int(i), "name": str(n).lower(), "args": [str(a).lower() for a in args],
-                           "status": "pending"} for i, n, args in list(actions)[:MAX_PLAN_ACTIONS]]
+            self._plan = [_action(i, n, args) for i, n, args in list(actions)[:MAX_PLAN_ACTIONS]]
             self._plan_index = {a["id"]: k for k, a in enumerate(self._plan)}
             self._plan_count += 1
             self._current = None
@@ -250,13 +256,26 @@ class ViewState:
             self._route_before = None if positions is None else self._route_points(list(positions))
             self._changed()
 
+    def on_route_report(self, optimized: bool, changed: bool = False, cost_before: Optional[float] = None,
+                        cost_after: Optional[float] = None, seconds: Optional[float] = None) -> None:
+        """What the route optimiser (issue 10) said about the last plan: whether it ran and changed
+        the route, and the plan's move cost before and after it."""
+        def number(v):
+            return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else None
+
+        report = ({"optimized": True, "changed": bool(changed), "cost_before": number(cost_before),
+                   "cost_after": number(cost_after), "seconds": number(seconds)} if optimized else None)
+        with self._lock:
+            if report != self._route_report:
+                self._route_report = report
+                self._changed()
+
     def on_dispatch(self, action_id: int, name: str, args: Sequence[str]) -> None:
         with self._lock:
             k = self._plan_index.get(int(action_id))
             if k is None:
                 # Dispatched without a plan seen (the view started mid-plan): show it alone.
-                self._plan.append({"id": int(action_id), "name": str(name).lower(),
-                                   "args": [str(a).lower() for a in args], "status": "pending"})
+                self._plan.append(_action(action_id, name, args))
                 k = len(self._plan) - 1
                 self._plan_index[int(action_id)] = k
             if self._plan[k]["status"] == "pending":
@@ -375,11 +394,12 @@ class ViewState:
         done = sum(1 for a in self._plan if a["status"] == "done")
         return {
             "count": self._plan_count,
-            "actions": [dict(a, text=action_text(a["name"], a["args"])) for a in self._plan],
-            "current": dict(cur, text=action_text(cur["name"], cur["args"])) if cur else None,
+            "actions": [dict(a) for a in self._plan],
+            "current": dict(cur) if cur else None,
             "done": done,
             "route": self._route(),
             "route_before": self._route_before,
+            "route_optimiser": self._route_report,
         }
 
     def _figures(self) -> Dict[str, Any]:

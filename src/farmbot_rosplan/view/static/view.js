@@ -16,6 +16,13 @@ function el(tag, attrs, parent, text) {
 }
 
 function clear(node) { while (node.firstChild) node.removeChild(node.firstChild); }
+// Touch the DOM only when a value changes: the browser then re-renders only what moved,
+// which keeps a watching browser cheap on the machine that runs the garden.
+function set(node, name, value) {
+  const v = String(value);
+  if (node.getAttribute(name) !== v) node.setAttribute(name, v);
+}
+function text(node, value) { if (node.textContent !== value) node.textContent = value; }
 const fmt = (v, d) => (typeof v === "number" && isFinite(v) ? v.toFixed(d === undefined ? 1 : d) : "–");
 
 // ------------------------------------------------------------------ moisture colours
@@ -109,6 +116,9 @@ function drawBedStatic(garden, threshold) {
 }
 
 function drawWeeds(group, weeds) {
+  const key = JSON.stringify(weeds || []);
+  if (group.dataset.key === key) return;
+  group.dataset.key = key;
   clear(group);
   for (const w of weeds || []) {
     el("circle", { class: "weed-mark", cx: w.x, cy: w.y, r: 28, "data-weed": w.name }, group);
@@ -125,40 +135,40 @@ function renderBed(state) {
     if (p.position === null) { drawWeeds(bed.strayWeeds, p.weeds); weedCount += (p.weeds || []).length; continue; }
     const parts = bed.positions[p.position];
     if (!parts) continue;
-    parts.disc.setAttribute("fill", moistureColour(p.moisture, threshold));
-    parts.leaf.setAttribute("visibility", p.sown ? "visible" : "hidden");
-    parts.empty.setAttribute("visibility", p.sown ? "hidden" : "visible");
+    set(parts.disc, "fill", moistureColour(p.moisture, threshold));
+    set(parts.leaf, "visibility", p.sown ? "visible" : "hidden");
+    set(parts.empty, "visibility", p.sown ? "hidden" : "visible");
     const dry = typeof p.moisture === "number" ? p.moisture < threshold : p.needs_water === true;
-    parts.ring.setAttribute("visibility", p.sown && dry ? "visible" : "hidden");
-    parts.m.textContent = typeof p.moisture === "number" ? `${fmt(p.moisture, 0)}%` : "";
+    set(parts.ring, "visibility", p.sown && dry ? "visible" : "hidden");
+    text(parts.m, typeof p.moisture === "number" ? `${fmt(p.moisture, 0)}%` : "");
     const g = parts.disc.parentNode;
-    g.setAttribute("class", "position" + (p.sown ? " sown" : ""));
-    g.setAttribute("data-plant", p.plant || "");
-    g.setAttribute("data-moisture", typeof p.moisture === "number" ? p.moisture : "");
+    set(g, "class", "position" + (p.sown ? " sown" : ""));
+    set(g, "data-plant", p.plant || "");
+    set(g, "data-moisture", typeof p.moisture === "number" ? p.moisture : "");
     drawWeeds(parts.weeds, p.weeds);
     weedCount += (p.weeds || []).length;
   }
   bed.weedCount = weedCount;
   // Tools in their slots, from the KB.
   const inSlots = (state.kb && state.kb.tools_in_slots) || {};
-  for (const [tool, g] of Object.entries(bed.slots)) g.setAttribute("class", "slot" + (inSlots[tool] ? " full" : ""));
+  for (const [tool, g] of Object.entries(bed.slots)) set(g, "class", "slot" + (inSlots[tool] ? " full" : ""));
   // The plan's route (and the one before the optimiser, when it ran).
   const pts = (route) => (route || []).map((p) => `${p.x},${p.y}`).join(" ");
-  bed.route.setAttribute("points", pts(state.plan && state.plan.route));
-  bed.routeBefore.setAttribute("points", pts(state.plan && state.plan.route_before));
+  set(bed.route, "points", pts(state.plan && state.plan.route));
+  set(bed.routeBefore, "points", pts(state.plan && state.plan.route_before));
   // The gantry, where the device last said it is.
   const d = state.device || {};
   if (typeof d.x === "number" && typeof d.y === "number") {
-    bed.gantry.setAttribute("visibility", "visible");
-    bed.gantry.setAttribute("data-x", d.x);
-    bed.gantry.setAttribute("data-y", d.y);
-    bed.beam.setAttribute("x1", d.x); bed.beam.setAttribute("x2", d.x);
-    bed.head.setAttribute("cx", d.x); bed.head.setAttribute("cy", d.y);
+    set(bed.gantry, "visibility", "visible");
+    set(bed.gantry, "data-x", d.x);
+    set(bed.gantry, "data-y", d.y);
+    set(bed.beam, "x1", d.x); set(bed.beam, "x2", d.x);
+    set(bed.head, "cx", d.x); set(bed.head, "cy", d.y);
     const tool = d.tool || (state.kb && state.kb.tool_display) || "no tool";
     for (const t of [bed.toolHalo, bed.toolText]) {
-      t.setAttribute("x", d.x + 70); t.setAttribute("y", d.y - 60); t.textContent = tool;
+      set(t, "x", d.x + 70); set(t, "y", d.y - 60); text(t, tool);
     }
-    $("gantry-text").textContent = `x ${fmt(d.x, 0)} y ${fmt(d.y, 0)} z ${fmt(d.z, 0)} mm, ${tool}`;
+    text($("gantry-text"), `x ${fmt(d.x, 0)} y ${fmt(d.y, 0)} z ${fmt(d.z, 0)} mm, ${tool}`);
   }
 }
 
@@ -225,22 +235,22 @@ function renderProgram(state) {
   const program = p.program || { states: [], transitions: [] };
   const key = JSON.stringify(program);
   if (key !== programKey) { drawProgram(program); programKey = key; }
-  for (const [s, g] of Object.entries(graph.states || {})) g.setAttribute("class", "state" + (s === p.state ? " current" : ""));
+  for (const [s, g] of Object.entries(graph.states || {})) set(g, "class", "state" + (s === p.state ? " current" : ""));
   const current = p.current && p.running ? p.current.name : null;
   const history = p.history || {};
   for (const [name, e] of Object.entries(graph.edges || {})) {
     const on = name === current;
-    e.g.setAttribute("class", "edge" + (on ? " current" : ""));
-    e.path.setAttribute("marker-end", on ? "url(#arrow-current)" : "url(#arrow)");
-    e.label.textContent = `${name} ×${history[name] || 0}`;
+    set(e.g, "class", "edge" + (on ? " current" : ""));
+    set(e.path, "marker-end", on ? "url(#arrow-current)" : "url(#arrow)");
+    text(e.label, `${name} ×${history[name] || 0}`);
   }
-  $("program-state").textContent = p.state || "–";
-  $("current-transition").textContent = p.current ? `${p.current.name} (${p.current.start} → ${p.current.end})` : "–";
+  text($("program-state"), p.state || "–");
+  text($("current-transition"), p.current ? `${p.current.name} (${p.current.start} → ${p.current.end})` : "–");
   const list = $("goal-list");
   const goals = (p.current && p.current.goals) || [];
-  const text = goals.join("\n");
-  if (list.dataset.text !== text) {
-    list.dataset.text = text;
+  const goalsKey = goals.join("\n");
+  if (list.dataset.text !== goalsKey) {
+    list.dataset.text = goalsKey;
     clear(list);
     for (const g of goals) { const li = document.createElement("li"); li.textContent = g; list.appendChild(li); }
   }
@@ -274,9 +284,13 @@ function renderPlan(state) {
     const top = currentLi.offsetTop - list.offsetTop;
     if (top < list.scrollTop || top > list.scrollTop + list.clientHeight - 20) list.scrollTop = Math.max(0, top - 60);
   }
-  $("current-action").textContent = plan.current ? plan.current.text : "–";
+  text($("current-action"), plan.current ? plan.current.text : "–");
   $("plan-caption").textContent = plan.actions.length
     ? `${plan.done} of ${plan.actions.length} done${plan.route_before ? ", route before the optimiser dashed" : ""}` : "";
+  const r = plan.route_optimiser;
+  $("route-caption").textContent = r
+    ? (r.changed ? `route optimiser: move cost ${fmt(r.cost_before, 0)} → ${fmt(r.cost_after, 0)}`
+      : `route optimiser: the planner's route kept (move cost ${fmt(r.cost_after, 0)})`) : "";
 }
 
 // ------------------------------------------------------------------ the figures
