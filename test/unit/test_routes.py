@@ -375,3 +375,18 @@ def test_bookkeeping_after_a_move_rides_with_the_stop_before(cost_domain):
     report = RouteOptimizer().optimise(cost_domain, problem, plan, distances_of(problem))
     assert report.changed and f"(move {p1} {p2})" not in report.plan.to_text()
     assert replay(cost_domain, problem, report.plan) == ""
+
+
+def test_a_failing_solver_library_leaves_the_plan_as_it_was(cost_domain, monkeypatch):
+    from farmbot_rosplan.routes import tsp
+
+    def broken(matrix, time_limit):
+        raise ValueError("All distances must be between 0 and 65535")
+
+    monkeypatch.setitem(tsp._TOUR_SOLVERS, "fast-tsp", broken)
+    monkeypatch.setitem(tsp._TOUR_SOLVERS, "elkai", broken)
+    garden = load_garden("small")
+    problem = _watering(garden, cost_domain)
+    plan = _water_plan(garden, _shuffled(garden.position_names))
+    report = RouteOptimizer().optimise(cost_domain, problem, plan, distances_of(problem))
+    assert not report.changed and report.plan == plan and "solver elkai failed: ValueError" in report.message

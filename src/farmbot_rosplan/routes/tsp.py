@@ -216,7 +216,12 @@ def solve_path(matrix: Matrix, end: Optional[int] = None, solver: str = DEFAULT_
             if cap is not None and max(max(row) for row in tour_matrix) > cap:
                 raise RouteError(f"solver {solver}: weights up to {max(max(row) for row in tour_matrix)} "
                                  f"exceed its largest, {cap}")
-            tour = _TOUR_SOLVERS[solver](tour_matrix, time_limit)
+            try:
+                tour = _TOUR_SOLVERS[solver](tour_matrix, time_limit)
+            except RouteError:
+                raise
+            except Exception as err:  # a solver library's own failure: the plan must not be lost to it
+                raise RouteError(f"solver {solver} failed: {type(err).__name__}: {err}") from err
             order = _path_from_tour(tour, n, end)
     if sorted(order) != list(range(n)):
         raise RouteError(f"solver {solver}: the path {order} does not visit each of the {n} nodes once")
