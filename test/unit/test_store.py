@@ -265,3 +265,34 @@ def test_prepare_world_makes_or_checks_the_store_before_any_node(tmp_path, capsy
     assert prepare_world(["--what", "store", "--db=", "--garden", "small", "--app-json", str(app)]) == 0
     assert prepare_world(["--what", "store", "--db=", "--resume", "true", "--app-json", str(app)]) == 1
     assert "resume:=true needs a store" in capsys.readouterr().err
+
+
+def test_a_port_that_fails_at_shutdown_leaves_the_transition_pending_and_a_report(tmp_path):
+    program = load_program(FARM)
+
+    class Gone(World):
+        def __init__(self):
+            super().__init__(facts=[empty()])
+            self.controller, self.plans = None, 0
+
+        def plan(self, planner, time_limit):
+            self.plans += 1
+            if self.plans == 3:
+                self.controller.request_stop()
+                raise RuntimeError("node shutdown interrupted service call")
+            return super().plan(planner, time_limit)
+
+    world = Gone()
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        ctl = AppController(program, world, world, world, ControllerConfig(transitions=0),
+                            progress=StoreProgress(store))
+        world.controller = ctl
+        report = ctl.run()
+        stored = load_progress(store)
+    assert report.sequence == ("d0", "d1") and report.stop_reason == "stop requested" and report.completed
+    assert (stored.pending, stored.phase, len(stored.records)) == ("d2", "planning", 2)
+    # not stopping: the same failure ends the run with the reason, not a traceback
+    world = Gone()
+    world.controller = type("C", (), {"request_stop": lambda self: None})()
+    report = AppController(program, world, world, world, ControllerConfig(transitions=0)).run()
+    assert not report.completed and "d2 (p2 -> p1): RuntimeError: node shutdown" in report.stop_reason

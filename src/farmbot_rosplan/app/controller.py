@@ -283,10 +283,19 @@ class AppController:
                 except ApplicabilityFailure as err:
                     stop_reason = str(err)
                     break
+                except Exception as err:     # a port gone (a service at shutdown): stop and say why
+                    stop_reason = "" if self._stop_requested else f"choosing a transition failed: {_said(err)}"
+                    break
                 self.history[transition.name] += 1
             self._pending = transition.name
             self._save_phase("planning")
-            record = self._realize(transition, len(records))
+            try:
+                record = self._realize(transition, len(records))
+            except Exception as err:         # as above; the transition stays pending for a resume
+                if not self._stop_requested:
+                    log.exception("%s: a port failed", transition.name)
+                    stop_reason = f"transition {transition.name} ({transition.start} -> {transition.end}): {_said(err)}"
+                break
             if not record.succeeded and self._stop_requested:
                 # interrupted, not failed: it stays pending in the store, and a resume replans it
                 log.warning("%s interrupted by the stop request: %s", transition.name, record.reason)
@@ -436,6 +445,10 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None)
+
+
+def _said(err: Exception) -> str:
+    return f"{type(err).__name__}: {err}"
 
 
 def _info_int(info, key: str) -> int:

@@ -214,7 +214,7 @@ class RosPlanning:
             self._parse()
             plan = self._wait(lambda: self._plan_msg, 10.0)
             marks.append(time.monotonic())
-        except rospy.ServiceException as err:
+        except (rospy.ServiceException, rospy.ROSInterruptException) as err:  # the latter: a call cut by shutdown
             if self._stopping():
                 return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
