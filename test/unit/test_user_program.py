@@ -94,3 +94,28 @@ def test_goals_that_already_hold_succeed_without_a_planner_call():
         (True, NO_PLANNER, 0.0, 0.0, 0)
     # only 'back' planned and dispatched; the second 'go' found its goal still holding
     assert world.calls == [("plan", "lama"), ("dispatch",)]
+
+
+def test_a_garden_file_with_its_own_position_names_and_an_app_naming_them(tmp_path, capsys):
+    garden = json.loads((paths.GARDENS_DIR / "small.json").read_text())
+    names = ["rose", "mint", "basil-3", "bed_a"] + [f"row2-{i}" for i in range(11)]
+    for pos, name in zip(garden["positions"], names):
+        pos["name"] = name
+    garden["name"] = "mine"
+    gfile = tmp_path / "mine.json"
+    gfile.write_text(json.dumps(garden))
+    app = {"States": ["s", "t"], "Transitions": [
+        {"name": "visit-mint", "StartState": "s", "EndState": "t",
+         "AchievementGoals": [{"predicate": "farmbot-at", "parameters": {"x": "mint"}}]},
+        {"name": "look", "StartState": "t", "EndState": "s",
+         "AchievementGoals": [{"foreach": "plant", "predicate": "checked-weed-exist",
+                               "parameters": {"x": "{position}"}}]}]}
+    afile, out = tmp_path / "app.json", tmp_path / "out.json"
+    afile.write_text(json.dumps(app))
+    assert prepare_world(["--what", "app", "--garden", str(gfile), f"--app={afile}", "-o", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert [g["parameters"]["x"] for g in data["Transitions"][1]["AchievementGoals"]] == names
+    app["Transitions"][0]["AchievementGoals"][0]["parameters"]["x"] = "position2"    # not in this garden
+    afile.write_text(json.dumps(app))
+    assert prepare_world(["--what", "app", "--garden", str(gfile), f"--app={afile}", "-o", str(out)]) == 1
+    assert "$.Transitions[0].AchievementGoals[0].parameters.x: unknown object 'position2'" in capsys.readouterr().err
