@@ -130,9 +130,9 @@ def test_make_results_reports_each_planner_against_the_optimum(tmp_path):
                          "--out", str(out)]) == 0
     text = out.read_text()
     assert "## Optimal routes (issue 10)" in text
-    assert "- LAMA-first: worst 3.772x the optimum (garden 50); within 1% in 0 of 1 runs" in text
-    assert "- LAMA-first + route: worst 1.000x the optimum (garden 50); within 1% in all 1 runs" in text
-    assert "| LAMA-first + route | cost | garden | 50 | 1 | 20186 | 20186 | 1.000 | 1.000 | 1/1 | 0.280 |" in text
+    assert "- LAMA-first (5 s limit): worst 3.772x the optimum (garden 50); within 1% in 0 of 1 runs" in text
+    assert "- LAMA-first + route (5 s limit): worst 1.000x the optimum (garden 50); within 1% in all 1 runs" in text
+    assert "| LAMA-first + route | cost | 5 | garden | 50 | 1 | 20186 | 20186 | 1.000 | 1.000 | 1/1 | 0.280 | 0.280 |" in text
     assert (out.parent / "results" / "fig26_cost_ratio_garden.png").exists()
     assert results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "nowhere"),
                          "--out", str(out)]) == 2

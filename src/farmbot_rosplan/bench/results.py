@@ -134,32 +134,33 @@ def routes_section(runs: Sequence[RunRow]) -> List[str]:
     unsolved: Dict[tuple, int] = defaultdict(int)
     for run in runs:
         if run.cost_ratio is None:
-            unsolved[(run.planner, run.domain)] += 1
+            unsolved[(run.planner, run.domain, run.time_limit)] += 1
     groups: Dict[tuple, List[RunRow]] = defaultdict(list)
     for run in rated:
-        groups[(run.planner, run.domain, run.layout, run.size)].append(run)
-    headers = ["planner", "domain", "layout", "size", "runs", "optimal cost", "cost last", "ratio (mean)",
-               "ratio (worst)", f"within {ROUTE_TOLERANCE:.0%}", "optimiser s (worst)"]
+        groups[(run.planner, run.domain, run.layout, run.size, run.time_limit)].append(run)
+    headers = ["planner", "domain", "limit s", "layout", "size", "runs", "optimal cost", "cost last", "ratio (mean)",
+               "ratio (worst)", f"within {ROUTE_TOLERANCE:.0%}", "optimiser s (median)", "optimiser s (worst)"]
     rows = []
-    for key in sorted(groups, key=lambda k: (k[2], k[3], _order(k[:2]))):
+    for key in sorted(groups, key=lambda k: (k[2], k[3], _order(k[:2]), k[4])):
         g = groups[key]
         ratios = [r.cost_ratio for r in g]
         exact = all(r.optimal_exact for r in g)
         route_times = [r.route_time for r in g if r.route_time is not None]
-        rows.append([plots.label(key[:2]), key[1], key[2], str(key[3]), str(len(g)),
+        rows.append([plots.label(key[:2]), key[1], f"{key[4]:g}", key[2], str(key[3]), str(len(g)),
                      fmt(g[0].optimal_cost, 0) + ("" if exact else " (bound)"), mean_std([r.cost_last for r in g], 0),
                      f"{statistics.fmean(ratios):.3f}", f"{max(ratios):.3f}",
                      f"{sum(x <= 1 + ROUTE_TOLERANCE for x in ratios)}/{len(ratios)}",
+                     f"{statistics.median(route_times):.3f}" if route_times else "-",
                      f"{max(route_times):.3f}" if route_times else "-"])
     by_planner: Dict[tuple, List[RunRow]] = defaultdict(list)
     for run in rated:
-        by_planner[(run.planner, run.domain)].append(run)
+        by_planner[(run.planner, run.domain, run.time_limit)].append(run)
     verdicts = []
-    for series in sorted(by_planner, key=_order):
+    for series in sorted(by_planner, key=lambda k: (_order(k[:2]), k[2])):
         g = by_planner[series]
         worst = max(g, key=lambda r: r.cost_ratio)
         ok = all(r.cost_ratio <= 1 + ROUTE_TOLERANCE for r in g)
-        verdicts.append(f"- {plots.label(series)}: worst {worst.cost_ratio:.3f}x the optimum "
+        verdicts.append(f"- {plots.label(series[:2])} ({series[2]:g} s limit): worst {worst.cost_ratio:.3f}x the optimum "
                         f"({worst.layout} {worst.size}); "
                         + (f"within {ROUTE_TOLERANCE:.0%} in all {len(g)} runs" if ok else
                            f"within {ROUTE_TOLERANCE:.0%} in {sum(r.cost_ratio <= 1 + ROUTE_TOLERANCE for r in g)} "
@@ -633,9 +634,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--simulation", type=Path, action="append",
                         help="the simulation benchmark's runs.csv; skipped if missing (default "
                              f"{PACKAGE_ROOT / 'bench-out' / 'simulation' / 'runs.csv'}); repeat it to merge")
-    parser.add_argument("--routes", type=Path,
+    parser.add_argument("--routes", type=Path, action="append",
                         help="directory of a bench_planners run with NAME+route planners (issue 10): its runs "
-                             "give the optimal-routes section and Fig. 26 (default: none)")
+                             "give the optimal-routes section and Fig. 26 (default: none); may repeat")
     parser.add_argument("--out", type=Path, default=PACKAGE_ROOT / "docs" / "results.md",
                         help="the document to write; figures go to a directory of its stem (default %(default)s)")
     args = parser.parse_args(argv)
@@ -666,19 +667,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 writer.writeheader()
                 writer.writerows(simulation)
         route_runs = []
-        if args.routes is not None:
-            if not (args.routes / RUNS_CSV).exists():
-                raise BenchmarkError("no runs.csv here (run bench_planners with NAME+route planners)",
-                                     str(args.routes))
-            route_runs = read_runs(args.routes / RUNS_CSV)
+        for routes in args.routes or ():
+            if not (routes / RUNS_CSV).exists():
+                raise BenchmarkError("no runs.csv here (run bench_planners with NAME+route planners)", str(routes))
+            route_runs += read_runs(routes / RUNS_CSV)
         if not runs and simulation is None and not route_runs:
             raise BenchmarkError(f"no results to report: neither {runs_path} nor a simulation runs.csv exists")
         sources = [str(b) for b in (args.bench or benches)] + [str(p) for p in sim_paths]
         figures = sorted(sim_paths[0].parent.glob("fig3[56]*.png")) if sim_paths else []
         copies = {RUNS_CSV: runs_path, PLANS_CSV: plans_path, "simulation-runs.csv": sim_copy}
-        if route_runs:
-            copies["routes-runs.csv"] = args.routes / RUNS_CSV
-            sources.append(str(args.routes))
+        for routes in args.routes or ():
+            copies[f"routes-{routes.name}.csv"] = routes / RUNS_CSV
+            sources.append(str(routes))
         out, report = write_document(runs, plan_rows, args.out, sources=sources, simulation=simulation,
                                      simulation_figures=figures, copy_files=copies, route_runs=route_runs)
     except FarmbotRosplanError as err:
