@@ -61,6 +61,34 @@ def test_device_status_moves_the_gantry_and_bad_status_is_skipped(garden):
     assert v.snapshot()["device"]["x"] == 100      # the last good position stays
 
 
+def test_status_payloads_are_parsed_only_when_needed(garden):
+    now = [100.0]
+    v = ViewState(garden, clock=lambda: now[0])
+    v.on_status_payload(json.dumps(status(5, 6)).encode())
+    v.on_status_payload(json.dumps(status(7, 8)).encode())     # replaces the first, unparsed
+    assert v._raw_status is not None and v._device["x"] is None
+    now[0] = 103.0
+    d = v.snapshot()["device"]
+    assert (d["x"], d["y"], d["updated"]) == (7, 8, 100.0)       # when it arrived, not when parsed
+    for bad in (b"{not json", b"[1, 2]", b'{"location_data": 3}'):
+        v.on_status_payload(bad)
+        v.snapshot()
+    assert v.errors == 3 and v.snapshot()["device"]["x"] == 7
+    # an action that reads the device parses the last status as it ends, watched or not
+    v.on_plan([(1, "check_need_water", ["position2", "plant2"])])
+    v.on_dispatch(1, "check_need_water", ["position2", "plant2"])
+    v.on_status_payload(json.dumps(status(2000, 300, soil=716.1)).encode())
+    v.on_feedback(1, SUCCEEDED)
+    assert v._moisture["position2"]["value"] == pytest.approx(70.0, abs=0.01)
+
+
+def test_watched_only_after_someone_looks(garden):
+    v = ViewState(garden)
+    assert not v.watched()
+    v.mark_watched()
+    assert v.watched() and not v.watched(within=-1.0)
+
+
 def test_plan_dispatch_feedback_mark_current_done_and_failed(garden):
     v = ViewState(garden)
     v.on_plan([(0, "move", ["home", "seederpos"]), (1, "pick_up_tool", ["seederpos", "seeder"]),
@@ -243,7 +271,9 @@ def test_page_static_files_and_state_endpoint(served):
     for name in ("view.js", "view.css"):
         assert get(url + "static/" + name)[0] == 200
     state.on_status(status(10, 20))
+    assert not state.watched()
     code, ctype, body = get(url + "api/state")
+    assert state.watched()                              # a request is a look: the node reads the KB
     data = json.loads(body)
     assert "application/json" in ctype and data["version"] == state.version
     assert data["device"]["x"] == 10 and len(data["garden"]["positions"]) == 15

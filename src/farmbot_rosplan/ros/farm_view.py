@@ -14,6 +14,7 @@ Parameters (read once, ``~``):
   broker_port_param, mqtt_username: the device's broker, as farmbot_action_interface reads them
                             (sim false: a real FarmBot account, credentials from the environment)
   moisture_threshold (float, 50)  % below which a plant needs water (drawn on the colour scale)
+  weed_match_radius (float, 150)  mm: detected weeds this near a plant are its weeds (as the action interface)
   kb_poll_interval (float, 1.0)   s between KB reads, and only after an action has finished (a read
                                   costs the KB a few ms that an action may wait for)
   knowledge_base (str, rosplan_knowledge_base); app_state_topic (str, /app_controller/state)
@@ -89,6 +90,10 @@ class DeviceWatch:
         self.state.on_device_connection(False)
 
     def _on_message(self, _client, _userdata, msg):
+        if msg.topic.endswith("/status"):
+            # kept as it came and parsed only when needed (see ViewState.on_status_payload)
+            self.state.on_status_payload(bytes(msg.payload))
+            return
         try:
             data = json.loads(msg.payload)
         except ValueError:
@@ -96,17 +101,14 @@ class DeviceWatch:
         if not isinstance(data, dict):
             return
         try:
-            if msg.topic.endswith("/status"):
-                self.state.on_status(data)
-            else:
-                self.state.on_log(data)
+            self.state.on_log(data)
         except Exception as err:  # a bad message must not stop paho's thread
             rospy.logwarn_throttle(10.0, f"farm_view: skipped a device message: {err}")
 
 
 class KnowledgePoll:
-    """Reads the KB's facts on its own thread, at most every ``interval`` s and only after an
-    action has finished (the facts change by actions' effects and sensing): the KB is never
+    """Reads the KB's facts on its own thread while someone watches, at most every ``interval`` s
+    and only after an action has finished (the facts change by actions' effects and sensing): the KB is never
     asked while nothing changes, nor when a transition begins and the APP generates its
     problem from the KB (that time counts as the APP's other time); a slow KB only delays
     the view."""
@@ -129,6 +131,10 @@ class KnowledgePoll:
         proxy = None
         while not rospy.is_shutdown():
             if not self._dirty.wait(1.0):
+                continue
+            if not self.state.watched():
+                # Nobody looks: the KB is not asked at all; the first look reads it at once.
+                time.sleep(0.2)
                 continue
             self._dirty.clear()
             try:

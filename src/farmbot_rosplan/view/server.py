@@ -66,6 +66,7 @@ class _Hub:
     def push(self, force: bool = False) -> None:
         if not self.clients:
             return
+        self.state.mark_watched()
         before = self._version
         text = self.text()
         if self._version == before and not force:
@@ -146,6 +147,7 @@ class StateHandler(tornado.web.RequestHandler):
     def get(self):
         self.set_header("Content-Type", "application/json")
         self.set_header("Cache-Control", "no-store")
+        self.hub.state.mark_watched()
         text = self.hub.text()
         version = self.get_query_argument("version", None)
         if version is not None:

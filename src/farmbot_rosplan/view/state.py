@@ -12,6 +12,7 @@ Bad input (a malformed status, an unknown position) is skipped and counted in
 """
 from __future__ import annotations
 
+import json
 import math
 import threading
 import time
@@ -84,6 +85,8 @@ class ViewState:
         self._device: Dict[str, Any] = {"connected": False, "x": None, "y": None, "z": None, "tool": None,
                                         "busy": None, "locked": None, "clock": None, "updated": None}
         self._soil_raw: Optional[float] = None
+        self._raw_status: Optional[Tuple[bytes, float]] = None
+        self._watched_at: Optional[float] = None
         self._last_detected: Optional[list] = None
         # KB
         self._facts: Dict[str, List[Tuple[str, ...]]] = {}
@@ -128,6 +131,35 @@ class ViewState:
     # ----------------------------------------------------------------- device
     def on_status(self, status: Mapping[str, Any]) -> None:
         """A FarmBot status tree (``bot/<device>/status``): the gantry, the soil pin, the sim's tool."""
+        with self._lock:
+            self._apply_status(status)
+
+    def on_status_payload(self, payload: bytes) -> None:
+        """A status as it came (JSON bytes), kept to be parsed only when it is needed: for a
+        snapshot, or when an action that reads the device ends. A device sends several a second,
+        each with the whole simulated garden; parsing them all would cost CPU the run shares."""
+        with self._lock:
+            self._raw_status = (payload, self._clock())
+            self._changed()
+
+    def _refresh(self) -> None:
+        """Apply the status kept by on_status_payload, if any (lock held)."""
+        kept, self._raw_status = self._raw_status, None
+        if kept is None:
+            return
+        raw, at = kept
+        try:
+            status = json.loads(raw)
+        except ValueError as err:
+            self._bad(f"device status: not JSON: {err}")
+            return
+        if not isinstance(status, Mapping):
+            self._bad(f"device status: not an object: {type(status).__name__}")
+            return
+        self._apply_status(status, at)
+
+    def _apply_status(self, status: Mapping[str, Any], at: Optional[float] = None) -> None:
+        """(lock held) ``at``: when the status arrived (default now)."""
         try:
             pos = status["location_data"]["position"]
             x, y, z = (None if pos.get(a) is None else float(pos[a]) for a in ("x", "y", "z"))
@@ -136,33 +168,31 @@ class ViewState:
             soil = (pins.get(str(SOIL_PIN)) or {}).get("value")
             sim = status.get("sim") or {}
         except (KeyError, TypeError, ValueError, AttributeError) as err:
-            with self._lock:
-                self._bad(f"device status: {type(err).__name__}: {err}")
+            self._bad(f"device status: {type(err).__name__}: {err}")
             return
-        with self._lock:
-            d = self._device
-            d.update(connected=True, x=x, y=y, z=z, busy=info.get("busy"), locked=info.get("locked"),
-                     updated=self._clock())
-            if isinstance(sim, Mapping):
-                d["clock"] = sim.get("clock")
-                if "mounted_tool" in sim:
-                    d["tool"] = sim.get("mounted_tool")
-            detected = sim.get("detected_weeds") if isinstance(sim, Mapping) else None
-            if isinstance(detected, list) and x is not None and y is not None:
-                # The simulator's last detection, less the weeds pulled since: a change (or a
-                # detect_weed running now) is news for the plant under the camera.
-                cur = self._current_action()
-                if detected != self._last_detected or (cur is not None and cur["name"] == "detect_weed"):
-                    self._last_detected = detected
-                    self._detection(detected, (x, y))
-            if isinstance(soil, (int, float)) and not isinstance(soil, bool):
-                self._soil_raw = float(soil)
-                # A status sent while check_need_water runs carries that reading (FarmBot
-                # updates pins.59 on read_pin); the feedback path below covers the other order.
-                cur = self._current_action()
-                if cur is not None and cur["name"] == "check_need_water":
-                    self._record_moisture(cur["args"])
-            self._changed()
+        d = self._device
+        d.update(connected=True, x=x, y=y, z=z, busy=info.get("busy"), locked=info.get("locked"),
+                 updated=self._clock() if at is None else at)
+        if isinstance(sim, Mapping):
+            d["clock"] = sim.get("clock")
+            if "mounted_tool" in sim:
+                d["tool"] = sim.get("mounted_tool")
+        detected = sim.get("detected_weeds") if isinstance(sim, Mapping) else None
+        if isinstance(detected, list) and x is not None and y is not None:
+            # The simulator's last detection, less the weeds pulled since: a change (or a
+            # detect_weed running now) is news for the plant under the camera.
+            cur = self._current_action()
+            if detected != self._last_detected or (cur is not None and cur["name"] == "detect_weed"):
+                self._last_detected = detected
+                self._detection(detected, (x, y))
+        if isinstance(soil, (int, float)) and not isinstance(soil, bool):
+            self._soil_raw = float(soil)
+            # A status sent while check_need_water runs carries that reading (FarmBot
+            # updates pins.59 on read_pin); the feedback path below covers the other order.
+            cur = self._current_action()
+            if cur is not None and cur["name"] == "check_need_water":
+                self._record_moisture(cur["args"])
+        self._changed()
 
     def on_log(self, entry: Mapping[str, Any]) -> None:
         """A device log entry (``bot/<device>/logs``): plant-detection's carries the weed points."""
@@ -291,6 +321,8 @@ class ViewState:
             if k is None:
                 return
             a = self._plan[k]
+            if a["name"] in ("check_need_water", "detect_weed"):
+                self._refresh()   # the device's last status carries what the action read
             a["status"] = "done" if status == SUCCEEDED else "failed"
             if status == SUCCEEDED and a["name"] == "check_need_water":
                 self._record_moisture(a["args"])
@@ -324,8 +356,17 @@ class ViewState:
         return self._route_points(names)
 
     # ----------------------------------------------------------------- snapshot
+    def mark_watched(self) -> None:
+        """Someone looks (a browser connected, a state request): the server says so."""
+        self._watched_at = time.monotonic()
+
+    def watched(self, within: float = 10.0) -> bool:
+        at = self._watched_at
+        return at is not None and time.monotonic() - at <= within
+
     def snapshot(self) -> Dict[str, Any]:
         with self._lock:
+            self._refresh()
             facts = self._facts
             return {
                 "version": self.version,
