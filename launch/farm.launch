@@ -65,6 +65,11 @@
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
   <arg name="app_path" value="$(arg work_dir)/app.json" />
 
+  <!-- rospy asks the master for this parameter at every log line while it is unset (its cache keeps
+       only values that exist): one XML-RPC round trip and one master.log line per message, 8 KB of
+       master.log per transition. Set, it is read once per node. -->
+  <param name="/rosout_disable_topics_generation" value="false" />
+
   <!-- Written while the launch file is read, before any node starts: the APP's initial world
        (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
   <param name="/farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
