@@ -296,3 +296,31 @@ def test_a_port_that_fails_at_shutdown_leaves_the_transition_pending_and_a_repor
     world.controller = type("C", (), {"request_stop": lambda self: None})()
     report = AppController(program, world, world, world, ControllerConfig(transitions=0)).run()
     assert not report.completed and "d2 (p2 -> p1): RuntimeError: node shutdown" in report.stop_reason
+
+
+def test_the_kb_saver_rewrites_only_the_functions_that_changed(tmp_path):
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.garden.generator import initial_world_problem
+    from farmbot_rosplan.kb import KnowledgeBase
+    from farmbot_rosplan.kb.items import function
+    from farmbot_rosplan.paths import domain_path
+    from farmbot_rosplan.pddl.reader import load_domain
+    from farmbot_rosplan.store.parts import KbSaver
+    domain = load_domain(domain_path("cost"))
+    world = initial_world_problem(load_garden("small"), domain)
+    kb = KnowledgeBase(domain)
+    kb.load_problem(world)
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        written = []
+        put_many = store.put_many
+        store.put_many = lambda parts: (written.append(sorted(parts)), put_many(parts))
+        saver = KbSaver(store)
+        saver.save(kb)
+        kb.update(UpdateKind.ADD_KNOWLEDGE, function("total-cost", value=42.0))
+        saver.save(kb)
+        assert written == [["kb", "kb/functions/move-distance", "kb/functions/total-cost"],
+                           ["kb", "kb/functions/total-cost"]]
+        again = KnowledgeBase(domain)
+        again.load_problem(world)
+        assert restore_kb(store, again) and again.to_problem() == kb.to_problem()
+        assert again.function_value("total-cost") == 42.0

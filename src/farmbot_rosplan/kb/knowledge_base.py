@@ -125,6 +125,24 @@ class KnowledgeBase:
                  problem.name, len(state.instances), sum(len(a) for a in state.facts.values()),
                  sum(len(a) for a in state.functions.values()), len(state.goals))
 
+    def state_json(self, functions: bool = True) -> dict:
+        """The state as plain JSON values, in store.codec's problem form (for the farm store,
+        after every update: no Problem is built, which takes 40 ms on the 50-position garden).
+        ``functions=False`` leaves the function values out (see ``function_tables``)."""
+        st = self._state
+        out = {"name": "stored", "domain": self.domain.name,
+                "objects": [[n, t] for n, t in st.instances.items()],
+                "init": [[p, *args] for p, table in st.facts.items() for args, neg in table.items() if not neg],
+                "goal": [[p, list(args), neg] for (p, args), neg in st.goals.items()],
+                "metric": [st.metric[0], st.metric[1].name, list(st.metric[1].args)] if st.metric else None}
+        if functions:
+            out["functions"] = [[f, list(args), v] for f, table in st.functions.items() for args, v in table.items()]
+        return out
+
+    def function_tables(self) -> Dict[str, Dict[Tuple[str, ...], float]]:
+        """A copy of each function's values (args -> value): cheap to copy and to compare."""
+        return {f: dict(table) for f, table in self._state.functions.items()}
+
     def restore(self, problem: Problem) -> None:
         """Replace the state by a stored one (``problem``), keeping the loaded problem for
         ``reset``. KnowledgeError (KB unchanged) when it does not fit the domain."""

@@ -65,7 +65,7 @@ class KnowledgeBaseNode:
 
     def __init__(self, kb: KnowledgeBase, store=None):
         self.kb = kb
-        self.store = store          # a store.FarmStore: the state is saved after every change
+        self.store = store          # a store.parts.KbSaver: the state is saved after every change
         self.lock = threading.Lock()
         self._services = []
         self.status_pub = None
@@ -99,12 +99,11 @@ class KnowledgeBaseNode:
 
     def _changed(self, request) -> None:
         if self.store is not None:
-            from farmbot_rosplan.store.parts import save_kb
             try:
                 with self.lock:     # one snapshot and one write at a time, in the order of the changes
-                    save_kb(self.store, self.kb)
+                    self.store.save(self.kb)
             except Exception as err:  # the KB goes on serving; the store says why it is behind
-                rospy.logerr("KB: cannot save the state to %s: %s", self.store.path, err)
+                rospy.logerr("KB: cannot save the state to %s: %s", self.store.store.path, err)
         self.status_pub.publish(StatusUpdate(last_update_client=caller_of(request),
                                              last_update_time=rospy.Time.now()))
 
@@ -258,12 +257,13 @@ def main(argv=None) -> None:
     store = None
     if config.state_db:
         from farmbot_rosplan.store import FarmStore, identity_of
-        from farmbot_rosplan.store.parts import restore_kb, save_kb
+        from farmbot_rosplan.store.parts import KbSaver, restore_kb
         try:
-            store = FarmStore(config.state_db, identity_of(domain=kb.domain))
-            if config.resume and restore_kb(store, kb):
+            db = FarmStore(config.state_db, identity_of(domain=kb.domain))
+            if config.resume and restore_kb(db, kb):
                 rospy.loginfo("KB: resumed from %s: %s", config.state_db, kb.counts())
-            save_kb(store, kb)
+            store = KbSaver(db)
+            store.save(kb)
         except FarmbotRosplanError as err:
             rospy.logfatal("cannot start the knowledge base: %s", err)
             raise SystemExit(1)

@@ -4,7 +4,8 @@ Schema (version 1)::
 
     header(id = 1, schema, garden, domain, program, created)   -- what this state belongs to
     state(part PRIMARY KEY, value JSON, updated)                -- one row per owner:
-        kb       the KB's objects, facts, functions, goals, metric   (rosplan_knowledge_base)
+        kb       the KB's objects, facts, goals, metric               (rosplan_knowledge_base)
+        kb/functions/NAME  one function's values (written only when they changed)
         program  program state, history counts, pending transition  (app_controller)
         device   kept weed coordinates, last device status          (farmbot_action_interface)
         sim      the simulated FarmBot and its garden                (farmbot_sim)
@@ -120,6 +121,22 @@ class FarmStore:
         with self._db:
             self._db.execute("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
                              (part, text, _now()))
+
+    def put_many(self, parts: Mapping[str, Mapping]) -> None:
+        """Several parts in one transaction (all or none)."""
+        now = _now()
+        with self._db:
+            self._db.executemany("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
+                                 [(p, json.dumps(v, separators=(",", ":")), now) for p, v in parts.items()])
+
+    def parts_under(self, prefix: str) -> Dict[str, dict]:
+        """Every part named ``prefix...``."""
+        rows = self._db.execute("SELECT part, value FROM state WHERE substr(part, 1, ?) = ?",
+                                (len(prefix), prefix)).fetchall()
+        try:
+            return {p: json.loads(v) for p, v in rows}
+        except ValueError as err:
+            raise StoreError(f"a part under {prefix!r} is not JSON: {err}", str(self.path)) from None
 
     # --- transitions ---------------------------------------------------------------------
     def finish_transition(self, index: int, record: Mapping, program: Mapping) -> None:

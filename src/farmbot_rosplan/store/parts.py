@@ -16,9 +16,33 @@ from .db import FarmStore, StoreError
 log = logging.getLogger(__name__)
 
 
+FUNCTIONS = "kb/functions/"
+
+
+class KbSaver:
+    """Saves the KB's state after every update. The facts, objects and goals go in part
+    ``kb``; each function's values in a part of its own, written only when they changed,
+    so the move distances (3,000 values on the 50-position garden) are written once and a
+    move rewrites only total-cost. One transaction per save."""
+
+    def __init__(self, store: FarmStore):
+        self.store = store
+        self._saved: dict = {}
+
+    def save(self, kb) -> None:
+        data = kb.state_json(functions=False)
+        tables = kb.function_tables()
+        parts = {FUNCTIONS + n: {"values": [[list(args), v] for args, v in t.items()]}
+                 for n, t in tables.items() if self._saved.get(n) != t}
+        parts.update({FUNCTIONS + n: {"values": []} for n in self._saved if n not in tables})
+        parts["kb"] = data
+        self.store.put_many(parts)
+        self._saved = tables
+
+
 def save_kb(store: FarmStore, kb) -> None:
-    """The KB's objects, facts, functions, goals and metric (a kb.KnowledgeBase)."""
-    store.put("kb", problem_to_json(kb.to_problem("stored")))
+    """The KB's objects, facts, functions, goals and metric (a kb.KnowledgeBase), all parts."""
+    KbSaver(store).save(kb)
 
 
 def restore_kb(store: FarmStore, kb) -> bool:
@@ -27,6 +51,9 @@ def restore_kb(store: FarmStore, kb) -> bool:
     if data is None:
         return False
     try:
+        data = dict(data, functions=[[name[len(FUNCTIONS):], args, value]
+                                     for name, part in sorted(store.parts_under(FUNCTIONS).items())
+                                     for args, value in part["values"]])
         problem = problem_from_json(data)
     except (KeyError, TypeError, ValueError, IndexError, FarmbotRosplanError) as err:
         raise StoreError(f"part 'kb' is malformed: {err!r}", str(store.path)) from None
