@@ -324,3 +324,19 @@ def test_the_kb_saver_rewrites_only_the_functions_that_changed(tmp_path):
         again.load_problem(world)
         assert restore_kb(store, again) and again.to_problem() == kb.to_problem()
         assert again.function_value("total-cost") == 42.0
+
+
+def test_a_store_that_goes_bad_under_a_node_raises_a_store_error_with_its_path(tmp_path):
+    db = tmp_path / "farm.db"
+    with fresh_store(db, ID) as store:
+        for i in range(200):
+            store.put(f"part{i}", {"x": "y" * 300})
+    store = FarmStore(db, ID)
+    try:
+        data = bytearray(db.read_bytes())
+        data[4096:] = b"\xa5" * (len(data) - 4096)
+        db.write_bytes(bytes(data))
+        with pytest.raises(StoreError, match=f"^{db}: cannot read part 'part150': "):
+            store.get("part150")
+    finally:
+        store.close()

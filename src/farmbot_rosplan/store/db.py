@@ -22,6 +22,7 @@ which a resume re-reads from the device.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -37,7 +38,6 @@ from farmbot_rosplan.errors import InputError
 log = logging.getLogger(__name__)
 
 SCHEMA_VERSION = 1
-PARTS = ("kb", "program", "device", "sim")
 
 _SCHEMA = """
 CREATE TABLE header (id INTEGER PRIMARY KEY CHECK (id = 1), schema INTEGER NOT NULL, garden TEXT NOT NULL,
@@ -106,9 +106,18 @@ class FarmStore:
             self._db.close()
             raise
 
+    @contextlib.contextmanager
+    def _said(self, what: str):
+        """A file that went bad under a running node: a StoreError with the path, not a traceback."""
+        try:
+            yield
+        except sqlite3.Error as err:
+            raise StoreError(f"cannot {what}: {err}", str(self.path)) from None
+
     # --- parts ------------------------------------------------------------------------
     def get(self, part: str) -> Optional[dict]:
-        row = self._db.execute("SELECT value FROM state WHERE part = ?", (part,)).fetchone()
+        with self._said(f"read part {part!r}"):
+            row = self._db.execute("SELECT value FROM state WHERE part = ?", (part,)).fetchone()
         if row is None:
             return None
         try:
@@ -118,21 +127,22 @@ class FarmStore:
 
     def put(self, part: str, value: Mapping) -> None:
         text = json.dumps(value, separators=(",", ":"))
-        with self._db:
+        with self._said(f"write part {part!r}"), self._db:
             self._db.execute("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
                              (part, text, _now()))
 
     def put_many(self, parts: Mapping[str, Mapping]) -> None:
         """Several parts in one transaction (all or none)."""
         now = _now()
-        with self._db:
+        with self._said(f"write parts {', '.join(parts)}"), self._db:
             self._db.executemany("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
                                  [(p, json.dumps(v, separators=(",", ":")), now) for p, v in parts.items()])
 
     def parts_under(self, prefix: str) -> Dict[str, dict]:
         """Every part named ``prefix...``."""
-        rows = self._db.execute("SELECT part, value FROM state WHERE substr(part, 1, ?) = ?",
-                                (len(prefix), prefix)).fetchall()
+        with self._said(f"read the parts under {prefix!r}"):
+            rows = self._db.execute("SELECT part, value FROM state WHERE substr(part, 1, ?) = ?",
+                                    (len(prefix), prefix)).fetchall()
         try:
             return {p: json.loads(v) for p, v in rows}
         except ValueError as err:
@@ -141,14 +151,15 @@ class FarmStore:
     # --- transitions ---------------------------------------------------------------------
     def finish_transition(self, index: int, record: Mapping, program: Mapping) -> None:
         """A finished transition's record and the program state after it, in one transaction."""
-        with self._db:
+        with self._said(f"write transition {index}"), self._db:
             self._db.execute("INSERT OR REPLACE INTO transitions (idx, record) VALUES (?, ?)",
                              (index, json.dumps(record, separators=(",", ":"))))
             self._db.execute("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
                              ("program", json.dumps(program, separators=(",", ":")), _now()))
 
     def transitions(self) -> List[dict]:
-        rows = self._db.execute("SELECT idx, record FROM transitions ORDER BY idx").fetchall()
+        with self._said("read the transitions"):
+            rows = self._db.execute("SELECT idx, record FROM transitions ORDER BY idx").fetchall()
         out = []
         for idx, text in rows:
             try:
@@ -239,8 +250,3 @@ def _compare(stored: StoreIdentity, expect: StoreIdentity, path: Path) -> None:
     if bad:
         raise StoreError("the stored state is of another " + "; another ".join(bad) +
                          " (start without resume:=true to begin a new one; the old file is kept as .old)", str(path))
-
-
-def read_parts(store: FarmStore) -> Dict[str, Optional[dict]]:
-    """Every part (for tests and tools)."""
-    return {p: store.get(p) for p in PARTS}
