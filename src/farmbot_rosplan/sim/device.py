@@ -664,7 +664,12 @@ class SimulatedFarmbot:
     def _advance(self) -> bool:
         return self.garden.advance_to(self.clock.now())
 
-    def _state_tree(self) -> dict:
+    def _state_tree(self, full: bool = True) -> dict:
+        """The state tree; ``full`` adds every standing weed to ``sim``. The
+        published status leaves them out (it carries ``sim.weeds_count``): the
+        weeds grow without bound, the status goes out after every request, and
+        thousands of weeds in it made each request cost milliseconds per
+        hundred weeds on both ends."""
         x, y, z = self._position
         pins = {str(p): {"mode": v["mode"], "value": v["value"]} for p, v in self._pins.items()}
         pins[str(TOOL_PIN)] = {"mode": 0, "value": self._pin_value(TOOL_PIN)}
@@ -682,7 +687,7 @@ class SimulatedFarmbot:
             "sim": {"clock": round(self.clock.now(), 3), "time_scale": self.clock.time_scale,
                     "mounted_tool": self._mounted.display_name if self._mounted else None,
                     "holding_seed": self._holding_seed, "detected_weeds": list(self._detected),
-                    "seeds_in_bin": self._seeds_dropped, **self.garden.snapshot()},
+                    "seeds_in_bin": self._seeds_dropped, **self.garden.snapshot(weeds=full)},
         }
 
     # --- publishing ----------------------------------------------------------------
@@ -697,7 +702,7 @@ class SimulatedFarmbot:
     def _publish_status(self) -> None:
         with self._lock:
             self._advance()
-            payload = json.dumps(self._state_tree())
+            payload = json.dumps(self._state_tree(full=False))
         self._publish(f"{self.topic}/status", payload)
 
     def _log_locked(self, message: str, kind: str, meta: Optional[dict] = None) -> None:
