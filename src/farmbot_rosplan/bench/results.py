@@ -551,11 +551,41 @@ def _profile(runs: Sequence[RunRow]) -> List[str]:
             f"- {len(runs)} runs, {cpu / 3600:.2f} planner-hours in total (sum of the runs' wall times)"]
 
 
+def weeding_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
+    """``bench_weeding``'s runs: d4's planning time against d3's on the same garden."""
+    by: Dict[Tuple[str, str], Dict[str, List[Mapping[str, str]]]] = defaultdict(lambda: defaultdict(list))
+    for row in rows:
+        by[(row["planner"], row["domain"])][row["stage"]].append(row)
+    table = []
+    for (planner, domain), stages in by.items():
+        if not (stages.get("d3") and stages.get("d4")):
+            continue
+        med = {s: statistics.median(float(r["time"]) for r in stages[s]) for s in ("d3", "d4")}
+        first = {s: stages[s][0] for s in ("d3", "d4")}
+        valid = sum(r["valid"] in ("True", "true", "1") for s in ("d3", "d4") for r in stages[s])
+        total = len(stages["d3"]) + len(stages["d4"])
+        table.append([plots.DISPLAY_NAMES.get(planner, planner), domain, first["d4"]["weeds"],
+                      f"{first['d3']['objects']} / {first['d4']['objects']}",
+                      f"{first['d3']['facts']} / {first['d4']['facts']}",
+                      str(len(stages["d3"])), fmt(med["d3"], 3), fmt(med["d4"], 3),
+                      fmt(med["d4"] / med["d3"]) if med["d3"] > 0 else "-", f"{valid}/{total}"])
+    if not table:
+        return []
+    return ["## Weeding that scales (d4 against d3)", "",
+            "`bench_weeding` stages the garden after d2 and after d3, with the weeds found the real way "
+            "(the simulator grows them, the FarmBot action interface's detect_weed sees them), and plans "
+            "both transitions; times are medians of the repeats (the first plan's time for anytime "
+            "planners), d4 / d3 the ratio of the medians.", "",
+            markdown_table(["planner", "domain", "weeds", "objects d3 / d4", "facts d3 / d4", "repeats",
+                            "d3 s", "d4 s", "d4 / d3", "VAL-valid"], table), ""]
+
+
 def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Path, *,
                    sources: Sequence[str] = (), simulation: Optional[Sequence[Mapping[str, str]]] = None,
                    simulation_figures: Sequence[Path] = (),
                    copy_files: Optional[Mapping[str, Path]] = None,
-                   route_runs: Sequence[RunRow] = ()) -> Tuple[Path, plots.PlotReport]:
+                   route_runs: Sequence[RunRow] = (),
+                   weeding: Sequence[Mapping[str, str]] = ()) -> Tuple[Path, plots.PlotReport]:
     """Write the results document ``out``; its figures and ``copy_files`` (name: source) go to
     the directory of ``out``'s stem (docs/results.md -> docs/results/)."""
     out = Path(out)
@@ -622,6 +652,7 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
     else:
         lines += ["## The simulation (thesis section VIII)", "",
                   "No simulation results were found (bench-out/simulation/runs.csv): section skipped.", ""]
+    lines += weeding_section(weeding)
     out.write_text("\n".join(lines).rstrip() + "\n")
     return out, report
 
@@ -637,6 +668,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--routes", type=Path, action="append",
                         help="directory of a bench_planners run with NAME+route planners (issue 10): its runs "
                              "give the optimal-routes section and Fig. 26 (default: none); may repeat")
+    parser.add_argument("--weeding", type=Path,
+                        help="bench_weeding's CSV (--out): the weeding-at-scale section (default: none)")
     parser.add_argument("--out", type=Path, default=PACKAGE_ROOT / "docs" / "results.md",
                         help="the document to write; figures go to a directory of its stem (default %(default)s)")
     args = parser.parse_args(argv)
@@ -679,8 +712,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         for routes in args.routes or ():
             copies[f"routes-{routes.name}.csv"] = routes / RUNS_CSV
             sources.append(str(routes))
+        weeding = []
+        if args.weeding:
+            if not args.weeding.exists():
+                raise BenchmarkError("no such file (bench_weeding --out writes it)", str(args.weeding))
+            with open(args.weeding, newline="") as handle:
+                weeding = list(csv.DictReader(handle))
+            missing = {"planner", "domain", "stage", "time", "weeds", "objects", "facts", "valid"} - set(
+                weeding[0] if weeding else ())
+            if missing:
+                raise BenchmarkError(f"not a bench_weeding CSV: missing columns {', '.join(sorted(missing))}",
+                                     str(args.weeding), 1)
+            copies["weeding.csv"] = args.weeding
+            sources.append(str(args.weeding))
         out, report = write_document(runs, plan_rows, args.out, sources=sources, simulation=simulation,
-                                     simulation_figures=figures, copy_files=copies, route_runs=route_runs)
+                                     simulation_figures=figures, copy_files=copies, route_runs=route_runs,
+                                     weeding=weeding)
     except FarmbotRosplanError as err:
         print(f"make_results: {err}", file=sys.stderr)
         return 2

@@ -9,7 +9,8 @@ planner solves each problem ``repeats`` times; the table gives the medians and
 d4/d3 (pddl/README.md, "Weeds": the d4 problem has d3's objects however many
 weeds there are, so the ratio should stay near 1).
 
-    bench_weeding --garden large --rounds 7 --planners ff,lama-first --repeats 5
+    bench_weeding --garden large --rounds 7 --planners ff,lama-first,lama --repeats 5 --out weeding.csv
+    make_results ... --weeding weeding.csv
 """
 from __future__ import annotations
 
@@ -126,7 +127,8 @@ def problems(garden: Garden, kind: str, updates) -> Dict[str, Tuple[int, int, st
 
 
 def _domain_kind(planner) -> str:
-    return "cost" if planner.needs_costs else "classical"
+    """The thesis's pairing (section VIII-A): LAMA and Dual-BFWS on the cost domain, the others classical."""
+    return "cost" if planner.needs_costs or planner.name == "lama" else "classical"
 
 
 def main(argv=None) -> int:
@@ -136,18 +138,24 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--garden", default="large", help="small, large or a garden file (default large)")
     parser.add_argument("--rounds", type=int, default=7, help="weeds grown around each plant (default 7)")
-    parser.add_argument("--planners", default="ff,lama-first",
-                        help=f"comma-separated, from {', '.join(PLANNER_NAMES)} (anytime planners use the "
-                             f"time to their first plan)")
-    parser.add_argument("--domain", choices=("classical", "cost"),
-                        help="domain for every planner (default: cost for planners that need costs, else classical)")
+    parser.add_argument("--planners", default="ff,lama-first,lama",
+                        help=f"comma-separated NAME or NAME:DOMAIN, NAME from {', '.join(PLANNER_NAMES)}; "
+                             f"the domain defaults to the thesis's pairing (lama, dual-bfws: cost; others: "
+                             f"classical); anytime planners count the time to their first plan")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--out", type=Path, help="CSV of every run")
     args = parser.parse_args(argv)
     try:
         garden = load_garden(args.garden)
-        planners = [make_planner(n.strip()) for n in args.planners.split(",") if n.strip()]
+        planners = []
+        for spec in (n.strip() for n in args.planners.split(",") if n.strip()):
+            name, _, kind = spec.partition(":")
+            planner = make_planner(name)
+            kind = kind or _domain_kind(planner)
+            if kind not in ("classical", "cost"):
+                raise FarmbotRosplanError(f"--planners {spec!r}: the domain is classical or cost, not {kind!r}")
+            planners.append((planner, kind))
         if args.rounds < 0 or args.repeats < 1:
             raise FarmbotRosplanError("--rounds must be >= 0 and --repeats >= 1")
     except FarmbotRosplanError as err:
@@ -162,8 +170,7 @@ def main(argv=None) -> int:
     print(f"{garden.name}: {len(garden.positions)} plants, {found} weeds found by detect_weed")
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench_weeding-") as tmp:
-        for planner in planners:
-            kind = args.domain or _domain_kind(planner)
+        for planner, kind in planners:
             texts = problems(garden, kind, updates)
             for stage, (n_objects, n_facts, text) in texts.items():
                 path = Path(tmp) / f"{stage}-{kind}.pddl"
@@ -188,8 +195,8 @@ def main(argv=None) -> int:
             w.writerows(rows)
     print(f"{'planner':<12} {'domain':<10} {'objects d3/d4':>14} {'d3 median s':>12} {'d4 median s':>12} "
           f"{'d4/d3':>7}  plans valid")
-    for planner in planners:
-        mine = [r for r in rows if r["planner"] == planner.name]
+    for planner, kind in planners:
+        mine = [r for r in rows if r["planner"] == planner.name and r["domain"] == kind]
         med = {s: statistics.median(r["time"] for r in mine if r["stage"] == s) for s in GOALS}
         ratio = med["d4"] / med["d3"] if med["d3"] > 0 else math.inf
         objs = "/".join(str(next(r["objects"] for r in mine if r["stage"] == s)) for s in GOALS)
