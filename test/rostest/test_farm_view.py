@@ -207,6 +207,14 @@ class FarmViewTest(unittest.TestCase):
         # (within a weed's reach of a plant, or just in front of a tool slot)
         self.assertLess(math.hypot(dev["x"] - x, dev["y"] - y), 200.0, f"device {dev}, KB at {at[0]} = {(x, y)}")
 
+    def test_weeds_drawn_while_they_stand(self):
+        # d3 detects weeds around the plants; d4 pulls them all (the KB then has no weed-at)
+        self.assertGreater(max(s["weeds"] for s in self.samples), 0, "no weed was ever drawn")
+        standing = sum(len(p["weeds"]) for p in self.final_api["plants"])
+        self.assertEqual(self.final_page["weeds"], standing)
+        self.assertEqual(list(self.props_srv(predicate_name="weed-at").attributes), [])
+        self.assertEqual(standing, 0)
+
     def test_page_matches_the_api_and_the_kb_during_the_run(self):
         self.assertEqual(self.mismatches, [])
         self.assertGreaterEqual(self.compared, 20, "too few comparisons of the page with the API")
