@@ -164,3 +164,20 @@ def test_full_profile_estimate_interpolates_and_counts_stopped_runs_as_the_full_
     assert dict(estimate.by_series) == {"LAMA": 2 * 235.0, "FF": 2 * 10.0}
     assert estimate.planner_seconds == 490.0 and estimate.runs == 20
     assert estimate.wall_hours(2) == 490.0 / 2 / 3600
+
+
+def test_simulation_runs_at_other_limits_are_shown_apart_and_not_set_beside_the_thesis(tmp_path):
+    columns = results.SIMULATION_COLUMNS + ("planner_time_limit",)
+    rows = []
+    for limit, total in ((50.0, 4000.0), (30.0, 9000.0)):
+        rows.append(dict(garden="large", domain="cost", planner="lama", repetition=1, total_time=total,
+                         dispatch_exec=total, move=1, rest=1, planner_limit=limit * 21, planner_time=limit * 21,
+                         planner_last=1, other=1, planner_time_limit=limit))
+    rows.append(dict(garden="large", domain="classical", planner="ff", repetition=1, total_time=8000.0,
+                     dispatch_exec=1, move=1, rest=1, planner_limit=1, planner_time=1, planner_last=1, other=1,
+                     planner_time_limit=60.0))
+    text = "\n".join(results.simulation_section([{c: str(r.get(c, "")) for c in columns} for r in rows]))
+    assert "| large | cost | LAMA (30 s) |" in text and "| large | cost | LAMA (50 s) |" in text
+    assert "FF total / LAMA total = 2.00" in text            # against LAMA at the thesis's 50 s
+    beside = text.split("Beside the thesis's Table IV")[1].split("Totals relative")[0]
+    assert "LAMA (50 s)" in beside and "LAMA (30 s)" not in beside

@@ -55,6 +55,9 @@ THESIS_TABLE_IV = {
     ("large", "lama"): (3585.48, 3522.30, 1115.68, 2406.62, 50.56, 6.62),
     ("large", "dual-bfws"): (4004.17, 3963.69, 1561.44, 2402.25, 30.54, 6.75),
 }
+#: The planner time limits of the thesis's simulation runs (section VIII-A); FF and BFWS had none.
+THESIS_SIM_LIMITS = {("small", "lama"): 5.0, ("small", "dual-bfws"): 5.0,
+                     ("large", "lama"): 50.0, ("large", "dual-bfws"): 30.0}
 THESIS_TABLE_IV_COLUMNS = ("total_time", "dispatch_exec", "move", "rest", "planner_time", "other")
 
 
@@ -454,16 +457,29 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
     unfinished = [row for row in rows if _num(row["total_time"]) is None]  # runs that did not complete
     for row in rows:
         if _num(row["total_time"]) is not None:
-            groups[(row["garden"], row["domain"], row["planner"])].append(row)
+            groups[(row["garden"], row["domain"], row["planner"], _num(row.get("planner_time_limit") or ""))].append(row)
     headers = ["garden", "domain", "planner", "runs"] + list(SIMULATION_COLUMNS[4:]) + ["total / LAMA",
                                                                                    "weeds found / removed"]
+    limits: Dict[tuple, set] = defaultdict(set)
+    for garden, _, planner, limit in groups:
+        limits[(garden, planner)].add(limit)
+
+    def at_thesis_limit(garden: str, planner: str, limit: Optional[float]) -> bool:
+        # the thesis's runs: LAMA and Dual-BFWS at its limits (5 s small, 50/30 s large); FF and BFWS any
+        wanted = THESIS_SIM_LIMITS.get((_garden_kind(garden), planner))
+        return wanted is None or limit is None or limit == wanted   # None: a CSV without the limit
+
+    def shown(garden: str, planner: str, limit: Optional[float]) -> str:
+        name = plots.DISPLAY_NAMES.get(planner, planner)
+        return f"{name} ({limit:g} s)" if len(limits[(garden, planner)]) > 1 and limit is not None else name
+
     table, ratios = [], {}
     lama_totals = {}
-    for (garden, domain, planner), g in groups.items():
-        if planner == "lama":
+    for (garden, domain, planner, limit), g in groups.items():
+        if planner == "lama" and at_thesis_limit(garden, planner, limit):
             lama_totals[garden] = statistics.fmean(_num(r["total_time"]) for r in g)
-    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])))):
-        garden, domain, planner = key
+    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])), k[3] or 0)):
+        garden, domain, planner, limit = key
         g = groups[key]
         means = []
         for column in SIMULATION_COLUMNS[4:]:
@@ -471,12 +487,13 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
             means.append(fmt(statistics.fmean(values)) if values else "-")
         total = statistics.fmean(_num(r["total_time"]) for r in g)
         ratio = total / lama_totals[garden] if lama_totals.get(garden) else None
-        ratios[(garden, planner)] = ratio
+        if at_thesis_limit(garden, planner, limit):
+            ratios[(garden, planner)] = ratio
         weeds = [(_num(r.get("weeds_found") or ""), _num(r.get("weeds_removed") or "")) for r in g]
         weeds = [w for w in weeds if None not in w]
         weed_cell = (f"{statistics.fmean(w[0] for w in weeds):.0f} / {statistics.fmean(w[1] for w in weeds):.0f}"
                      if weeds else "-")
-        table.append([garden, domain, plots.DISPLAY_NAMES.get(planner, planner), str(len(g))] + means
+        table.append([garden, domain, shown(garden, planner, limit), str(len(g))] + means
                      + [fmt(ratio) if ratio is not None else "-", weed_cell])
     lines = ["## The simulation (thesis section VIII, Table IV, Figs 35-36)", "",
              "Means over the repetitions, in simulated seconds where the device's clock is meant.", "",
@@ -485,19 +502,20 @@ def simulation_section(rows: Sequence[Mapping[str, str]]) -> List[str]:
         lines += [f"{len(unfinished)} run(s) have no total time (they did not complete) and are left out: "
                   + ", ".join(f"{r['garden']} {r['planner']} #{r['repetition']}" for r in unfinished), ""]
     beside = []
-    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])))):
-        garden, domain, planner = key
+    for key in sorted(groups, key=lambda k: (k[0], _order((k[2], k[1])), k[3] or 0)):
+        garden, domain, planner, limit = key
         kind = _garden_kind(garden)
         thesis = THESIS_TABLE_IV.get((kind, planner)) if kind else None
-        if thesis is None:
+        if thesis is None or not at_thesis_limit(garden, planner, limit):
             continue
         cells = []
         for column, theirs in zip(THESIS_TABLE_IV_COLUMNS, thesis):
             values = [_num(r[column]) for r in groups[key] if _num(r[column]) is not None]
             cells.append(f"{fmt(statistics.fmean(values)) if values else '-'} / {fmt(theirs)}")
-        beside.append([garden, plots.DISPLAY_NAMES.get(planner, planner), f"{len(groups[key])} / 5"] + cells)
+        beside.append([garden, shown(garden, planner, limit), f"{len(groups[key])} / 5"] + cells)
     if beside:
-        lines += ["Beside the thesis's Table IV (re-run mean / thesis mean, seconds):", "",
+        lines += ["Beside the thesis's Table IV (re-run mean / thesis mean, seconds; runs at the thesis's "
+                  "limits only):", "",
                   markdown_table(["garden", "planner", "runs"] + list(THESIS_TABLE_IV_COLUMNS), beside), ""]
     comparisons = []
     for garden in sorted({k[0] for k in ratios}):
