@@ -149,5 +149,6 @@
     <arg name="sim" value="$(arg sim)" />
     <arg name="mqtt_host" value="$(arg mqtt_host)" />
     <arg name="mqtt_port" value="$(arg mqtt_port)" />
+    <arg name="route_before_topic" value="/rosplan_planner_interface/route_before" />
   </include>
 </launch>

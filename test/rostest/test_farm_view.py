@@ -93,6 +93,7 @@ class FarmViewTest(unittest.TestCase):
         cls.driver = start_chromium(tempfile.mkdtemp(prefix="chromium-profile-"))
         cls.driver.get(cls.url)
         cls.samples, cls.compared, cls.mismatches, cls.kb_goal_checks = [], 0, [], 0
+        cls.route_before_seen = 0
         cls.midrun_png = None
         cls._watch_run()
         # The page catches up with the end of the run (pushes every 0.2 s) ...
@@ -148,6 +149,8 @@ class FarmViewTest(unittest.TestCase):
         except urllib.error.HTTPError:   # that version fell out of the server's recent ones
             return
         cls.compared += 1
+        if isinstance(sent["plan"].get("route_before"), list) and len(sent["plan"]["route_before"]) >= 2:
+            cls.route_before_seen += 1
         want = expected_page(sent)
         got = {k: page[k] for k in want}
         if got != want:
@@ -164,6 +167,13 @@ class FarmViewTest(unittest.TestCase):
                 cls.mismatches.append((page["version"], {"kb_goals": kb_goals}, {"page_goals": page["goals"]}))
 
     # ------------------------------------------------------------------ the checks
+
+    def test_route_before_the_optimiser_is_sent_when_it_changed_a_plan(self):
+        # farm.launch wires the planner interface's ~route_before into the view; the sowing plan's route
+        # is always shortened by the optimiser on this garden, so the dashed route shows at least then
+        changed = [t for t in self.report["transitions"] if (t.get("move_saved") or 0) > 0]
+        if changed:
+            self.assertGreater(self.route_before_seen, 0, "no state with the route before the optimiser")
 
     def test_run_finished(self):
         self.assertIsNotNone(self.report, f"no APP report within {RUN_TIMEOUT:g} s")

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """The route optimiser after the planner: ~planner_status reports the move cost before and after,
 the plan cost is the cost after, and the plan dispatches to the goal with exactly that move cost."""
+import json
 import math
 import unittest
 
 import rospy
 import rostest
+from std_msgs.msg import String
 from std_srvs.srv import Empty
 
 from farmbot_rosplan import srv as fs
@@ -29,6 +31,7 @@ class RouteOptimiser(unittest.TestCase):
 
     def test_the_optimised_plan_reports_and_dispatches_its_cost(self):
         distance = self.functions("move-distance")
+        distance.update({(p, p): 0.0 for p, _ in list(distance)})
         rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", Empty)()
         rospy.ServiceProxy("/rosplan_planner_interface/planning_server", Empty)()
         status = rospy.wait_for_message("/rosplan_planner_interface/planner_status", PlannerStatus, timeout=60)
@@ -39,6 +42,14 @@ class RouteOptimiser(unittest.TestCase):
         self.assertEqual(status.plan_cost, status.move_cost_after)   # total-cost starts at 0 here
         self.assertGreater(status.route_time, 0.0)
         self.assertIn("route ", status.message)
+        # the planner's own route, for the live view: the positions of the plan before the optimiser
+        before = json.loads(rospy.wait_for_message("/rosplan_planner_interface/route_before", String,
+                                                   timeout=30).data)
+        if status.route_changed:
+            self.assertIsInstance(before, list)
+            self.assertEqual(sum(distance[(a, b)] for a, b in zip(before, before[1:])), status.move_cost_before)
+        else:
+            self.assertIsNone(before)
 
         rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan", Empty)()
         plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=60).plan

@@ -164,3 +164,12 @@ def test_real_domain_values_hashable():
     d = load_domain(paths.domain_path("cost"))
     assert hash(d) == hash(load_domain(paths.domain_path("cost")))
     assert {d.operator("move").ground(["home", "posa"])}
+
+
+def test_route_of_a_plan_is_the_first_origin_then_each_destination():
+    from farmbot_rosplan.pddl.plan import Plan, route_of
+
+    plan = Plan.from_steps([("move", "home", "weederpos"), ("pick_up_tool", "weederpos", "weeder"),
+                            ("move", "weederpos", "position1"), ("remove_weed", "position1")])
+    assert route_of(plan) == ("home", "weederpos", "position1")
+    assert route_of(Plan.from_steps([("remove_weed", "position1")])) == ()

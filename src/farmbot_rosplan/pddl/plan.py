@@ -63,3 +63,10 @@ def move_cost(plan: Plan, distance: Callable[[str, str], float]) -> float:
                 raise PddlError(f"{a}: move takes two positions")
             total += distance(a.args[0], a.args[1])
     return total
+
+
+def route_of(plan: Plan) -> Tuple[str, ...]:
+    """The positions the gantry passes through, in order: the first move's
+    origin, then every move's destination (empty for a plan without moves)."""
+    moves = [a for a in plan.actions if a.name == "move" and len(a.args) == 2]
+    return (moves[0].args[0],) + tuple(a.args[1] for a in moves) if moves else ()

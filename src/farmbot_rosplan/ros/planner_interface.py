@@ -23,10 +23,13 @@ Actions:  ~start_planning (Plan.action)
 Topics:   ~planner_output (std_msgs/String, latched, only when a plan is found: one
           ``t: (action args)  [d]`` line per action), ~planner_status (PlannerStatus,
           latched, after every run: solved / unsolvable / timeout / error / not-installed,
-          the exit status and the reason)
+          the exit status and the reason), ~route_before (std_msgs/String, latched, with
+          each plan: JSON list of the planner's own route when the optimiser replaced it,
+          else null; the live view draws it dashed)
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import threading
@@ -43,6 +46,7 @@ from std_srvs.srv import Empty, EmptyResponse
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import plan_text
+from farmbot_rosplan.pddl.plan import route_of
 from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.planners import PLANNER_NAMES
@@ -97,6 +101,7 @@ class PlanningOutcome:
     best_plan_time: float = math.nan
     plans_found: int = 0
     route: Optional[object] = None   # routes.RouteReport when the route optimiser ran
+    route_before: Tuple[str, ...] = ()   # the planner's route (positions), when the optimiser changed it
 
 
 def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
@@ -117,6 +122,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
                            validate=config.validate)
     route = None
+    planned = result.best.plan if result.best is not None else None
     if config.route_optimizer:
         from farmbot_rosplan.routes import optimise_result
         try:
@@ -136,8 +142,9 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         Path(config.data_path).mkdir(parents=True, exist_ok=True)
         (Path(config.data_path) / "plan.pddl").write_text(text)
     cost = best.cost
+    before = route_of(planned) if (route is not None and route.changed and planned is not None) else ()
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
-                           cost, planner.name, best.time, len(result.plans), route)
+                           cost, planner.name, best.time, len(result.plans), route, before)
 
 
 def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
@@ -203,6 +210,8 @@ class PlannerInterfaceNode:
     def setup(self) -> None:
         self.output_pub = rospy.Publisher("~planner_output", String, queue_size=1, latch=True)
         self.status_pub = rospy.Publisher("~planner_status", fm.PlannerStatus, queue_size=1, latch=True)
+        # the planner's own route (JSON list of positions) when the route optimiser replaced it, else null
+        self.route_before_pub = rospy.Publisher("~route_before", String, queue_size=1, latch=True)
         rospy.Subscriber(self.config.problem_topic, String, self._on_problem, queue_size=1)
         rospy.Service("~planning_server", Empty, self.plan_default)
         rospy.Service("~planning_server_params", fs.PlanningService, self.plan_params)
@@ -231,6 +240,7 @@ class PlannerInterfaceNode:
             except (FarmbotRosplanError, OSError, ValueError) as err:
                 outcome = PlanningOutcome(False, "error", str(err))
             if outcome.plan_found:
+                self.route_before_pub.publish(String(json.dumps(list(outcome.route_before) or None)))
                 self.output_pub.publish(String(outcome.plan_text))
                 rospy.loginfo("plan found by %s in %.2f s (%d actions)", outcome.planner,
                               time.monotonic() - start, outcome.plan_text.count("\n"))
