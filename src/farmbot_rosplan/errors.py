@@ -88,6 +88,15 @@ NOT_PUBLISHED = "could not publish"
 FAULT_PHRASES = (NOT_CONNECTED, CONNECTION_LOST, NO_REPLY, NOT_PUBLISHED)
 
 
+#: in an action's failure reason: the device was emergency-stopped (locked); the run stops
+E_STOP = "e-stop:"
+
+
+def is_estop(reason: str) -> bool:
+    """Whether ``reason`` (an action's failure) says the device is emergency-stopped."""
+    return E_STOP in reason
+
+
 def is_fault(reason: str) -> bool:
     """Whether ``reason`` (an action's failure) is a broker or device fault."""
     return any(phrase in reason for phrase in FAULT_PHRASES)

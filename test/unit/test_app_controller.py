@@ -278,3 +278,37 @@ def test_a_stop_request_during_the_back_off_ends_it_at_once():
                         clock=t.clock, sleep=lambda s: (t.sleep(s), ctl.request_stop()))
     report = ctl.run()
     assert t.now <= 0.5 and not report.completed and "stop" in report.stop_reason
+
+
+# --- issue 12 item 11: a locked device stops the run at once -----------------------------------
+ESTOP = ('action 0 (move home posd) failed: (move home posd): e-stop: device_1 refused move/move_absolute: '
+         'Movement failed. "Emergency locked"; the gantry stopped at (647.9, 400.0, 0.0), at no garden '
+         'position: farmbot-at stoppos')
+
+
+def test_an_estop_stops_the_run_at_once_and_a_resume_replans_the_pending_transition():
+    from farmbot_rosplan.app.controller import Progress
+    world, t = FaultyWorld(outage=1, reason=ESTOP, facts=[empty()]), FakeTime()
+    saved = []
+
+    class Store:
+        def started(self, progress):
+            saved.append(progress)
+
+        def finished(self, record, progress):
+            saved.append(progress)
+
+    cfg = ControllerConfig(transitions=2, max_replans=2)
+    report = AppController(load_program(FARM), world, world, world, cfg,
+                           clock=t.clock, sleep=t.sleep, progress=Store()).run()
+    assert not report.completed
+    assert "emergency-stopped" in report.stop_reason and "Emergency locked" in report.stop_reason
+    assert "emergency_unlock" in report.stop_reason
+    assert world.calls == [("plan", "lama"), ("dispatch",)]       # no replan against the locked device
+    assert t.sleeps == [] and report.transitions == ()
+    assert saved[-1].pending == "d0"                              # left pending for a resume
+    # unlocked (the next dispatch succeeds), a resume realizes d0 again and goes on
+    resumed = AppController(load_program(FARM), world, world, world, cfg, clock=t.clock, sleep=t.sleep,
+                            resume=Progress(saved[-1].state, saved[-1].history, saved[-1].pending)).run()
+    assert resumed.completed, resumed.stop_reason
+    assert resumed.sequence == ("d0", "d1") and dict(resumed.history)["d0"] == 1

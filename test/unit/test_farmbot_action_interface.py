@@ -278,7 +278,7 @@ def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
     t = threading.Thread(target=lambda: result.update(r=r.dispatch(plan)))
     t.start()
     deadline = time.monotonic() + 60
-    while not r.sim.state_tree()["informational_settings"]["busy"]:
+    while not r.sim.state_tree()["informational_settings"]["busy"] or math.hypot(*r.sim.position[:2]) < 300:
         assert time.monotonic() < deadline, "the move never started"
         time.sleep(0.05)
     sent = r.interface.device_commands
@@ -293,8 +293,60 @@ def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
     assert r.sim.pin(8) == 0.0
     failed = [f for f in r.feedback if f.status == 10]
     assert len(failed) == 1 and "Emergency locked" in failed[0].reason
-    # the KB did not get the move's effects
-    assert ("home",) in {i.args for i in r.kb.propositions("farmbot-at")}
+    # the KB did not get the move's effects: it records where the gantry really stopped,
+    # between positions, as the position stoppos whose coordinates the interface keeps
+    stopped = r.sim.position
+    assert 1.0 < math.dist(stopped[:2], r.interface.point("home")[:2]) < math.dist(
+        r.interface.point("home")[:2], r.interface.point("posd")[:2]) - 1.0
+    assert {i.args for i in r.kb.propositions("farmbot-at")} == {("stoppos",)}
+    assert "stoppos" in r.kb.instances("position")
+    assert r.interface.point("stoppos") == pytest.approx(stopped, abs=0.01)
+    assert "at no garden position: farmbot-at stoppos" in failed[0].reason
+    assert r.interface.kept_state()["stops"] == {"stoppos": pytest.approx(list(stopped), abs=0.01)}
+    # unlocked, a plan from where the KB now says the gantry is goes on
+    r.client.emergency_unlock()
+    r.sim.trajectory.clear()
+    res = r.dispatch("(move stoppos posd)")
+    assert res.success, res.message
+    assert r.sim.position[:2] == pytest.approx(r.interface.point("posd")[:2])
+    assert {i.args for i in r.kb.propositions("farmbot-at")} == {("posd",)}
+
+
+def test_estop_while_locked_records_the_garden_position_it_stands_at(rig):
+    r = rig("scenario2")
+    r.client.emergency_lock()
+    res = r.dispatch("(move home posd)")
+    assert res.status == DispatchStatus.ACTION_FAILED and "e-stop" in res.message and "locked" in res.message
+    assert "stopped at home" in res.message
+    assert {i.args for i in r.kb.propositions("farmbot-at")} == {("home",)}
+    assert "stoppos" not in r.kb.instances("position")
+
+
+def test_stop_updates_in_the_cost_domain_give_stoppos_its_move_distances(garden):
+    from farmbot_rosplan.farmbot.device_sync import stop_updates
+    from farmbot_rosplan.kb.items import ItemKind, UpdateKind
+    cost = load_domain(paths.domain_path("cost"))
+    kb = KnowledgeBase(cost)
+    kb.load_problem(load_problem(paths.PDDL_DIR / "problems" / "scenario2-cost.pddl", cost))
+    home = garden.location("home").point
+    posd = garden.location("posd").point
+    mid = ((home.x + posd.x) / 2, (home.y + posd.y) / 2, 0.0)
+    sync = stop_updates(mid, garden, ["home"], distances=True)
+    funcs = {tuple(v for _, v in i.values): i.function_value for k, i in sync.updates if i.kind == ItemKind.FUNCTION}
+    assert len(funcs) == 2 * len(garden.locations)
+    assert funcs[("stoppos", "posd")] == funcs[("posd", "stoppos")] == round(math.dist(mid[:2], (posd.x, posd.y)))
+    facts = [(k, i.name, tuple(v for _, v in i.values)) for k, i in sync.updates if i.kind == ItemKind.FACT]
+    assert facts == [(UpdateKind.REMOVE_KNOWLEDGE, "farmbot-at", ("home",)),
+                     (UpdateKind.ADD_KNOWLEDGE, "farmbot-at", ("stoppos",))]
+    kb.update_array([k for k, _ in sync.updates], [i for _, i in sync.updates])   # the KB takes them all
+    assert kb.function_value("move-distance", ("stoppos", "posd")) == funcs[("stoppos", "posd")]
+    problem = kb.to_problem()
+    assert ("stoppos", "position") in {(o.name, o.type) for o in problem.objects}
+    assert {a.args for a in problem.init if a.predicate == "farmbot-at"} == {("stoppos",)}
+    # near a position (within the tolerance) it is that position, and nothing is added
+    near = stop_updates((posd.x + 2, posd.y - 2, -100.0), garden, ["home"], distances=True)
+    assert [i.kind for _, i in near.updates] == [ItemKind.FACT, ItemKind.FACT]
+    assert near.updates[-1][1].values[0][1] == "posd"
 
 
 def test_move_with_a_tool_goes_up_first_and_waits_in_front_of_tool_slots(rig, garden):

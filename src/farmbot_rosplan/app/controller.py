@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
-from farmbot_rosplan.errors import is_fault
+from farmbot_rosplan.errors import is_estop, is_fault
 
 from .model import Program, Proposition, Transition
 
@@ -296,6 +296,12 @@ class AppController:
                     log.exception("%s: a port failed", transition.name)
                     stop_reason = f"transition {transition.name} ({transition.start} -> {transition.end}): {_said(err)}"
                 break
+            if not record.succeeded and is_estop(record.reason):
+                # the device is locked: stop at once; the transition stays pending, so a resume
+                # after emergency_unlock replans it from where the KB says the gantry stopped
+                stop_reason = (f"the device is emergency-stopped (locked) during {transition.name}: {record.reason}; "
+                               f"emergency_unlock it, then resume")
+                break
             if not record.succeeded and self._stop_requested:
                 # interrupted, not failed: it stays pending in the store, and a resume replans it
                 log.warning("%s interrupted by the stop request: %s", transition.name, record.reason)
@@ -411,6 +417,8 @@ class AppController:
             else:
                 reason = result.reason or "dispatch failed"
             if self._stop_requested:      # stopping: no replan (the transition stays pending for a resume)
+                break
+            if not result.success and is_estop(reason):   # a locked device: no plan can run until it is unlocked
                 break
             if not result.success and is_fault(reason) and fault_replans < cfg.max_fault_replans:
                 fault_replans += 1

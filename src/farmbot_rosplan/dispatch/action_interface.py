@@ -69,6 +69,12 @@ class ActionInterface(abc.ABC):
         except Exception as err:  # a bug in a concrete action must still answer the dispatcher
             log.exception("action %s raised", action)
             outcome = ActionOutcome(False, f"{type(err).__name__}: {err}")
+        if not outcome.success and outcome.updates:
+            # what a failed action observed (an e-stop: where the gantry stopped); no effects
+            try:
+                kb.update_array([k for k, _ in outcome.updates], [i for _, i in outcome.updates])
+            except Exception as err:  # refused or unreachable: the failure still says why it failed
+                outcome = ActionOutcome(False, f"{outcome.reason}; the KB did not take what it observed: {err}")
         if outcome.success:
             try:
                 kb.apply_effects(ground(action, kb.operator(action.name)))

@@ -6,7 +6,10 @@ here, not in the KB (thesis Appendix B: the KB has ``(weed-at ?x)`` on the
 plant's position), so the planning problem does not grow with the weeds. Each
 action is one or more blocking requests on the one ``FarmbotClient``; the first
 failure (rpc_error, no reply in time, an e-stop, an unknown position) ends the
-action with ACTION_FAILED and its reason, and nothing more is sent for it.
+action with ACTION_FAILED and its reason, and nothing more is sent for it. After an
+e-stop (reason "e-stop: ..."; the controller stops the run) the failure carries the KB
+updates that put ``farmbot-at`` where the gantry stopped (device_sync.stop_updates); a
+stop between positions becomes the position ``stoppos``, whose coordinates are kept here.
 
 | action | device commands |
 |---|---|
@@ -32,9 +35,10 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
                                                        INFO_WEEDS_REMOVED, ActionInterface, ActionOutcome)
-from farmbot_rosplan.errors import DeviceError, FarmbotRosplanError, InputError
+from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
+from farmbot_rosplan.farmbot.device_sync import MOVE_DISTANCE, STOP_POSITION, stop_updates
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 LOG = logging.getLogger(__name__)
@@ -88,11 +92,15 @@ class FarmbotActionInterface(ActionInterface):
         #: plant position -> the weeds the camera saw around it and not yet removed
         self._weeds: Dict[str, Tuple[WeedPoint, ...]] = {}
         self._tool_mounted: Optional[bool] = None
+        #: position objects added for where an e-stop left the gantry -> (x, y, z)
+        self._stops: Dict[str, Vec] = {}
         self.device_commands = 0   # requests sent, for tests and benchmarks
 
     # --- lookup table -------------------------------------------------------------
     def point(self, name: str) -> Vec:
         """(x, y, z) mm of a position object; ActionFailed if it is unknown."""
+        if name.lower() in self._stops:
+            return self._stops[name.lower()]
         try:
             p = self.garden.location(name.lower()).point
             return (float(p.x), float(p.y), float(p.z))
@@ -106,8 +114,9 @@ class FarmbotActionInterface(ActionInterface):
 
     def kept_state(self) -> dict:
         """What this interface keeps of the world, for the farm store: the weeds per plant
-        position and the device's last status."""
+        position, where e-stops left the gantry and the device's last status."""
         return {"weeds": {pos: [[w.x, w.y, w.radius, w.id] for w in weeds] for pos, weeds in self._weeds.items()},
+                "stops": {name: list(p) for name, p in self._stops.items()},
                 "status": self.client.status()}
 
     def restore_kept_state(self, data: dict) -> None:
@@ -116,9 +125,13 @@ class FarmbotActionInterface(ActionInterface):
             weeds = {str(pos).lower(): tuple(WeedPoint(float(x), float(y), float(r), None if i is None else int(i))
                                              for x, y, r, i in points)
                      for pos, points in data.get("weeds", {}).items()}
+            stops = {str(name).lower(): (float(x), float(y), float(z))
+                     for name, (x, y, z) in (data.get("stops") or {}).items()}
         except (TypeError, ValueError, AttributeError) as err:
-            raise InputError(f"malformed kept weeds: {err!r}", "FarmbotActionInterface.restore_kept_state") from None
+            raise InputError(f"malformed kept weeds or stops: {err!r}",
+                             "FarmbotActionInterface.restore_kept_state") from None
         self._weeds = {pos: points for pos, points in weeds.items() if points}
+        self._stops = stops
         self._tool_mounted = None      # read from pin 63 when next needed
 
     def _tool(self, name: str):
@@ -149,9 +162,34 @@ class FarmbotActionInterface(ActionInterface):
             return ActionOutcome(False, f"{_show(action)}: {err}")
         except DeviceError as err:
             if "Emergency locked" in str(err) or "Device is locked" in str(err):
-                return ActionOutcome(False, f"{_show(action)}: e-stop: {err}")
+                return self._estopped(action, args, err)
             return ActionOutcome(False, f"{_show(action)}: {err}")
         return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info)
+
+    def _estopped(self, action, args: "Args", err: DeviceError) -> ActionOutcome:
+        """The failure of an e-stopped action, with the KB updates that record where the gantry
+        stopped (the KB still has the action's position: a failed action has no effects)."""
+        reason = f"{_show(action)}: {E_STOP} {err}"
+        positions = args.of("position")
+        try:
+            status = self.client.read_status(timeout=self.config.command_timeout)
+        except DeviceError:     # answered while locked; if not, the last status sent
+            status = self.client.status()
+        pos = ((status or {}).get("location_data") or {}).get("position") or {}
+        try:
+            point = (float(pos["x"]), float(pos["y"]), float(pos["z"]))
+        except (KeyError, TypeError, ValueError):
+            return ActionOutcome(False, f"{reason}; the device did not say where it stopped: the KB keeps "
+                                        f"farmbot-at {positions[0] if positions else '?'}")
+        if not positions or not all(math.isfinite(v) for v in point):
+            return ActionOutcome(False, reason)
+        distances = self.domain is not None and any(f.name == MOVE_DISTANCE for f in self.domain.functions)
+        sync = stop_updates(point, self.garden, [positions[0]], keys=self._keys, pull_out=self.config.pull_out,
+                            distances=distances)
+        if any(i.name == STOP_POSITION for _, i in sync.updates):
+            self._stops[STOP_POSITION] = point
+        LOG.warning("%s: %s", reason, "; ".join(sync.notes))
+        return ActionOutcome(False, f"{reason}; {'; '.join(sync.notes)}", sync.updates)
 
     def _device_clock(self, fresh: bool) -> Optional[float]:
         """The simulated device's clock (status ``sim.clock``); None for a real FarmBot."""

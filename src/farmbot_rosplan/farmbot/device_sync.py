@@ -12,9 +12,15 @@ position: the next ``move`` goes to absolute coordinates, so it arrives right,
 and only its cost is counted from the KB's origin. A mounted tool the device
 does not name (a real FarmBot's pin 63 says only "a tool") is taken to be the
 one the KB says it carries; if the KB says none, that is reported, not guessed.
+
+The same sync runs at every start (the device may carry a tool or stand away from home
+when the run begins), and after an e-stop ``stop_updates`` records where the gantry
+really stopped: the garden position it stands at (within ``tolerance``), else the
+position object ``STOP_POSITION`` added for that point (pddl/README.md).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -22,6 +28,9 @@ from typing import List, Optional, Sequence, Tuple
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 TOOL_PIN = 63
+#: the position object for a gantry stopped between the garden's positions (an e-stop mid-move)
+STOP_POSITION = "stoppos"
+MOVE_DISTANCE = "move-distance"
 
 
 @dataclass(frozen=True)
@@ -128,3 +137,43 @@ def sync_updates(view: DeviceView, garden, facts: Sequence[KnowledgeItem], keys=
         notes.append(f"tool {mounted or 'none'} mounted (the KB said {', '.join(carried) or 'none'})")
     updates = [(k, i) for k, i in updates if all(v for _, v in i.values)]   # a tool without a slot: no tool-at
     return SyncResult(tuple(updates), tuple(notes))
+
+
+def garden_with_stop(garden, point: Tuple[float, float, float]):
+    """``garden`` with ``STOP_POSITION`` at ``point`` (for its distance rule and lookups)."""
+    from farmbot_rosplan.garden.model import Location, Point
+    others = tuple(p for p in garden.positions if p.name != STOP_POSITION)
+    return dataclasses.replace(garden, positions=others + (Location(STOP_POSITION, Point(*point)),))
+
+
+def stop_updates(position: Tuple[float, float, float], garden, at: Sequence[str], keys=None,
+                 pull_out: float = 100.0, tolerance: float = 5.0, distances: bool = False) -> SyncResult:
+    """The KB updates that move ``farmbot-at`` from ``at`` (what the KB says) to where the
+    gantry stopped: the garden position within ``tolerance`` mm (x, y), else ``STOP_POSITION``,
+    added as a position at ``position``, with its ``move-distance`` to and from every garden
+    location when ``distances`` (the cost domain), by the garden's own distance rule."""
+    keys = keys or (lambda predicate, n: [""] * n)
+
+    def item(predicate: str, *args: str) -> KnowledgeItem:
+        return KnowledgeItem(ItemKind.FACT, name=predicate, values=tuple(zip(keys(predicate, len(args)), args)))
+
+    add, remove = UpdateKind.ADD_KNOWLEDGE, UpdateKind.REMOVE_KNOWLEDGE
+    where = _position_of(DeviceView(position, False), garden, pull_out, tolerance)
+    updates: List[Tuple[UpdateKind, KnowledgeItem]] = []
+    x, y, z = position
+    if where is None:
+        where = STOP_POSITION
+        updates.append((add, KnowledgeItem(ItemKind.INSTANCE, name=STOP_POSITION, type="position")))
+        if distances:
+            extended = garden_with_stop(garden, position)
+            for loc in garden.locations:
+                for a, b in ((STOP_POSITION, loc.name), (loc.name, STOP_POSITION)):
+                    updates.append((add, KnowledgeItem(ItemKind.FUNCTION, name=MOVE_DISTANCE,
+                                                       values=tuple(zip(keys(MOVE_DISTANCE, 2), (a, b))),
+                                                       function_value=float(extended.distance(a, b)))))
+        note = f"the gantry stopped at ({x:.1f}, {y:.1f}, {z:.1f}), at no garden position: farmbot-at {where}"
+    else:
+        note = f"the gantry stopped at {where} ({x:.1f}, {y:.1f}, {z:.1f})"
+    if list(at) != [where]:
+        updates += [(remove, item("farmbot-at", a)) for a in at if a != where] + [(add, item("farmbot-at", where))]
+    return SyncResult(tuple(updates), (note,))
