@@ -6,7 +6,7 @@ action interface to the simulated FarmBot on mosquitto.
   scenario2   thesis scenario 2's plan: goal achieved, weeder back in its slot,
               watering nozzle mounted (pin 63 reads 0), every plant's moisture raised
   soil_check  a soil-check plan: the KB holds the sensed need-water / not-need-water
-  estop       an e-stop during a move: the dispatch fails cleanly with the reason
+  estop       an e-stop during a move: the dispatch fails cleanly with the reason, the KB says stoppos
 """
 import os
 import sys
@@ -162,7 +162,12 @@ class FarmbotDispatchTest(unittest.TestCase):
         t = threading.Thread(target=lambda: result.update(r=self.run_plan(ESTOP_PLAN)), daemon=True)
         t.start()
         deadline = time.monotonic() + TIMEOUT
-        while not (self.client.status() or {}).get("informational_settings", {}).get("busy"):
+        def away():   # well under way: 300 mm from home (the move is 4 m)
+            status = self.client.status() or {}
+            pos = status.get("location_data", {}).get("position", {})
+            return status.get("informational_settings", {}).get("busy") and pos.get("x", 0) >= 300
+
+        while not away():
             self.assertLess(time.monotonic(), deadline, "the move never started")
             time.sleep(0.05)
         self.client.emergency_lock()
@@ -175,9 +180,14 @@ class FarmbotDispatchTest(unittest.TestCase):
         tree = self.client.read_status()
         self.assertTrue(tree["informational_settings"]["locked"])
         self.assertEqual(tree["pins"]["8"]["value"], 0.0)            # the water never came on
+        # the move's effects were not applied: the KB records where the gantry stopped
         at = {args for name, args, neg in propositions("farmbot-at")}
-        self.assertEqual(at, {("home",)})                             # the move's effects were not applied
+        self.assertEqual(at, {("stoppos",)})
+        self.assertIn("farmbot-at stoppos", r.message)
         self.client.emergency_unlock()
+        r = self.run_plan("(move stoppos posd)\n")   # a plan from there goes on
+        self.assertTrue(r.success, r.message)
+        self.assertEqual({args for name, args, neg in propositions("farmbot-at")}, {("posd",)})
 
 
 if __name__ == "__main__":
