@@ -138,7 +138,7 @@
     <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
     <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
-    <arg name="sync_param" value="$(eval '/farmbot_action_interface/synced' if str(arg('resume')).lower() in ('true', '1') else '')" />
+    <arg name="sync_param" value="/farmbot_action_interface/synced" />
   </include>
 
   <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">

@@ -7,6 +7,8 @@ action interface to the simulated FarmBot on mosquitto.
               watering nozzle mounted (pin 63 reads 0), every plant's moisture raised
   soil_check  a soil-check plan: the KB holds the sensed need-water / not-need-water
   estop       an e-stop during a move: the dispatch fails cleanly with the reason, the KB says stoppos
+  start_sync  scenario 1's KB (no tool) with the weeder on the device: synced at start, the KB
+              carries the weeder, and a plan that puts it down and picks up the nozzle runs
 """
 import os
 import sys
@@ -188,6 +190,19 @@ class FarmbotDispatchTest(unittest.TestCase):
         r = self.run_plan("(move stoppos posd)\n")   # a plan from there goes on
         self.assertTrue(r.success, r.message)
         self.assertEqual({args for name, args, neg in propositions("farmbot-at")}, {("posd",)})
+
+    def check_start_sync(self):
+        run_id = rospy.get_param("/run_id")
+        deadline = time.monotonic() + TIMEOUT
+        while rospy.get_param("/farmbot_action_interface/synced", None) != run_id:
+            self.assertLess(time.monotonic(), deadline, "the action interface never set ~synced")
+            time.sleep(0.1)
+        self.assertEqual({args for name, args, neg in propositions("carry-tool")}, {("weeder",)})
+        self.assertEqual({args for name, args, neg in propositions("tool-mount-free")}, set())
+        r = self.run_plan("\n".join(SCENARIO2_PLAN.splitlines()[:4]) + "\n")
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(self.client.read_pin(63), 0.0)
+        self.assertEqual(self.sim_tree()["mounted_tool"], "Watering Nozzle")
 
 
 if __name__ == "__main__":

@@ -420,3 +420,54 @@ def test_a_failed_lua_mount_is_an_action_failure_despite_rpc_ok(rig):
     assert not outcome.success
     assert 'mount_tool("Watering Nozzle") failed' in outcome.reason and "already mounted" in outcome.reason
     assert r.sim.mounted_tool == "Weeder"
+
+
+# --- issue 12 item 16: the KB brought into line with the device at start ------------------------
+START_WITH_NOZZLE = """(move home weederpos)
+(put_down_tool weederpos weeder weederrack)
+(move weederpos wateringnozzlepos)
+(pick_up_tool wateringnozzlepos wateringnozzle)"""
+
+
+def test_a_tool_mounted_at_start_is_synced_into_the_kb_before_the_first_plan(rig):
+    # scenario1's KB says the mount is free; the device carries the weeder
+    unsynced = rig("scenario1", mounted_tool="Weeder")
+    assert {i.args for i in unsynced.kb.propositions("tool-mount-free")} == {()}
+    # the plan a planner makes from that KB: the device refuses the pick-up (a tool is mounted)
+    res = unsynced.dispatch("(move home wateringnozzlepos)\n(pick_up_tool wateringnozzlepos wateringnozzle)")
+    assert not res.success and res.failed_action.name == "pick_up_tool", res.message
+    r = rig("scenario1", mounted_tool="Weeder", device="device_2")
+    result = r.interface.sync_with_device(r.kb)
+    assert "tool weeder mounted (the KB said none)" in result.notes
+    assert {i.args for i in r.kb.propositions("carry-tool")} == {("weeder",)}
+    assert not r.kb.propositions("tool-mount-free")
+    assert ("weederpos", "weeder") not in {i.args for i in r.kb.propositions("tool-at")}
+    res = r.dispatch(START_WITH_NOZZLE)
+    assert res.success, res.message
+    assert r.sim.mounted_tool == "Watering Nozzle"
+    assert r.interface.sync_with_device(r.kb).updates == ()                 # now it agrees
+
+
+def test_a_gantry_off_every_position_at_start_is_at_stoppos(rig):
+    r = rig("scenario1", mounted_tool=None)
+    r.client.move_absolute(640.0, 410.0, 0.0)
+    result = r.interface.sync_with_device(r.kb)
+    assert "at no garden position: farmbot-at stoppos" in "; ".join(result.notes)
+    assert {i.args for i in r.kb.propositions("farmbot-at")} == {("stoppos",)}
+    assert r.interface.point("stoppos")[:2] == pytest.approx((640.0, 410.0), abs=0.01)
+    assert r.dispatch("(move stoppos posa)").success
+
+
+def test_an_estop_during_remove_weed_is_an_estop_and_the_weeds_stay_kept(rig):
+    r = rig("scenario4", weeds=WeedModel(spawn_probability=1.0, period=20.0), seed=4)
+    r.client.wait(60_000)
+    detect_then_weed(r)
+    found = r.interface.weeds_at("posa")
+    assert found
+    r.client.emergency_lock()
+    result = r.dispatch("(remove_weed posa)")
+    assert result.status == DispatchStatus.ACTION_FAILED
+    assert "e-stop:" in result.message and "Device is locked" in result.message, result.message
+    assert f"removed 0 of the {len(found)} weeds" in result.message
+    assert r.interface.weeds_at("posa") == found
+    assert {i.args for i in r.kb.propositions("weed-at")} == {("posa",)}

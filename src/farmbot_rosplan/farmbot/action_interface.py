@@ -38,7 +38,8 @@ from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO
 from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
-from farmbot_rosplan.farmbot.device_sync import MOVE_DISTANCE, STOP_POSITION, stop_updates
+from farmbot_rosplan.farmbot.device_sync import (MOVE_DISTANCE, STOP_POSITION, SyncResult, read_device,
+                                                 stop_updates, sync_updates)
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 LOG = logging.getLogger(__name__)
@@ -46,6 +47,8 @@ Vec = Tuple[float, float, float]
 
 WATER_PIN, VACUUM_PIN, SOIL_PIN, TOOL_PIN = 8, 9, 59, 63
 ANALOG_MAX = 1023.0
+#: a device's refusal when it is emergency-stopped (FarmBot OS; the simulator says the same)
+LOCKED_PHRASES = ("Emergency locked", "Device is locked")
 NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed"})
 SERVED = frozenset({"move", "pick_up_tool", "put_down_tool", "pick_up_seed", "place_seed", "drop_seed",
                     "check_need_water", "water_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
@@ -134,6 +137,26 @@ class FarmbotActionInterface(ActionInterface):
         self._stops = stops
         self._tool_mounted = None      # read from pin 63 when next needed
 
+    def sync_with_device(self, kb) -> SyncResult:
+        """Brings the KB into line with the device, before the first plan (every start, and a
+        resume): where the gantry is and which tool it carries (pin 63). ``kb`` is a
+        KnowledgeClient with ``propositions(name)``. Raises DeviceError when the device does not
+        answer and KnowledgeError when the KB refuses the updates."""
+        view = read_device(self.client, timeout=self.config.command_timeout)
+        facts = [f for name in ("farmbot-at", "carry-tool", "tool-at", "tool-mount-free")
+                 for f in kb.propositions(name)]
+        result = sync_updates(view, self.garden, facts, keys=self._keys, pull_out=self.config.pull_out,
+                              stop=True, distances=self._has_distances())
+        if result.updates:
+            kb.update_array([k for k, _ in result.updates], [i for _, i in result.updates])
+        if any(i.name == STOP_POSITION for _, i in result.updates):
+            self._stops[STOP_POSITION] = view.position
+        self._tool_mounted = view.tool_mounted
+        return result
+
+    def _has_distances(self) -> bool:
+        return self.domain is not None and any(f.name == MOVE_DISTANCE for f in self.domain.functions)
+
     def _tool(self, name: str):
         for tool in self.garden.tools:
             if tool.name.lower() == name.lower():
@@ -158,15 +181,13 @@ class FarmbotActionInterface(ActionInterface):
         try:
             done = getattr(self, f"_do_{name}")(args, kb)
             done = done if isinstance(done, _Done) else _Done(tuple(done or ()))
-        except ActionFailed as err:
-            return ActionOutcome(False, f"{_show(action)}: {err}")
-        except DeviceError as err:
-            if "Emergency locked" in str(err) or "Device is locked" in str(err):
+        except (ActionFailed, DeviceError) as err:   # remove_weed's ActionFailed may carry an e-stop
+            if any(phrase in str(err) for phrase in LOCKED_PHRASES):
                 return self._estopped(action, args, err)
             return ActionOutcome(False, f"{_show(action)}: {err}")
         return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info)
 
-    def _estopped(self, action, args: "Args", err: DeviceError) -> ActionOutcome:
+    def _estopped(self, action, args: "Args", err: Exception) -> ActionOutcome:
         """The failure of an e-stopped action, with the KB updates that record where the gantry
         stopped (the KB still has the action's position: a failed action has no effects)."""
         reason = f"{_show(action)}: {E_STOP} {err}"
@@ -183,9 +204,8 @@ class FarmbotActionInterface(ActionInterface):
                                         f"farmbot-at {positions[0] if positions else '?'}")
         if not positions or not all(math.isfinite(v) for v in point):
             return ActionOutcome(False, reason)
-        distances = self.domain is not None and any(f.name == MOVE_DISTANCE for f in self.domain.functions)
         sync = stop_updates(point, self.garden, [positions[0]], keys=self._keys, pull_out=self.config.pull_out,
-                            distances=distances)
+                            distances=self._has_distances())
         if any(i.name == STOP_POSITION for _, i in sync.updates):
             self._stops[STOP_POSITION] = point
         LOG.warning("%s: %s", reason, "; ".join(sync.notes))

@@ -80,11 +80,14 @@ def _position_of(view: DeviceView, garden, pull_out: float, tolerance: float) ->
 
 
 def sync_updates(view: DeviceView, garden, facts: Sequence[KnowledgeItem], keys=None,
-                 pull_out: float = 100.0, tolerance: float = 5.0, near: float = 150.0) -> SyncResult:
+                 pull_out: float = 100.0, tolerance: float = 5.0, near: float = 150.0,
+                 stop: bool = False, distances: bool = False) -> SyncResult:
     """The KB updates that make ``facts`` (the KB's farmbot-at, carry-tool, tool-at and
     tool-mount-free facts) agree with ``view``. ``keys(predicate, n)`` gives parameter names.
     A gantry within ``near`` mm of the KB's position agrees with it (remove_weed ends at the
-    plant's last weed, within the weed match radius)."""
+    plant's last weed, within the weed match radius). Elsewhere, off every position, the KB
+    keeps its position, or with ``stop`` gets ``STOP_POSITION`` there (as ``stop_updates``;
+    the caller keeps its coordinates)."""
     keys = keys or (lambda predicate, n: [""] * n)
 
     def item(predicate: str, *args: str) -> KnowledgeItem:
@@ -106,7 +109,11 @@ def sync_updates(view: DeviceView, garden, facts: Sequence[KnowledgeItem], keys=
                 where = at[0]
         except Exception:   # not a position of this garden
             pass
-    if where is None:
+    if where is None and stop and view.position is not None:
+        moved = stop_updates(view.position, garden, at, keys, pull_out, tolerance, distances)
+        updates += moved.updates
+        notes += moved.notes
+    elif where is None:
         notes.append(f"the gantry is at {view.position}, at no position of the garden; the KB keeps "
                      f"farmbot-at {', '.join(at) or 'nothing'}")
     elif at != [where]:

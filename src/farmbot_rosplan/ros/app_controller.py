@@ -14,7 +14,7 @@ Parameters (read once at start, ``~``):
   shutdown_on_finish (bool, true) shut the whole launch down when the run ends
   state_db (str, "")            the farm store: program state, history counts and records saved at each step
   resume (bool, false)          go on from the stored progress (a pending transition is replanned)
-  sync_param (str, "")          on resume, wait until this parameter holds /run_id (the device sync is done)
+  sync_param (str, "")          before the first plan, wait until this parameter holds /run_id (the device sync is done)
 
 Uses: /rosplan_knowledge_base/{query_state,update_array,state/goals,domain/predicates,state/instances},
 /rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
@@ -415,15 +415,18 @@ def _open_progress(cfg: "NodeConfig", program):
         rospy.loginfo(f"app_controller: resuming in state {resumed.state} after {len(resumed.records)} "
                       f"transition(s)" + (f", {resumed.pending} to be replanned ({resumed.phase} when stopped)"
                                           if resumed.pending else ""))
-        if cfg.sync_param:
-            run_id = rospy.get_param("/run_id", None)
-            deadline = time.monotonic() + cfg.service_timeout
-            while rospy.get_param(cfg.sync_param, None) != run_id and not rospy.is_shutdown():
-                if time.monotonic() > deadline:
-                    raise FarmbotRosplanError(f"the device sync ({cfg.sync_param}) was not done within "
-                                              f"{cfg.service_timeout:g} s")
-                time.sleep(0.1)
     return StoreProgress(store), resumed
+
+
+def _wait_for_sync(cfg: "NodeConfig") -> None:
+    """Until the action interface has brought the KB into line with the device (``~sync_param``)."""
+    run_id = rospy.get_param("/run_id", None)
+    deadline = time.monotonic() + cfg.service_timeout
+    while rospy.get_param(cfg.sync_param, None) != run_id and not rospy.is_shutdown():
+        if time.monotonic() > deadline:
+            raise FarmbotRosplanError(f"the device sync ({cfg.sync_param}) was not done within "
+                                      f"{cfg.service_timeout:g} s")
+        time.sleep(0.1)
 
 
 def main() -> None:
@@ -475,6 +478,12 @@ def main() -> None:
         _progress(rec)
         tracker.on_transition(rec)
 
+    if cfg.sync_param:
+        try:
+            _wait_for_sync(cfg)
+        except FarmbotRosplanError as err:
+            _refuse_start(cfg, report_pub, clip(err, 2000))
+            return
     store_port, resumed = None, None
     if cfg.state_db:
         try:

@@ -1,5 +1,5 @@
-"""The farm store in the device-side nodes: the action interface's kept world and the
-device sync on resume, and the simulated FarmBot's state (store/, farmbot/device_sync.py).
+"""The farm store in the device-side nodes: the action interface's kept world, the device
+sync at every start, and the simulated FarmBot's state (store/, farmbot/device_sync.py).
 
 Parameters (of the node that calls these, read once): ``~state_db`` (the store; "" = none)
 and ``~resume``. After the sync the action interface sets ``~synced`` to this launch's
@@ -22,11 +22,10 @@ def _open(garden):
 
 def stored_action_interface(core, kb, garden, domain=None):
     """``core`` unchanged without ``~state_db``; else one that saves its kept world after every
-    action. On ``~resume`` the kept weeds come back, and the KB is brought into line with what
-    the device says (position, tool) before the controller plans. Raises FarmbotRosplanError."""
+    action. On ``~resume`` the kept weeds (and stop positions) come back; ``sync_at_start``
+    then brings the KB into line with the device. Raises FarmbotRosplanError."""
     if not param("state_db", ""):
         return core
-    from farmbot_rosplan.farmbot.device_sync import read_device, sync_updates
     from farmbot_rosplan.store.parts import StoredActionInterface
     store = _open(garden)
     lock = threading.Lock()
@@ -39,28 +38,24 @@ def stored_action_interface(core, kb, garden, domain=None):
         kept = store.get("device")
         if kept:
             core.restore_kept_state(kept)
-        if not kb.wait(60.0):
-            raise FarmbotRosplanError("no knowledge base to bring into line with the device")
-        view = read_device(core.client, timeout=core.config.command_timeout)
-        facts = [f for name in ("farmbot-at", "carry-tool", "tool-at", "tool-mount-free")
-                 for f in kb.propositions(name)]
-        result = sync_updates(view, garden, facts, keys=_keys(domain), pull_out=core.config.pull_out)
-        if result.updates:
-            kb.update_array([k for k, _ in result.updates], [i for _, i in result.updates])
-        rospy.loginfo("farmbot_action_interface: resumed with %d kept weed position(s); device sync: %s",
-                      len((kept or {}).get("weeds", {})), "; ".join(result.notes) or "the KB agrees")
-        rospy.set_param("~synced", rospy.get_param("/run_id", ""))
+        rospy.loginfo("farmbot_action_interface: resumed with %d kept weed position(s)",
+                      len((kept or {}).get("weeds", {})))
     return StoredActionInterface(core, save)
 
 
-def _keys(domain):
-    def keys(predicate, n):
-        try:
-            names = [p.name.lstrip("?").lower() for p in domain.predicate(predicate).parameters]
-        except Exception:   # no domain, or it lacks the predicate: match by position
-            names = []
-        return names if len(names) == n else [""] * n
-    return keys
+def sync_at_start(core, kb) -> None:
+    """At every start, before the controller plans: the KB brought into line with the device
+    (position, mounted tool by pin 63; FarmbotActionInterface.sync_with_device), then ``~synced``
+    set to ``/run_id``. A device that does not answer is logged, and the run plans from the KB
+    as it is. Raises FarmbotRosplanError when there is no KB."""
+    if not kb.wait(60.0):
+        raise FarmbotRosplanError("no knowledge base to bring into line with the device")
+    try:
+        result = core.sync_with_device(kb)
+        rospy.loginfo("farmbot_action_interface: device sync: %s", "; ".join(result.notes) or "the KB agrees")
+    except FarmbotRosplanError as err:
+        rospy.logerr("farmbot_action_interface: device sync failed, planning from the KB as it is: %s", err)
+    rospy.set_param("~synced", rospy.get_param("/run_id", ""))
 
 
 def attach_sim_store(sim, garden_name: str):

@@ -13,7 +13,8 @@ Parameters (read once):
   ~broker_port_param  default /mqtt_broker/port
   ~knowledge_base, ~action_dispatch_topic, ~action_feedback_topic  (as sim_action_interface)
   ~safe_z, ~moisture_threshold, ~watering_ms, ~move_timeout, ~command_timeout
-  ~state_db, ~resume  the farm store (ros/farm_store.py); sets ~synced after a resume's device sync
+  ~state_db, ~resume  the farm store (ros/farm_store.py)
+Sets ~synced to /run_id once the KB agrees with the device (position, mounted tool) at start.
 Credentials are never read from parameters and never logged; start with farm_launch,
 which hands them over without the environment (roslaunch logs every node's environment).
 """
@@ -25,7 +26,7 @@ from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, Farmbo
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.ros.action_interface import FEEDBACK_TOPIC, DISPATCH_TOPIC, RosActionInterface
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
-from farmbot_rosplan.ros.farm_store import stored_action_interface
+from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
 from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
@@ -67,12 +68,17 @@ def main(argv=None) -> None:
         rospy.logfatal("farmbot_action_interface: %s", err)
         raise SystemExit(1)
     rospy.on_shutdown(client.close)
-    core = FarmbotActionInterface(client, garden, domain, config)
+    device = FarmbotActionInterface(client, garden, domain, config)
     kb = KnowledgeServiceClient(param("knowledge_base", "rosplan_knowledge_base"))
-    try:   # the farm store (~state_db, ~resume): kept weeds saved; on resume the KB synced to the device
-        core = stored_action_interface(core, kb, garden, domain)
+    try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
+        core = stored_action_interface(device, kb, garden, domain)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: farm store: %s", err)
+        raise SystemExit(1)
+    try:   # the KB brought into line with the device before the first plan
+        sync_at_start(device, kb)
+    except Exception as err:
+        rospy.logfatal("farmbot_action_interface: %s", err)
         raise SystemExit(1)
     node = RosActionInterface(core, dispatch_topic=param("action_dispatch_topic", DISPATCH_TOPIC),
                               feedback_topic=param("action_feedback_topic", FEEDBACK_TOPIC), kb=kb)
