@@ -18,7 +18,10 @@ from pathlib import Path
 import pytest
 
 TRANSITIONS = 9
-ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "time_scale:=inf",
+# lama-first rather than FF: its planning phase (translation and search, about a second) is long
+# enough for the kill to land inside it on a loaded machine; FF's few milliseconds were not (the
+# launch finished the transition while the kill was still looking for its processes)
+ARGS = ["garden:=small", "domain:=classical", "planner:=lama-first", "planner_time_limit:=10", "time_scale:=inf",
         "seed:=4", f"transitions:={TRANSITIONS}", "view:=false"]
 
 
@@ -48,11 +51,12 @@ def _kill_all(master_uri):
         pids = _ours(master_uri)
         if not pids:
             return
-        for pid in pids:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        for sig in (signal.SIGSTOP, signal.SIGKILL):   # freeze them all first: none runs on meanwhile
+            for pid in pids:
+                try:
+                    os.kill(pid, sig)
+                except ProcessLookupError:
+                    pass
         time.sleep(0.3)
     assert not _ours(master_uri), "processes of the launch survived SIGKILL"
 
@@ -178,3 +182,59 @@ def test_a_corrupt_or_foreign_store_is_refused_before_any_node_starts(tmp_path):
     assert "the stored state is of another garden: stored 'large@0123456789abcdef', this run 'small@" in \
         foreign.text(), foreign.text()[-3000:]
     assert "process[" not in foreign.text(), "a node was started"
+
+
+def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishes_it(tmp_path):
+    """Issue 12 item 11: at time_scale 5, emergency_lock during a dispatch ends the run with that
+    reason (no replan against the locked device), the KB records where the gantry stopped, and
+    after emergency_unlock a resume realizes the pending transition and finishes the run."""
+    from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+    from farmbot_rosplan.garden import load_garden
+    work, port = tmp_path / "estop", _free_port()
+    db = work / "farm.db"
+    args = ["time_scale:=5", "transitions:=1", f"mqtt_port:={port}"]
+    first = Launch(tmp_path, "estop1", work, *args, "shutdown_on_finish:=false")
+    deadline = time.monotonic() + 240
+    while True:
+        assert first.proc.poll() is None, first.text()[-3000:]
+        assert time.monotonic() < deadline, f"no dispatch began:\n{first.text()[-3000:]}"
+        program, _ = _program(db)
+        if program and program.get("phase") == "dispatching":
+            break
+        time.sleep(0.05)
+    with FarmbotClient(BrokerConfig(port=port), request_timeout=30).connect(timeout=30) as client:
+        while not (client.status() or {}).get("informational_settings", {}).get("busy"):
+            assert time.monotonic() < deadline, "the device never moved"
+            time.sleep(0.02)
+        time.sleep(0.3)                              # well into the move
+        client.emergency_lock()
+        while not (work / "report.json").exists():      # the controller stops at once and writes its report
+            assert first.proc.poll() is None and time.monotonic() < deadline, first.text()[-3000:]
+            time.sleep(0.1)
+        client.emergency_unlock()
+        time.sleep(1.0)                                  # the simulator's store part saved unlocked
+        first.stop()
+        report = _report(work)
+        assert not report["completed"] and "emergency-stopped" in report["stop_reason"], report["stop_reason"]
+        assert first.text().count("replanning") == 0, "replanned against the locked device"
+        con = sqlite3.connect(db)
+        parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
+        con.close()
+        assert parts["program"]["pending"], parts["program"]
+        at = [a[1] for a in parts["kb"]["init"] if a[0] == "farmbot-at"]
+        stopped = parts["sim"]["position"]
+        assert len(at) == 1
+        if at[0] == "stoppos":
+            point = parts["device"]["stops"]["stoppos"]
+        else:
+            p = load_garden("small").location(at[0]).point
+            point = (p.x, p.y)
+        assert abs(point[0] - stopped[0]) < 5 and abs(point[1] - stopped[1]) < 5, (at, point, stopped)
+    # unlocked, a resume replans the pending transition from where the KB says the gantry is
+    (work / "report.json").unlink()
+    second = Launch(tmp_path, "estop2", work, *args, "resume:=true")
+    assert second.wait(600) == 0, second.text()[-3000:]
+    assert "resuming transition" in second.text() or "to be replanned" in second.text(), second.text()[-3000:]
+    report = _report(work)
+    assert report["completed"], report["stop_reason"]
+    assert len(report["sequence"]) == 1
