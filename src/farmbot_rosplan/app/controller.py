@@ -10,12 +10,15 @@ times. A stop always says where and why.
 from __future__ import annotations
 
 import logging
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
-from farmbot_rosplan.errors import is_estop, is_fault
+from farmbot_rosplan.errors import KnowledgeError, is_estop, is_fault
+from farmbot_rosplan.kb.interface import KnowledgeInterface
+from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 from .model import Program, Proposition, Transition
 
@@ -65,11 +68,45 @@ class DispatchOutcome:
 
 
 class KnowledgePort(Protocol):
+    """The KB in the APP's terms (propositions); ``KbKnowledge`` is it over any
+    ``kb.KnowledgeInterface`` (the core KB, or the ROS client)."""
+
     def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
         """The propositions of ``props`` that do not hold in the KB now."""
 
     def set_goals(self, props: Sequence[Proposition]) -> None:
         """Replaces the KB's goals by ``props``."""
+
+
+class KbKnowledge:
+    """KnowledgePort over the one KB contract: ``query`` for the conditions; ``goals`` then one
+    ``update_array`` (remove the old goals, add the new ones) for a transition's goals.
+
+    Used from the controller's thread (goal reasoning) and from a dispatch callback
+    (maintenance checks); the lock keeps set_goals' two calls together."""
+
+    def __init__(self, kb: KnowledgeInterface):
+        self.kb = kb
+        self._lock = threading.Lock()
+
+    @staticmethod
+    def _fact(p: Proposition) -> KnowledgeItem:
+        return KnowledgeItem(ItemKind.FACT, name=p.predicate, values=p.parameters)
+
+    def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
+        if not props:
+            return ()
+        result = self.kb.query([self._fact(p) for p in props])
+        return tuple(p for p, ok in zip(props, result.results) if not ok)
+
+    def set_goals(self, props: Sequence[Proposition]) -> None:
+        with self._lock:
+            old = self.kb.goals()
+            kinds = [UpdateKind.REMOVE_GOAL] * len(old) + [UpdateKind.ADD_GOAL] * len(props)
+            try:
+                self.kb.update_array(kinds, list(old) + [self._fact(p) for p in props])
+            except KnowledgeError as err:
+                raise KnowledgeError(f"the KB refused the goals: {err.reason}") from None
 
 
 class PlanningPort(Protocol):

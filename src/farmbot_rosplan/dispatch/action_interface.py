@@ -13,21 +13,14 @@ from __future__ import annotations
 import abc
 import logging
 from dataclasses import dataclass
-from typing import Callable, FrozenSet, Protocol, Sequence, Tuple
+from typing import Callable, FrozenSet, Tuple
 
 from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus, ground
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
-from farmbot_rosplan.kb.items import KnowledgeItem, QueryResult, UpdateKind
+from farmbot_rosplan.kb.interface import KnowledgeInterface
+from farmbot_rosplan.kb.items import KnowledgeItem, UpdateKind
 
 log = logging.getLogger(__name__)
-
-
-class KnowledgeClient(Protocol):
-    """Implemented by KnowledgeBase (in-process) and by ros.knowledge_client (service proxies)."""
-    def query(self, items: Sequence[KnowledgeItem]) -> QueryResult: ...
-    def update_array(self, kinds: Sequence[UpdateKind], items: Sequence[KnowledgeItem]) -> None: ...
-    def apply_effects(self, ground_op) -> None: ...
-    def operator(self, name: str): ...
 
 
 #: keys of a success feedback's ``information``, written by action interfaces
@@ -56,10 +49,10 @@ class ActionInterface(abc.ABC):
         return action.name.lower() in self.action_names
 
     @abc.abstractmethod
-    def execute(self, action: DispatchAction, kb: KnowledgeClient) -> ActionOutcome:
+    def execute(self, action: DispatchAction, kb: KnowledgeInterface) -> ActionOutcome:
         """Run the action (blocking); sensed facts go in ``ActionOutcome.updates``."""
 
-    def handle(self, action: DispatchAction, kb: KnowledgeClient,
+    def handle(self, action: DispatchAction, kb: KnowledgeInterface,
                publish_feedback: Callable[[ActionFeedback], None]) -> ActionOutcome:
         publish_feedback(ActionFeedback(action.action_id, action.plan_id, FeedbackStatus.ACTION_ENABLED))
         try:

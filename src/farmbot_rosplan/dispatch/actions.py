@@ -10,7 +10,7 @@ import enum
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
-from farmbot_rosplan.errors import InputError
+from farmbot_rosplan.errors import InputError, PddlError
 from farmbot_rosplan.pddl.plan import Plan
 
 
@@ -103,16 +103,10 @@ def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ..
 def ground(action: DispatchAction, operator):
     """The operator grounded with the action's objects, taken by parameter name
     (ROSPlan's keys), or by position where the keys are absent."""
-    keys = [p.name.lstrip("?").lower() for p in operator.parameters]
-    given = dict(action.parameters)
-    if all(k in given for k in keys):
-        args = [given[k] for k in keys]
-    elif len(action.parameters) == len(keys):
-        args = list(action.args)
-    else:
-        missing = [k for k in keys if k not in given]
-        raise PlanParseError(f"action {action}: no value for parameter(s) {', '.join(missing)} of {operator.name}")
-    return operator.ground(args)
+    try:
+        return operator.ground_named(action.parameters)
+    except PddlError as err:
+        raise PlanParseError(f"action {action}: {err.reason}") from None
 
 
 def plan_text(actions, with_times: bool = True) -> str:

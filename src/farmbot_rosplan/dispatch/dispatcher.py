@@ -18,20 +18,14 @@ import logging
 import threading
 import time
 from dataclasses import dataclass
-from typing import Callable, Dict, Optional, Protocol, Sequence, Tuple
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus, ground
 from farmbot_rosplan.errors import InputError
-from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, QueryResult
+from farmbot_rosplan.kb.interface import KnowledgeInterface, KnowledgeUnreachable
+from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
 
 log = logging.getLogger(__name__)
-
-
-class DispatcherKnowledge(Protocol):
-    """What the dispatcher needs from a KB (KnowledgeBase, or the ROS client)."""
-    def operator(self, name: str): ...
-    def query(self, items) -> QueryResult: ...
-    def goals(self) -> Tuple[KnowledgeItem, ...]: ...
 
 
 class DispatchStatus(enum.Enum):
@@ -75,7 +69,7 @@ def literal_items(literals) -> Tuple[list, list]:
 class SimpleDispatcher:
     """Dispatches a plan action by action; see the module docstring."""
 
-    def __init__(self, kb: DispatcherKnowledge, publish_action: Callable[[DispatchAction], None],
+    def __init__(self, kb: KnowledgeInterface, publish_action: Callable[[DispatchAction], None],
                  publish_feedback: Optional[Callable[[ActionFeedback], None]] = None,
                  action_timeout: float = 120.0, after_action: Optional[AfterAction] = None,
                  check_preconditions: bool = True):
@@ -154,6 +148,8 @@ class SimpleDispatcher:
                 ground_op = ground(action, self.kb.operator(action.name))
             except InputError as err:
                 return stop(DispatchStatus.ERROR, f"action {action}: {err.reason}", action)
+            except KnowledgeUnreachable as err:
+                return stop(DispatchStatus.ERROR, f"action {action}: {err}", action)
             if self.check_preconditions:
                 false = self._false_preconditions(ground_op)
                 if false is None:

@@ -35,11 +35,12 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
                                                        INFO_WEEDS_REMOVED, ActionInterface, ActionOutcome)
-from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError
+from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError, KnowledgeError, PddlError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
 from farmbot_rosplan.farmbot.device_sync import (MOVE_DISTANCE, STOP_POSITION, SyncResult, read_device,
                                                  stop_updates, sync_updates)
+from farmbot_rosplan.kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 LOG = logging.getLogger(__name__)
@@ -137,11 +138,10 @@ class FarmbotActionInterface(ActionInterface):
         self._stops = stops
         self._tool_mounted = None      # read from pin 63 when next needed
 
-    def sync_with_device(self, kb) -> SyncResult:
+    def sync_with_device(self, kb: KnowledgeInterface) -> SyncResult:
         """Brings the KB into line with the device, before the first plan (every start, and a
-        resume): where the gantry is and which tool it carries (pin 63). ``kb`` is a
-        KnowledgeClient with ``propositions(name)``. Raises DeviceError when the device does not
-        answer and KnowledgeError when the KB refuses the updates."""
+        resume): where the gantry is and which tool it carries (pin 63). Raises DeviceError when
+        the device does not answer and KnowledgeError when the KB refuses the updates."""
         view = read_device(self.client, timeout=self.config.command_timeout)
         facts = [f for name in ("farmbot-at", "carry-tool", "tool-at", "tool-mount-free")
                  for f in kb.propositions(name)]
@@ -170,7 +170,7 @@ class FarmbotActionInterface(ActionInterface):
         return None
 
     # --- dispatch ---------------------------------------------------------------------
-    def execute(self, action, kb) -> ActionOutcome:
+    def execute(self, action, kb: KnowledgeInterface) -> ActionOutcome:
         name = action.name.lower()
         if name not in self.action_names:
             return ActionOutcome(False, f"the FarmBot action interface does not serve {name!r}")
@@ -227,11 +227,11 @@ class FarmbotActionInterface(ActionInterface):
         device = clock1 - clock0 if clock1 is not None else wall
         return ((INFO_DEVICE_SECONDS, f"{max(0.0, device):.3f}"), (INFO_WALL_SECONDS, f"{wall:.4f}"))
 
-    def _typed_args(self, action, kb) -> "Args":
+    def _typed_args(self, action, kb: KnowledgeInterface) -> "Args":
         try:
             op = kb.operator(action.name)
             types = [p.type.lower() for p in op.parameters]
-        except Exception:  # KB unreachable or operator unknown: the action's own order
+        except (KnowledgeError, KnowledgeUnreachable):  # operator unknown or KB unreachable: the action's own order
             types = [""] * len(action.parameters)
         if len(types) != len(action.parameters):
             types = [""] * len(action.parameters)
@@ -424,7 +424,7 @@ class FarmbotActionInterface(ActionInterface):
                 params = self.domain.predicate(predicate).parameters
                 if len(params) == n:
                     return [p.name.lstrip("?").lower() for p in params]
-            except Exception:
+            except PddlError:   # not a predicate of the domain: matching by position
                 pass
         return [""] * n
 

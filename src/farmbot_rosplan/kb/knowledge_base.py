@@ -21,10 +21,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Optional, Sequence, Tuple
 
-from farmbot_rosplan.errors import KnowledgeError, clip
+from farmbot_rosplan.errors import KnowledgeError, PddlError, clip
 from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
-from farmbot_rosplan.pddl.model import (PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator, Problem,
-                                        TypedName, is_pddl_name)
+from farmbot_rosplan.pddl.model import (OBJECT, PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator,
+                                        Problem, Signature, TypedName, is_pddl_name)
 
 log = logging.getLogger(__name__)
 
@@ -58,13 +58,7 @@ class KnowledgeBase:
     """
 
     def __init__(self, domain: Domain):
-        self.domain = domain
-        self._predicates = {s.name.lower(): s for s in domain.predicates}
-        self._functions = {s.name.lower(): s for s in domain.functions}
-        self._operators = {o.name.lower(): o for o in domain.operators}
-        self._constants = {c.name.lower(): c.type.lower() for c in domain.constants}
-        self._supertype = {t.name.lower(): (t.type or "object").lower() for t in domain.types}
-        self._types = set(self._supertype) | set(self._supertype.values()) | {"object"}
+        self.domain = domain        # every name check goes through it (names are lower-case there)
         self._state = _State()
         self._initial: Optional[Problem] = None
 
@@ -76,39 +70,42 @@ class KnowledgeBase:
 
     def types(self) -> Tuple[Tuple[str, str], ...]:
         """(type, supertype) pairs; supertype "" for types directly under object."""
-        return tuple((t, "" if s == "object" else s) for t, s in self._supertype.items() if t != "object")
+        return tuple((t.name, "" if t.type == OBJECT else t.type) for t in self.domain.types if t.name != OBJECT)
 
     def operator(self, name: str) -> Operator:
         try:
-            return self._operators[name.lower()]
-        except KeyError:
+            return self.domain.operator(name)
+        except PddlError:
             raise KnowledgeError(f"unknown operator {name!r}; the domain {self.domain.name!r} has: "
-                                 f"{', '.join(sorted(self._operators))}") from None
+                                 f"{', '.join(sorted(o.name for o in self.domain.operators))}") from None
 
-    def predicate(self, name: str):
+    def operator_names(self) -> Tuple[str, ...]:
+        return tuple(o.name for o in self.domain.operators)
+
+    def predicate(self, name: str) -> Signature:
         try:
-            return self._predicates[name.lower()]
-        except KeyError:
+            return self.domain.predicate(name)
+        except PddlError:
             raise KnowledgeError(f"unknown predicate {name!r}; the domain {self.domain.name!r} has: "
-                                 f"{', '.join(sorted(self._predicates))}") from None
+                                 f"{', '.join(sorted(p.name for p in self.domain.predicates))}") from None
 
     def is_subtype(self, type_name: str, super_name: str) -> bool:
-        t = type_name.lower()
-        super_name = super_name.lower()
-        seen = set()
-        while t not in seen:
-            if t == super_name or super_name == "object":
-                return True
-            seen.add(t)
-            t = self._supertype.get(t, "object")
-            if t == "object":
-                return super_name == "object"
-        return False
+        return self.domain.is_subtype(type_name.lower(), super_name.lower())
 
     def object_type(self, name: str) -> Optional[str]:
         """The type of an instance or constant, None if there is no such object."""
         name = name.lower()
-        return self._state.instances.get(name) or self._constants.get(name)
+        return self._state.instances.get(name) or self.domain.constant_type(name)
+
+    def _signature(self, what: str, name: str) -> Optional[Signature]:
+        """The domain's predicate or function ``name``, None when it has none."""
+        try:
+            return self.domain.predicate(name) if what == "predicate" else self.domain.function(name)
+        except PddlError:
+            return None
+
+    def _type_names(self) -> Tuple[str, ...]:
+        return tuple(sorted({OBJECT, *(t.name for t in self.domain.types)}))
 
     # ------------------------------------------------------------------ loading
 
@@ -189,7 +186,7 @@ class KnowledgeBase:
         type_name = (type_name or "").lower()
         objects = list(self._state.instances.items())
         if include_constants:
-            objects = list(self._constants.items()) + objects
+            objects = [(c.name, c.type) for c in self.domain.constants] + objects
 
         def wanted(t):
             if not type_name:
@@ -256,7 +253,7 @@ class KnowledgeBase:
         if item.kind == ItemKind.FACT:
             if not item.name:
                 return any(not neg for table in self._state.facts.values() for neg in table.values())
-            if item.name not in self._predicates:
+            if self._signature("predicate", item.name) is None:
                 # ROSPlan answers false; say why in the log, since the response has no room for it
                 log.warning("query of unknown predicate %r: false", clip(item.name, 80))
             table = self._state.facts.get(item.name, {})
@@ -359,10 +356,10 @@ class KnowledgeBase:
     # checks ---------------------------------------------------------------
 
     def _check_atom(self, what: str, name: str, args: Sequence[str], allow_wildcards: bool):
-        table = self._predicates if what == "predicate" else self._functions
-        sig = table.get(name)
+        sig = self._signature(what, name)
         if sig is None:
-            known = ", ".join(sorted(table)) or "none"
+            known = ", ".join(sorted(s.name for s in (self.domain.predicates if what == "predicate"
+                                                      else self.domain.functions))) or "none"
             raise KnowledgeError(f"unknown {what} {name!r}; the domain {self.domain.name!r} has: {known}")
         params = sig.parameters
         if len(args) != len(params):
@@ -383,12 +380,12 @@ class KnowledgeBase:
                                      f"(argument {index + 1}, ?{param.name}, of {name})")
 
     def _fact_item(self, pred: str, args: Sequence[str], negated: bool = False) -> KnowledgeItem:
-        sig = self._predicates.get(pred.lower())
+        sig = self._signature("predicate", pred)
         keys = [p.name for p in sig.parameters] if sig and len(sig.parameters) == len(args) else [""] * len(args)
         return KnowledgeItem(ItemKind.FACT, name=pred, values=tuple(zip(keys, args)), negated=negated)
 
     def _function_item(self, fn: str, args: Sequence[str], value: float) -> KnowledgeItem:
-        sig = self._functions.get(fn.lower())
+        sig = self._signature("function", fn)
         keys = [p.name for p in sig.parameters] if sig and len(sig.parameters) == len(args) else [""] * len(args)
         return KnowledgeItem(ItemKind.FUNCTION, name=fn, values=tuple(zip(keys, args)), function_value=value)
 
@@ -399,11 +396,12 @@ class KnowledgeBase:
             raise KnowledgeError("an instance needs a name (instance_name is empty)")
         if not is_pddl_name(item.name):
             raise KnowledgeError(f"{item.name!r} is not a PDDL name ({PDDL_NAME_RULE})")
-        if item.type not in self._types:
+        if not self.domain.has_type(item.type):
             raise KnowledgeError(f"unknown type {item.type!r} for instance {item.name!r}; the domain has: "
-                                 f"{', '.join(sorted(self._types))}")
-        if item.name in self._constants:
-            raise KnowledgeError(f"{item.name!r} is a constant of the domain (a {self._constants[item.name]})")
+                                 f"{', '.join(self._type_names())}")
+        constant_type = self.domain.constant_type(item.name)
+        if constant_type is not None:
+            raise KnowledgeError(f"{item.name!r} is a constant of the domain (a {constant_type})")
         known = self._state.instances.get(item.name)
         if known is not None and known != item.type:
             raise KnowledgeError(f"instance {item.name!r} exists already as a {known}, not a {item.type}")
@@ -412,7 +410,7 @@ class KnowledgeBase:
 
     def _remove_instance(self, item: KnowledgeItem) -> None:
         if item.name:
-            if item.name in self._constants:
+            if self.domain.constant_type(item.name) is not None:
                 raise KnowledgeError(f"{item.name!r} is a constant of the domain and cannot be removed")
             known = self._state.instances.get(item.name)
             if known is None:
@@ -421,7 +419,7 @@ class KnowledgeBase:
                 raise KnowledgeError(f"instance {item.name!r} is a {known}, not a {item.type}")
             names = {item.name}
         else:
-            if item.type and item.type not in self._types:
+            if item.type and not self.domain.has_type(item.type):
                 raise KnowledgeError(f"unknown type {item.type!r}")
             names = {n for n, t in self._state.instances.items() if not item.type or t == item.type}
         st = self._state
@@ -578,6 +576,11 @@ class KnowledgeBase:
         goal = tuple(Literal(Atom(p, args), neg) for (p, args), neg in st.goals.items())
         return Problem(name=name, domain_name=self.domain.name, objects=objects, init=init,
                        functions=functions, goal=goal, metric=st.metric)
+
+    def problem_text(self, name: str = "task") -> str:
+        """The current state as PDDL text (what the problem interface writes)."""
+        from farmbot_rosplan.pddl.writer import format_problem
+        return format_problem(self.to_problem(name), self.domain)
 
     def counts(self) -> Dict[str, int]:
         st = self._state

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Iterable, Optional, Sequence, Tuple
 
+from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 from farmbot_rosplan.kb.knowledge_base import KnowledgeBase
 
@@ -39,17 +40,12 @@ def problem_from_state(domain, instances: Iterable[Tuple[str, str]], facts: Sequ
     return kb.to_problem(name)
 
 
-def generate_problem_text(kb: KnowledgeBase, name: str = "task") -> str:
-    """The KB's state as PDDL text (the writer of farmbot_rosplan.pddl)."""
-    from farmbot_rosplan.pddl.writer import format_problem
-    return format_problem(kb.to_problem(name), kb.domain)
-
-
 class ProblemGenerator:
-    """Writes the KB's state as a problem, through the calls KnowledgeServiceClient offers
-    (instances, propositions, functions, goals, metric); the in-process KnowledgeBase offers them too."""
+    """Writes the KB's state as a problem item by item, through KnowledgeInterface's state reads
+    (instances, propositions, functions, goals, metric), as ROSPlan's problem interface does: for
+    a KB that cannot write its state itself (``KnowledgeInterface.problem_text``)."""
 
-    def __init__(self, domain, kb, name: str = "task"):
+    def __init__(self, domain, kb: KnowledgeInterface, name: str = "task"):
         self.domain, self.kb, self.name = domain, kb, name
 
     def generate(self) -> str:

@@ -216,6 +216,19 @@ class Operator:
             numeric_effects=tuple(NumericEffect(e.op, term(e.fluent), term(e.value)) for e in self.numeric_effects),
         )
 
+    def ground_named(self, parameters: Sequence[Tuple[str, str]]) -> GroundOperator:
+        """Ground with (parameter name, object) pairs, as ROSPlan dispatches them (a leading '?'
+        and case do not matter), or by position when the names are absent."""
+        parameters = tuple(parameters)
+        given = {k.lower().lstrip("?"): v for k, v in parameters}
+        keys = self.parameter_names
+        if all(k in given for k in keys):
+            return self.ground([given[k] for k in keys])
+        if len(parameters) == len(keys):
+            return self.ground([v for _, v in parameters])
+        missing = [k for k in keys if k not in given]
+        raise PddlError(f"no value for parameter(s) {', '.join(missing)} of {self.name}")
+
 
 @dataclass(frozen=True)
 class Domain:

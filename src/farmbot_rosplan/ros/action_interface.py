@@ -8,7 +8,7 @@ Other engineers' nodes instantiate it with their core interface::
 Subscribes to the dispatcher's action_dispatch, runs the actions it serves
 one at a time in a worker thread (so a long action never blocks the
 subscriber), publishes action_feedback, and reaches the KB through
-KnowledgeServiceClient (the core's KnowledgeClient protocol).
+KnowledgeServiceClient (kb.KnowledgeInterface over the KB node's services).
 
 Parameters of the ``sim_action_interface`` node (read once):
   ~knowledge_base     default rosplan_knowledge_base

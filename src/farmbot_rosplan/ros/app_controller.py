@@ -16,7 +16,7 @@ Parameters (read once at start, ``~``):
   resume (bool, false)          go on from the stored progress (a pending transition is replanned)
   sync_param (str, "")          before the first plan, wait until this parameter holds /run_id (the device sync is done)
 
-Uses: /rosplan_knowledge_base/{query_state,update_array,state/goals,domain/predicates,state/instances},
+Uses: /rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
 /rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
 (+ ~planner_status topic), /rosplan_parsing_interface/parse_plan (+ complete_plan),
 /rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
@@ -36,26 +36,25 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import actionlib
 import rospy
-from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
-from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, KnowledgeItem,
-                                 NonBlockingDispatchAction, NonBlockingDispatchGoal, PlannerStatus)
-from farmbot_rosplan.srv import (GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray, PlanningService,
-                                 PlanningServiceRequest)
+from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, NonBlockingDispatchAction,
+                                 NonBlockingDispatchGoal, PlannerStatus)
+from farmbot_rosplan.srv import PlanningService, PlanningServiceRequest
 
-from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome,
-                              RunReport)
+from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, KbKnowledge,
+                              PlanOutcome, RunReport)
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
-from ..app.model import Proposition
 from ..app.report import progress_line, table, to_json
 from ..dispatch.action_interface import INFO_DEVICE_SECONDS
-from ..errors import FarmbotRosplanError, clip
+from ..errors import FarmbotRosplanError, KnowledgeError, clip
+from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
-from .common import route_logging_to_rosout
+from .common import PersistentService, route_logging_to_rosout
+from .knowledge_client import KnowledgeServiceClient
 
 KB = "/rosplan_knowledge_base"
 PI = "/rosplan_problem_interface"
@@ -103,67 +102,15 @@ class NodeConfig:
         )
 
 
-class _Service:
-    """A persistent, thread-safe service proxy; after a failed call the next one reconnects.
-
-    The controller calls a handful of services several times per transition;
-    a new TCP connection per call costs milliseconds each (the "other time")."""
-
-    def __init__(self, name, srv_type):
-        self._name, self._type = name, srv_type
-        self._lock = threading.Lock()
-        self._proxy = rospy.ServiceProxy(name, srv_type, persistent=True)
-
-    def __call__(self, *args, **kwargs):
-        with self._lock:
-            try:
-                return self._proxy(*args, **kwargs)
-            except (rospy.ServiceException, OSError):
-                # Not retried: the call may have taken effect. A broken connection heals next call.
-                self._proxy.close()
-                self._proxy = rospy.ServiceProxy(self._name, self._type, persistent=True)
-                raise
-
-
-def _fact(p: Proposition) -> KnowledgeItem:
-    return KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name=p.predicate,
-                         values=[KeyValue(k, v) for k, v in p.parameters])
-
-
-class RosKnowledge:
-    """KnowledgePort over the KB's query_state and update_array."""
-
-    def __init__(self):
-        # Used from the main thread (goal reasoning) and from the feedback callback
-        # (maintenance checks); the lock keeps set_goals' two calls together.
-        self._lock = threading.Lock()
-        self._query = _Service(f"{KB}/query_state", KnowledgeQueryService)
-        self._update = _Service(f"{KB}/update_array", KnowledgeUpdateServiceArray)
-        self._goals = _Service(f"{KB}/state/goals", GetAttributeService)
-
-    def false_of(self, props: Sequence[Proposition]) -> Tuple[Proposition, ...]:
-        if not props:
-            return ()
-        resp = self._query(knowledge=[_fact(p) for p in props])
-        return tuple(p for p, ok in zip(props, resp.results) if not ok)
-
-    def set_goals(self, props: Sequence[Proposition]) -> None:
-        with self._lock:
-            old = self._goals(predicate_name="").attributes
-            kinds = [3] * len(old) + [1] * len(props)          # REMOVE_GOAL, then ADD_GOAL
-            resp = self._update(update_type=kinds, knowledge=list(old) + [_fact(p) for p in props])
-        if not resp.success:
-            raise FarmbotRosplanError(f"the KB refused the goals: {resp.message}")
-
-
 class RosPlanning:
     """PlanningPort: problem generation, planning and parsing through the ROSPlan nodes."""
 
-    def __init__(self):
-        self._problem = _Service(f"{PI}/problem_generation_server", Empty)
-        self._plan = _Service(f"{PL}/planning_server_params", PlanningService)
-        self._parse = _Service(f"{PA}/parse_plan", Empty)
-        self._functions = _Service(f"{KB}/state/functions", GetAttributeService)
+    def __init__(self, kb: KnowledgeInterface):
+        # not repeated after a lost connection: the call may have taken effect
+        self._problem = PersistentService(f"{PI}/problem_generation_server", Empty, repeat=False)
+        self._plan = PersistentService(f"{PL}/planning_server_params", PlanningService, repeat=False)
+        self._parse = PersistentService(f"{PA}/parse_plan", Empty, repeat=False)
+        self._kb = kb
         self._status: Optional[PlannerStatus] = None
         self._plan_msg: Optional[CompletePlan] = None
         self._cond = threading.Condition()
@@ -214,7 +161,8 @@ class RosPlanning:
             self._parse()
             plan = self._wait(lambda: self._plan_msg, 10.0)
             marks.append(time.monotonic())
-        except (rospy.ServiceException, rospy.ROSInterruptException) as err:  # the latter: a call cut by shutdown
+        except (rospy.ServiceException, rospy.ROSInterruptException,   # the latter: a call cut by shutdown
+                KnowledgeError, KnowledgeUnreachable) as err:
             if self._stopping():
                 return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
@@ -232,7 +180,7 @@ class RosPlanning:
                            cost=cost, last_plan_time=last, move_saved=saved)
 
     def _total_cost(self) -> float:
-        for item in self._functions(predicate_name="total-cost").attributes:
+        for item in self._kb.functions("total-cost"):
             if not item.values:
                 return item.function_value
         return 0.0
@@ -251,7 +199,7 @@ class RosDispatch:
     def __init__(self, time_scale: float):
         self._time_scale = time_scale
         self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
-        self._cancel = _Service(f"{DI}/cancel_dispatch", Empty)
+        self._cancel = PersistentService(f"{DI}/cancel_dispatch", Empty, repeat=False)
         self._lock = threading.Lock()
         self._dispatched: Dict[int, Tuple[ActionDispatch, float]] = {}
         self._early: Dict[int, Tuple[ActionFeedback, float]] = {}
@@ -491,8 +439,9 @@ def main() -> None:
         except FarmbotRosplanError as err:
             _refuse_start(cfg, report_pub, f"cannot use the farm store: {clip(err, 2000)}")
             return
-    planning = RosPlanning()
-    controller = AppController(program, KnowledgeWatch(RosKnowledge(), tracker.on_goals), planning, dispatch,
+    kb = KnowledgeServiceClient(KB)
+    planning = RosPlanning(kb)
+    controller = AppController(program, KnowledgeWatch(KbKnowledge(kb), tracker.on_goals), planning, dispatch,
                                cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed)
     tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)

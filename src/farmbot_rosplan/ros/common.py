@@ -1,9 +1,11 @@
 """Small helpers the planning-system nodes share: logging to rosout, guarded
-service handlers (a node never dies on a bad request), reading ~params."""
+service handlers (a node never dies on a bad request), reading ~params, the
+persistent service proxy."""
 from __future__ import annotations
 
 import functools
 import logging
+import threading
 import time
 
 import rospy
@@ -90,3 +92,37 @@ def await_subscriber(pub, timeout: float) -> bool:
             return False
         time.sleep(0.01)
     return True
+
+
+def handler_failed(err: Exception) -> bool:
+    """Whether a failed service call was answered by its handler with an error (a reason),
+    as opposed to a lost connection."""
+    return isinstance(err, rospy.ServiceException) and "responded with an error" in str(err)
+
+
+class PersistentService:
+    """A persistent service proxy (one TCP connection), serialised by a lock so that threads
+    may share it: a new connection per call costs milliseconds.
+
+    One rule for every client: a call its handler failed is final; any other failure (the
+    connection dropped, the node restarted) closes the connection and the next call opens a new
+    one. With ``repeat`` such a call is made once more at once (the KB's calls; not a planning
+    call, which may have taken effect and takes long)."""
+
+    def __init__(self, name: str, srv_type, repeat: bool = True):
+        self.name, self.srv_type, self.repeat = name, srv_type, repeat
+        self._lock = threading.Lock()
+        self._proxy = None
+
+    def __call__(self, *args, **kwargs):
+        with self._lock:
+            for attempt in (0, 1):
+                if self._proxy is None:
+                    self._proxy = rospy.ServiceProxy(self.name, self.srv_type, persistent=True)
+                try:
+                    return self._proxy(*args, **kwargs)
+                except (rospy.ROSException, OSError) as err:   # ServiceException is a ROSException
+                    self._proxy.close()
+                    self._proxy = None
+                    if attempt or not self.repeat or handler_failed(err) or rospy.is_shutdown():
+                        raise

@@ -111,10 +111,9 @@ class KnowledgeBaseNode:
 
     def state_problem(self, req):
         """farmbot_rosplan addition: the state as PDDL text in one call (see srv/GetProblemService.srv)."""
-        from farmbot_rosplan.kb.problem import generate_problem_text
         try:
             with self.lock:
-                text = generate_problem_text(self.kb, req.problem_name or "task")
+                text = self.kb.problem_text(req.problem_name or "task")
         except Exception as err:  # the answer carries the reason; the node stays up
             return fs.GetProblemServiceResponse(False, "", str(err))
         return fs.GetProblemServiceResponse(True, text, "")
@@ -217,13 +216,12 @@ class KnowledgeBaseNode:
 
     @guarded(lambda reason: fs.ApplyOperatorEffectsResponse(False, reason))
     def apply_effects(self, req):
-        from farmbot_rosplan.dispatch.actions import DispatchAction, ground
-        action = DispatchAction(0, 0, req.name, convert.pairs(req.parameters))
+        pairs = convert.pairs(req.parameters)
         try:
             with self.lock:
-                self.kb.apply_effects(ground(action, self.kb.operator(req.name)))
+                self.kb.apply_effects(self.kb.operator(req.name).ground_named(pairs))
         except FarmbotRosplanError as err:
-            rospy.logwarn("effects of %s refused: %s", action, err)
+            rospy.logwarn("effects of (%s) refused: %s", " ".join([req.name, *(v for _, v in pairs)]), err)
             return fs.ApplyOperatorEffectsResponse(False, str(err))
         self._changed(req)
         return fs.ApplyOperatorEffectsResponse(True, "")

@@ -15,7 +15,6 @@ Topics:   ~problem_instance (std_msgs/String, latched)
 from __future__ import annotations
 
 import os
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,15 +54,7 @@ class ProblemInterfaceNode:
     def __init__(self, config: ProblemInterfaceConfig, generator: ProblemGenerator):
         self.config, self.generator = config, generator
         self.pub = None
-        self.fast = None    # the KB's state/problem service, when it offers one
-        self.fast_lock = threading.Lock()
-
-    def _from_kb(self) -> str:
-        with self.fast_lock:      # service handlers run in threads; a persistent proxy is not thread-safe
-            resp = self.fast(problem_name=self.config.problem_name)
-        if not resp.success:
-            raise FarmbotRosplanError(f"the KB could not write its state as a problem: {resp.message}")
-        return resp.problem_string
+        self.fast = False   # the KB offers state/problem (KnowledgeInterface.problem_text)
 
     def setup(self) -> None:
         self.pub = rospy.Publisher("~problem_instance", String, queue_size=1, latch=True)
@@ -72,14 +63,14 @@ class ProblemInterfaceNode:
         name = f"/{self.config.knowledge_base.strip('/')}/state/problem"
         try:
             rospy.wait_for_service(name, timeout=5.0)
-            self.fast = rospy.ServiceProxy(name, fs.GetProblemService, persistent=True)
+            self.fast = True
         except rospy.ROSException:
             rospy.loginfo("no %s: reading the KB through its state services", name)
         rospy.Service("~problem_generation_server", Empty, self.generate_default)
         rospy.Service("~problem_generation_server_params", fs.ProblemService, self.generate_params)
 
     def _generate(self, path: str) -> str:
-        text = self._from_kb() if self.fast is not None else self.generator.generate()
+        text = self.generator.kb.problem_text(self.config.problem_name) if self.fast else self.generator.generate()
         if path:
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             tmp = f"{path}.tmp{os.getpid()}"
