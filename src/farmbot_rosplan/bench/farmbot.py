@@ -1,5 +1,7 @@
 """FarmBot-side latencies (bench_farmbot).
 
+The command line is ``ros/farmbot_bench.py`` ``main()``: it adds ``--ros`` (the move through the nodes).
+
 1. MQTT round trip of a zero-duration command through mosquitto: a
    ``wait 0 ms`` request (it goes through the device's hardware queue), a
    ``read_status`` (answered at once) and ``ping``/``pong``, each timed from
@@ -16,13 +18,10 @@ simulated FarmBot in this process.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import statistics
-import sys
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Sequence
 
 from farmbot_rosplan import paths
 from farmbot_rosplan.farmbot import celery
@@ -108,25 +107,16 @@ def move_latency(port: int, moves: int, time_scale: float) -> Dict[str, object]:
             "device": summary([r["device"] for r in rows]), "overhead": summary([r["overhead"] for r in rows])}
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    p = argparse.ArgumentParser(prog="bench_farmbot", description=__doc__.splitlines()[0])
-    p.add_argument("--samples", type=int, default=300, help="round trips per command")
-    p.add_argument("--moves", type=int, default=40, help="moves through the action interface")
-    p.add_argument("--time-scale", type=float, default=1000.0)
-    p.add_argument("--ros", action="store_true",
-                   help="also time the move through the ROS nodes (own master, ActionDispatch -> ActionFeedback)")
-    p.add_argument("--json", action="store_true")
-    args = p.parse_args(argv)
+def run(samples: int, moves: int, time_scale: float) -> Dict[str, object]:
+    """The in-process benchmarks on a private mosquitto: round trips and moves."""
     with MosquittoBroker() as broker:
-        rt = round_trips(broker.port, args.samples)
-        mv = move_latency(broker.port, args.moves, args.time_scale)
-    results = {"round_trip": rt, "move": mv}
-    if args.ros:
-        from farmbot_rosplan.ros.farmbot_bench import ros_move_latency  # needs rospy and the catkin workspace
-        results["move_ros"] = ros_move_latency(args.moves, args.time_scale)
-    if args.json:
-        print(json.dumps(results, indent=2))
-        return 0
+        rt = round_trips(broker.port, samples)
+        mv = move_latency(broker.port, moves, time_scale)
+    return {"round_trip": rt, "move": mv}
+
+
+def print_tables(results: Dict[str, object]) -> None:
+    rt = results["round_trip"]
     print("MQTT round trip through mosquitto (loopback), ms")
     print("| command | n | p50 | p95 | mean | max |\n|---|---|---|---|---|---|")
     for name, s in rt.items():
@@ -139,8 +129,3 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         for name in ("latency", "device", "overhead"):
             s = results[key][name]
             print(f"| {name} | {s['n']} | {s['p50_ms']:.2f} | {s['p95_ms']:.2f} | {s['mean_ms']:.2f} | {s['max_ms']:.2f} |")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

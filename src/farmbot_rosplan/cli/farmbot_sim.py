@@ -16,28 +16,9 @@ import threading
 from typing import Optional, Sequence
 
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.sim.config import SimConfig, parse_time_scale
+from farmbot_rosplan.sim.config import build_config, parse_time_scale  # build_config: also the node's
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
-
-
-def build_config(garden: str = "", plants: str = "none", **settings) -> SimConfig:
-    """A SimConfig from a garden name or file ("" = Genesis defaults) and a
-    plant selection: "all", "none" or comma-separated position names."""
-    settings = {k: v for k, v in settings.items() if v is not None}
-    if not garden:
-        if plants not in ("", "none"):
-            raise FarmbotRosplanError("--plants needs --garden (positions are named by the garden)")
-        return SimConfig(**settings)
-    from farmbot_rosplan.garden import load_garden
-    g = load_garden(garden)
-    if plants == "all":
-        names = g.position_names
-    elif plants in ("", "none"):
-        names = ()
-    else:
-        names = tuple(n.strip().lower() for n in plants.split(",") if n.strip())
-    return SimConfig.from_garden(g, plants=names, **settings)
 
 
 def parser() -> argparse.ArgumentParser:

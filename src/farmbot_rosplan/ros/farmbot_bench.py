@@ -1,4 +1,7 @@
-"""bench_farmbot --ros: dispatch-to-feedback latency of ``move`` through the ROS nodes.
+"""bench_farmbot: the FarmBot-side benchmarks (bench/farmbot.py) and, with --ros, the
+dispatch-to-feedback latency of ``move`` through the ROS nodes.
+
+rospy is imported only for --ros, so the in-process benchmarks run without a workspace.
 
 Starts its own master (a free loopback port, a temp ROS_HOME) with mqtt_broker,
 farmbot_sim, the knowledge base (scenario 1) and farmbot_action_interface;
@@ -8,6 +11,8 @@ simulator's motion model (the same one the device runs), divided by the time sca
 """
 from __future__ import annotations
 
+import argparse
+import json
 import os
 import shutil
 import signal
@@ -15,9 +20,10 @@ import subprocess
 import tempfile
 import threading
 import time
-from typing import Dict, List
+from typing import Dict, List, Optional, Sequence
 
 from farmbot_rosplan import paths
+from farmbot_rosplan.bench import farmbot as bench
 from farmbot_rosplan.sim.broker import free_port
 
 LAUNCH = """<launch>
@@ -41,7 +47,6 @@ FEEDBACK = "/rosplan_plan_dispatcher/action_feedback"
 
 
 def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> Dict[str, object]:
-    from farmbot_rosplan.bench.farmbot import summary
     from farmbot_rosplan.garden import load_garden
     from farmbot_rosplan.sim.config import SimConfig
 
@@ -114,8 +119,9 @@ def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> D
             here = there
         rospy.signal_shutdown("bench done")
         ok = True
-        return {"time_scale": time_scale, "latency": summary([r["latency"] for r in rows]),
-                "device": summary([r["device"] for r in rows]), "overhead": summary([r["overhead"] for r in rows])}
+        return {"time_scale": time_scale, "latency": bench.summary([r["latency"] for r in rows]),
+                "device": bench.summary([r["device"] for r in rows]),
+                "overhead": bench.summary([r["overhead"] for r in rows])}
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGINT)
@@ -127,3 +133,22 @@ def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> D
         log.close()
         if ok:  # on failure the launch log stays for reading
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="bench_farmbot", description=bench.__doc__.splitlines()[0])
+    p.add_argument("--samples", type=int, default=300, help="round trips per command")
+    p.add_argument("--moves", type=int, default=40, help="moves through the action interface")
+    p.add_argument("--time-scale", type=float, default=1000.0)
+    p.add_argument("--ros", action="store_true",
+                   help="also time the move through the ROS nodes (own master, ActionDispatch -> ActionFeedback)")
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args(argv)
+    results = bench.run(args.samples, args.moves, args.time_scale)
+    if args.ros:
+        results["move_ros"] = ros_move_latency(args.moves, args.time_scale)
+    if args.json:
+        print(json.dumps(results, indent=2))
+        return 0
+    bench.print_tables(results)
+    return 0

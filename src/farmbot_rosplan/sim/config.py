@@ -5,7 +5,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Iterable, Optional, Tuple
 
-from farmbot_rosplan.errors import InputError
+from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 from farmbot_rosplan.sim.motion import MotionModel
 
@@ -131,4 +131,24 @@ def parse_time_scale(text: str) -> float:
     return float(text)
 
 
-__all__ = ["SimConfig", "SimTool", "SimConfigError", "GENESIS_TOOLS", "parse_time_scale"]
+def build_config(garden: str = "", plants: str = "none", **settings) -> SimConfig:
+    """A SimConfig from a garden name or file ("" = Genesis defaults) and a
+    plant selection: "all", "none" or comma-separated position names (the
+    farmbot_sim CLI and node both build their device with it)."""
+    settings = {k: v for k, v in settings.items() if v is not None}
+    if not garden:
+        if plants not in ("", "none"):
+            raise FarmbotRosplanError("--plants needs --garden (positions are named by the garden)")
+        return SimConfig(**settings)
+    from farmbot_rosplan.garden import load_garden
+    g = load_garden(garden)
+    if plants == "all":
+        names = g.position_names
+    elif plants in ("", "none"):
+        names = ()
+    else:
+        names = tuple(n.strip().lower() for n in plants.split(",") if n.strip())
+    return SimConfig.from_garden(g, plants=names, **settings)
+
+
+__all__ = ["SimConfig", "SimTool", "SimConfigError", "GENESIS_TOOLS", "build_config", "parse_time_scale"]
