@@ -13,9 +13,7 @@ from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
 from farmbot_rosplan.kb.problem import problem_from_state
 from farmbot_rosplan.paths import PDDL_DIR
 
-pytest.importorskip("rospy")
-
-from farmbot_rosplan.ros.planner_interface import PlannerConfig, run_planner  # noqa: E402
+from farmbot_rosplan.planning import PlannerConfig, run_planner  # noqa: E402  (no ROS needed)
 from farmbot_rosplan.kb.problem import ProblemGenerator  # noqa: E402
 
 COST_PROBLEM = """(define (problem water1) (:domain classical-domain-farmbot-plan-metric)
@@ -117,7 +115,7 @@ def test_an_unknown_adapter_name(tmp_path):
 
 def test_a_problem_file_newer_than_the_last_message_wins(tmp_path):
     import os
-    from farmbot_rosplan.ros.planner_interface import NoProblem, problem_from_topic
+    from farmbot_rosplan.planning import NoProblem, problem_from_topic
     path = tmp_path / "problem.pddl"
     assert problem_from_topic("(old message)", 1000.0, str(path)) == "(old message)"   # no file
     path.write_text("(new problem)")

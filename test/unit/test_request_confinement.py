@@ -47,9 +47,7 @@ def test_a_huge_path_is_clipped_in_the_reason(tmp_path):
     assert len(str(err.value)) < 600
 
 
-rospy = pytest.importorskip("rospy")
-from farmbot_rosplan.ros.planner_interface import PlannerConfig, request_config  # noqa: E402
-from farmbot_rosplan.ros.parsing_interface import read_plan_file  # noqa: E402
+from farmbot_rosplan.planning import PlannerConfig, read_plan_file, request_config  # noqa: E402  (no ROS needed)
 
 
 @pytest.fixture

@@ -52,8 +52,7 @@ def test_plan_route_json_reports_the_move_cost_before_and_after(small_watering, 
 
 @needs_lama
 def test_the_planner_interface_optimises_unless_told_not_to(small_watering, tmp_path):
-    pytest.importorskip("rospy")
-    from farmbot_rosplan.ros.planner_interface import PlannerConfig, run_planner
+    from farmbot_rosplan.planning import PlannerConfig, run_planner
 
     config = PlannerConfig(planner="lama-first", planner_time_limit=10, domain_path=str(paths.domain_path("cost")),
                            problem_path=str(small_watering), data_path=str(tmp_path), use_problem_topic=False)

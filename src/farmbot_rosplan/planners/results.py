@@ -50,6 +50,10 @@ class FoundPlan:
 
 @dataclass(frozen=True)
 class PlanResult:
+    """One planner process run. ``wall_time``: its wall seconds; ``best_plan_time``:
+    seconds to the best plan. These names mean the same in planning.PlanningOutcome,
+    the PlannerStatus message and app.controller.PlanOutcome."""
+
     planner: str
     status: PlanStatus
     plans: Tuple[FoundPlan, ...]  # in the order found
@@ -81,6 +85,12 @@ class PlanResult:
             return (cost, p.length, -i)
 
         return min(candidates, key=key)[1]
+
+    @property
+    def best_plan_time(self) -> Optional[float]:
+        """Seconds from the start to the best plan (``best.time``); None without one."""
+        best = self.best
+        return best.time if best else None
 
     @property
     def plan(self) -> Optional[Plan]:

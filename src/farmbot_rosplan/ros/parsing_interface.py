@@ -32,6 +32,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
 from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
 from farmbot_rosplan.paths import confine
+from farmbot_rosplan.planning import newer_than, plan_from_output, read_plan_file
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -75,21 +76,13 @@ class ParsingInterfaceNode:
 
     def latest_output(self):
         """(text, source) of the newest plan: the plan file if newer than the last message."""
-        path = Path(self.config.plan_path) if self.config.plan_path else None
-        if path is not None and path.is_file() and path.stat().st_mtime > self.output_received:
+        path = newer_than(self.config.plan_path, self.output_received)
+        if path is not None:
             return path.read_text(), str(path)
         return self.planner_output, self.config.planner_topic
 
     def parse_text(self, text: str, source: str) -> int:
-        from farmbot_rosplan.planners.parsers import PlanParseError, parse_plan_file, split_plans
-        try:
-            plan = parse_plan_file(text, source)
-        except PlanParseError:
-            # a planner's whole output (FF, Fast Downward, POPF style): its last plan is the best one
-            plans = split_plans(text, source)
-            if not plans:
-                raise
-            plan = plans[-1]
+        plan = plan_from_output(text, source)
         with self.lock:
             actions = parse_plan(plan, self.kb)
             self.pub.publish(fm.CompletePlan([convert.dispatch_to_msg(a) for a in actions]))
@@ -117,24 +110,6 @@ class ParsingInterfaceNode:
         except FarmbotRosplanError as err:
             return fs.ParsingServiceResponse(False, clip(err, 500))
         return fs.ParsingServiceResponse(True, "")
-
-
-#: A plan file bigger than this is not a plan (and is not read into memory).
-MAX_PLAN_BYTES = 64 * 1024 * 1024
-
-
-def read_plan_file(path: Path) -> str:
-    """The text of a plan file; RequestError (naming the file, never its content) when
-    it cannot be read as one."""
-    try:
-        if not path.is_file():
-            raise RequestError(f"no plan file {str(path)!r}", "parse_plan_from_file plan_path")
-        if path.stat().st_size > MAX_PLAN_BYTES:
-            raise RequestError(f"{str(path)!r} is larger than {MAX_PLAN_BYTES} bytes", "parse_plan_from_file plan_path")
-        return path.read_text()
-    except (OSError, UnicodeDecodeError) as err:
-        raise RequestError(f"cannot read {str(path)!r}: {type(err).__name__}",
-                           "parse_plan_from_file plan_path") from None
 
 
 def main(argv=None) -> None:

@@ -1,5 +1,8 @@
 """rosplan_planner_interface: runs a planner on the generated problem.
 
+The run itself (planner, route optimiser, plan.pddl, request checks, which
+problem is the newest) is farmbot_rosplan.planning; this node wires it to ROS.
+
 Parameters (read once):
   ~planner             adapter name (farmbot_rosplan.planners.PLANNER_NAMES; default lama-first)
   ~planner_command     ROSPlan's command with DOMAIN and PROBLEM; when set it wins over ~planner
@@ -31,12 +34,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import threading
 import time
-from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import Optional, Tuple
+from typing import Optional
 
 import actionlib
 import rospy
@@ -45,157 +45,35 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
-from farmbot_rosplan.dispatch.actions import plan_text
-from farmbot_rosplan.pddl.plan import route_of
-from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
-from farmbot_rosplan.paths import confine
-from farmbot_rosplan.planners import PLANNER_NAMES
+from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.planning import (NoProblem, PlannerConfig, PlanningOutcome, check_planners, named_commands,
+                                      problem_from_topic, request_config, run_planner)
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 
 
-@dataclass(frozen=True)
-class PlannerConfig:
-    planner: str = "lama-first"
-    planner_command: str = ""
-    planner_time_limit: float = 30.0
-    domain_path: str = ""
-    problem_path: str = ""
-    data_path: str = "/tmp/"
-    use_problem_topic: bool = True
-    problem_topic: str = "/rosplan_problem_interface/problem_instance"
-    validate: bool = True
-    planner_commands: Tuple[Tuple[str, str], ...] = ()   # (name, command line), from the launch file only
-    route_optimizer: bool = True
-
-    @staticmethod
-    def from_params() -> "PlannerConfig":
-        d = PlannerConfig()
-        return PlannerConfig(param("planner", d.planner), param("planner_command", d.planner_command),
-                             param("planner_time_limit", d.planner_time_limit), param("domain_path", ""),
-                             param("problem_path", ""), param("data_path", d.data_path),
-                             param("use_problem_topic", d.use_problem_topic),
-                             param("problem_topic", d.problem_topic), param("validate", d.validate),
-                             planner_commands=named_commands(param("planner_commands", {})),
-                             route_optimizer=bool(param("route_optimizer", d.route_optimizer)))
+def config_from_params() -> PlannerConfig:
+    d = PlannerConfig()
+    return PlannerConfig(param("planner", d.planner), param("planner_command", d.planner_command),
+                         param("planner_time_limit", d.planner_time_limit), param("domain_path", ""),
+                         param("problem_path", ""), param("data_path", d.data_path),
+                         param("use_problem_topic", d.use_problem_topic),
+                         param("problem_topic", d.problem_topic), param("validate", d.validate),
+                         planner_commands=named_commands(param("planner_commands", {})),
+                         route_optimizer=bool(param("route_optimizer", d.route_optimizer)))
 
 
-def named_commands(value) -> Tuple[Tuple[str, str], ...]:
-    """~planner_commands ({name: command line}) as sorted pairs; PlannerError when malformed."""
-    if value in (None, "", {}):
-        return ()
-    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in value.items()):
-        raise PlannerError("~planner_commands must map planner names to command lines (strings)")
-    return tuple(sorted(value.items()))
-
-
-@dataclass(frozen=True)
-class PlanningOutcome:
-    plan_found: bool
-    status: str
-    message: str
-    plan_text: str = ""
-    exit_code: Optional[int] = None
-    wall_time: float = 0.0
-    cost: Optional[float] = None
-    planner: str = ""
-    best_plan_time: float = math.nan
-    plans_found: int = 0
-    route: Optional[object] = None   # routes.RouteReport when the route optimiser ran
-    route_before: Tuple[str, ...] = ()   # the planner's route (positions), when the optimiser changed it
-
-
-def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
-    """One planning run (no ROS): write the problem if given, solve, write plan.pddl."""
-    from farmbot_rosplan.planners import command_planner, make_planner
-    try:
-        planner = command_planner(config.planner_command) if config.planner_command.strip() \
-            else make_planner(config.planner)
-    except FarmbotRosplanError as err:
-        return PlanningOutcome(False, "not-installed", str(err))
-    if not config.domain_path:
-        return PlanningOutcome(False, "error", "no domain_path is set", planner=planner.name)
-    if not config.problem_path:
-        return PlanningOutcome(False, "error", "no problem_path is set", planner=planner.name)
-    if problem_text is not None:
-        Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
-        Path(config.problem_path).write_text(problem_text)
-    result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
-                           validate=config.validate)
-    route = None
-    planned = result.best.plan if result.best is not None else None
-    if config.route_optimizer:
-        from farmbot_rosplan.routes import optimise_result
-        try:
-            result, route = optimise_result(result, config.domain_path, config.problem_path,
-                                            validate=config.validate)
-        except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
-            result = replace(result, message="; ".join(m for m in (result.message, f"route not optimised: {err}") if m))
-    best = result.best
-    if best is None:
-        message = result.message or f"{planner.name}: {result.status.value}"
-        if result.exit_code is not None and "exit" not in message:
-            message += f" (exit status {result.exit_code})"
-        return PlanningOutcome(False, result.status.value, message, exit_code=result.exit_code,
-                               wall_time=result.wall_time, planner=planner.name)
-    text = plan_text(best.plan.actions)
-    if config.data_path:
-        Path(config.data_path).mkdir(parents=True, exist_ok=True)
-        (Path(config.data_path) / "plan.pddl").write_text(text)
-    cost = best.cost
-    before = route_of(planned) if (route is not None and route.changed and planned is not None) else ()
-    return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
-                           cost, planner.name, best.time, len(result.plans), route, before)
-
-
-def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
-                   planner_command: str, use_problem_topic: bool) -> PlannerConfig:
-    """``c`` for one request (no ROS). planner_command may name an adapter (the APP
-    controller's fallback planner), a key of ``c.planner_commands``, or repeat
-    ``c.planner_command``; never a new command line. Paths: "" = the node's own;
-    else under ``c.data_path`` or one of the node's own files."""
-    name = planner_command.strip()
-    planner, command = c.planner, c.planner_command
-    named = dict(c.planner_commands)
-    if name in PLANNER_NAMES:
-        planner, command = name, ""
-    elif name in named:
-        planner, command = name, named[name]
-    elif name and name != c.planner_command.strip():
-        known = ", ".join(list(PLANNER_NAMES) + sorted(named))
-        raise RequestError(f"{clip(name, 80)!r} is not a planner of this node: a request may name one of "
-                           f"{known}; command lines come only from the node's ~planner_command and "
-                           f"~planner_commands parameters", "planning request planner_command")
-    own = (c.domain_path, c.problem_path)
-
-    def path(value: str, default: str, field: str) -> str:
-        return str(confine(value, c.data_path, f"planning request {field}", also=own)) if value else default
-
-    return replace(c, domain_path=path(domain_path, c.domain_path, "domain_path"),
-                   problem_path=path(problem_path, c.problem_path, "problem_path"),
-                   data_path=path(data_path, c.data_path, "data_path"), planner=planner,
-                   planner_command=command, use_problem_topic=use_problem_topic)
-
-
-class NoProblem(FarmbotRosplanError):
-    """use_problem_topic is set but neither a message nor a newer problem file is there."""
-
-
-def problem_from_topic(text: Optional[str], since: float, problem_path: str) -> Optional[str]:
-    """The topic's problem to plan, or None to plan the file at ``problem_path`` as it is.
-
-    ``since``: when the last message came (when the node started, if none came).
-    problem_generation_server writes the file before it answers, but its latched
-    message may reach this node after a quick client has already asked for a plan:
-    a file newer than the last message is the newer problem (ROSPlan plans the
-    stale message then). An older file (say from an earlier session) is never used.
-    """
-    path = Path(problem_path) if problem_path else None
-    if path is not None and path.is_file() and path.stat().st_mtime > since:
-        return None
-    if text is None:
-        raise NoProblem("no problem received on the problem topic yet: call problem_generation_server first, "
-                        "or set use_problem_topic false")
-    return text
+def status_msg(o: PlanningOutcome) -> fm.PlannerStatus:
+    """The latched ~planner_status message of one run (NaN where the outcome has None)."""
+    nan = math.nan
+    return fm.PlannerStatus(
+        planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
+        exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
+        plan_cost=o.cost if o.cost is not None else nan, message=o.message,
+        best_plan_time=o.best_plan_time if o.best_plan_time is not None else nan, plans_found=o.plans_found,
+        route_optimized=o.route is not None, route_changed=bool(o.route is not None and o.route.changed),
+        move_cost_before=o.route.cost_before if o.route is not None else nan,
+        move_cost_after=o.route.cost_after if o.route is not None else nan,
+        route_time=o.route.seconds if o.route is not None else 0.0)
 
 
 class PlannerInterfaceNode:
@@ -252,15 +130,7 @@ class PlannerInterfaceNode:
             return outcome
 
     def _publish_status(self, o: PlanningOutcome) -> None:
-        self.status_pub.publish(fm.PlannerStatus(
-            planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
-            exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
-            plan_cost=o.cost if o.cost is not None else math.nan, message=o.message,
-            best_plan_time=o.best_plan_time, plans_found=o.plans_found,
-            route_optimized=o.route is not None, route_changed=bool(o.route is not None and o.route.changed),
-            move_cost_before=o.route.cost_before if o.route is not None else math.nan,
-            move_cost_after=o.route.cost_after if o.route is not None else math.nan,
-            route_time=o.route.seconds if o.route is not None else 0.0))
+        self.status_pub.publish(status_msg(o))
 
     def _request_config(self, req) -> PlannerConfig:
         """The config for one request; RequestError when it names a command line
@@ -298,7 +168,7 @@ def main(argv=None) -> None:
     rospy.init_node("rosplan_planner_interface", argv=argv)
     route_logging_to_rosout()
     try:
-        config = PlannerConfig.from_params()
+        config = config_from_params()
         check_planners(config)
     except (FarmbotRosplanError, TypeError, ValueError) as err:
         rospy.logfatal("cannot start the planner interface: %s", err)
@@ -306,19 +176,3 @@ def main(argv=None) -> None:
     PlannerInterfaceNode(config).setup()
     rospy.spin()
 
-
-def check_planners(config: PlannerConfig) -> None:
-    """Refuse at start what no request could fix: an unknown ~planner (an unknown name
-    used to run every plan on the caller's fallback), a bad command line."""
-    from farmbot_rosplan.planners import command_planner
-    if not config.planner_command.strip() and config.planner.strip().lower() not in PLANNER_NAMES:
-        raise PlannerError(f"unknown planner {clip(config.planner, 60)!r}; the known planners are "
-                           f"{', '.join(PLANNER_NAMES)}")
-    for name, command in config.planner_commands + ((("~planner_command", config.planner_command),)
-                                                    if config.planner_command.strip() else ()):
-        if name in PLANNER_NAMES:
-            raise PlannerError(f"~planner_commands: {name!r} is the name of a planner adapter")
-        try:
-            command_planner(command)
-        except PlannerError as err:
-            raise PlannerError(f"{name}: {err}") from None
