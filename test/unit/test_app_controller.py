@@ -34,7 +34,7 @@ class World:
         self.calls.append(("plan", planner))
         if planner in self.plan_fails:
             return PlanOutcome(False, planner, 0.01, reason="unsolvable")
-        return PlanOutcome(True, planner, 0.01, length=len(self.goals) + 1, cost=3.0, last_plan_time=0.005)
+        return PlanOutcome(True, planner, 0.01, length=len(self.goals) + 1, cost=3.0, best_plan_time=0.005)
 
     # DispatchPort
     def dispatch(self, after_action):

@@ -29,13 +29,17 @@ NO_PLANNER = "none"
 
 @dataclass(frozen=True)
 class PlanOutcome:
-    """What the planning port reports for one planning call."""
+    """What the planning port reports for one planning call (problem, plan, parse).
+
+    ``wall_time`` and ``best_plan_time`` are named as in planners.PlanResult and
+    planning.PlanningOutcome; a TransitionRecord sums them as ``planning_time``
+    and ``last_plan_time`` (the report's, and Table IV's, names)."""
 
     found: bool
     planner: str
-    planning_time: float                    # wall seconds of the planning call
+    wall_time: float                        # wall seconds of the planning call
     reason: str = ""
-    last_plan_time: Optional[float] = None  # seconds to the best plan (anytime planners)
+    best_plan_time: Optional[float] = None  # seconds to the best plan (anytime planners)
     length: int = 0
     cost: Optional[float] = None
     move_saved: Optional[float] = None      # move cost the route optimiser saved (None: it did not run)
@@ -119,9 +123,9 @@ class TransitionRecord:
     end: str
     succeeded: bool
     planner: str
-    planning_time: float           # wall seconds in planning calls (all attempts)
+    planning_time: float           # wall seconds in planning calls (PlanOutcome.wall_time, all attempts)
     planner_limit: float           # the time limits given (all attempts)
-    last_plan_time: float          # seconds to the last plan found (anytime), summed over attempts
+    last_plan_time: float          # seconds to the last plan found (PlanOutcome.best_plan_time), summed over attempts
     plan_length: int
     plan_cost: Optional[float]
     exec_wall: float               # dispatching and executing, wall seconds (whole dispatch calls)
@@ -383,7 +387,7 @@ class AppController:
         while True:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
             planner_used = cfg.planner
-            planning_time += outcome.planning_time
+            planning_time += outcome.wall_time
             planner_limit += cfg.time_limit
             if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner \
                     and not self._stop_requested:
@@ -392,15 +396,15 @@ class AppController:
                 first_reason = outcome.reason
                 outcome = self.planning.plan(cfg.fallback_planner, cfg.time_limit)
                 planner_used = cfg.fallback_planner
-                planning_time += outcome.planning_time
+                planning_time += outcome.wall_time
                 planner_limit += cfg.time_limit
                 if not outcome.found:
-                    outcome = PlanOutcome(False, planner_used, outcome.planning_time,
+                    outcome = PlanOutcome(False, planner_used, outcome.wall_time,
                                           f"{cfg.planner}: {first_reason}; {planner_used}: {outcome.reason}")
             if not outcome.found:
                 reason = f"no plan found ({outcome.reason})"
                 break
-            last_plan_time += outcome.last_plan_time if outcome.last_plan_time is not None else outcome.planning_time
+            last_plan_time += outcome.best_plan_time if outcome.best_plan_time is not None else outcome.wall_time
             self._save_phase("dispatching")
             result = self.dispatcher.dispatch(after_action)
             actions.extend(result.actions)

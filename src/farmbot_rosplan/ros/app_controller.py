@@ -45,13 +45,12 @@ from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, K
 from farmbot_rosplan.srv import (GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray, PlanningService,
                                  PlanningServiceRequest)
 
-from ..app.controller import (ActionRecord, AppController, ControllerConfig, DispatchOutcome, PlanOutcome,
-                              RunReport)
+from ..app.controller import AppController, ControllerConfig, DispatchOutcome, PlanOutcome, RunReport
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.model import Proposition
+from ..app.pairing import ActionPairing
 from ..app.report import progress_line, table, to_json
-from ..dispatch.action_interface import INFO_DEVICE_SECONDS
 from ..errors import FarmbotRosplanError, clip
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
@@ -206,11 +205,11 @@ class RosPlanning:
             # planner_command names an adapter (no DOMAIN/PROBLEM placeholders).
             start = time.monotonic()
             resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=False))
-            planning_time = time.monotonic() - start
+            wall_time = time.monotonic() - start
             status = self._wait(lambda: self._status, 5.0)
             marks.append(time.monotonic())
             if not resp.plan_found:
-                return PlanOutcome(False, planner, planning_time, reason=resp.message or "no plan")
+                return PlanOutcome(False, planner, wall_time, reason=resp.message or "no plan")
             self._parse()
             plan = self._wait(lambda: self._plan_msg, 10.0)
             marks.append(time.monotonic())
@@ -220,16 +219,16 @@ class RosPlanning:
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
         rospy.logdebug("app_controller: problem %.1f ms, plan+status %.1f ms (planner %.1f ms), parse %.1f ms",
                        *(1000 * (b - a) for a, b in zip(marks, marks[1:2])),
-                       1000 * (marks[2] - marks[1]), 1000 * planning_time, 1000 * (marks[3] - marks[2]))
-        cost = last = saved = None
+                       1000 * (marks[2] - marks[1]), 1000 * wall_time, 1000 * (marks[3] - marks[2]))
+        cost = best = saved = None
         if status is not None and status.plan_found:
             # VAL's value counts from the KB's current total-cost, which grows plan after plan.
             cost = None if math.isnan(status.plan_cost) else status.plan_cost - base_cost
-            last = status.best_plan_time if not math.isnan(status.best_plan_time) else None
+            best = status.best_plan_time if not math.isnan(status.best_plan_time) else None
             if status.route_optimized and not math.isnan(status.move_cost_before):
                 saved = status.move_cost_before - status.move_cost_after
-        return PlanOutcome(True, planner, planning_time, length=len(plan.plan) if plan else 0,
-                           cost=cost, last_plan_time=last, move_saved=saved)
+        return PlanOutcome(True, planner, wall_time, length=len(plan.plan) if plan else 0,
+                           cost=cost, best_plan_time=best, move_saved=saved)
 
     def _total_cost(self) -> float:
         for item in self._functions(predicate_name="total-cost").attributes:
@@ -246,19 +245,12 @@ class RosPlanning:
 
 
 class RosDispatch:
-    """DispatchPort over the dispatcher's action server, timing each action from its feedback."""
+    """DispatchPort over the dispatcher's action server; app.pairing times each action from its feedback."""
 
     def __init__(self, time_scale: float):
-        self._time_scale = time_scale
         self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
         self._cancel = _Service(f"{DI}/cancel_dispatch", Empty)
-        self._lock = threading.Lock()
-        self._dispatched: Dict[int, Tuple[ActionDispatch, float]] = {}
-        self._early: Dict[int, Tuple[ActionFeedback, float]] = {}
-        self._in_hook = 0
-        self._records = []
-        self._hook: Optional[Callable[[ActionRecord], Optional[str]]] = None
-        self._abort_reason: Optional[str] = None
+        self._pairing = ActionPairing(time_scale, self._cancel_dispatch)
         rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
         rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
 
@@ -268,61 +260,23 @@ class RosDispatch:
     def wait_for_server(self, timeout: float) -> bool:
         return self._client.wait_for_server(rospy.Duration(timeout))
 
+    def _cancel_dispatch(self) -> None:
+        try:
+            self._cancel()
+        except rospy.ServiceException:
+            pass
+
     def _on_dispatch(self, msg: ActionDispatch):
-        now = time.monotonic()
-        with self._lock:
-            early = self._early.pop(msg.action_id, None)
-            if early is None:
-                self._dispatched[msg.action_id] = (msg, now)
-                return
-        # The feedback overtook its dispatch message (separate connections): complete it now.
-        self._complete(msg, now, *early)
+        self._pairing.dispatched(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
 
     def _on_feedback(self, fb: ActionFeedback):
         if fb.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
             return
-        now = time.monotonic()
-        with self._lock:
-            entry = self._dispatched.pop(fb.action_id, None)
-            if entry is None:
-                self._early[fb.action_id] = (fb, now)
-                return
-        self._complete(entry[0], entry[1], fb, now)
-
-    def _complete(self, msg: ActionDispatch, t0: float, fb: ActionFeedback, t1: float) -> None:
-        wall = max(0.0, t1 - t0)
-        info = {kv.key: kv.value for kv in fb.information}
-        try:
-            device = float(info[INFO_DEVICE_SECONDS])
-        except (KeyError, ValueError):
-            device = wall * self._time_scale if math.isfinite(self._time_scale) else wall
-        rec = ActionRecord(fb.action_id, msg.name, tuple(kv.value for kv in msg.parameters), wall, device,
-                           fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
-                           tuple(sorted(info.items())))
-        with self._lock:
-            self._records.append(rec)
-            hook = self._hook
-            self._in_hook += 1
-        try:
-            if rec.succeeded and hook is not None and self._abort_reason is None:
-                reason = hook(rec)
-                if reason:
-                    self._abort_reason = reason
-                    try:
-                        self._cancel()
-                    except rospy.ServiceException:
-                        pass
-        finally:
-            with self._lock:
-                self._in_hook -= 1
+        self._pairing.finished(fb.action_id, fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
+                               [(kv.key, kv.value) for kv in fb.information])
 
     def dispatch(self, after_action):
-        with self._lock:
-            self._records = []
-            self._dispatched = {}
-            self._early = {}
-            self._hook = after_action
-            self._abort_reason = None
+        self._pairing.begin(after_action)
         start = time.monotonic()
         self._client.send_goal(NonBlockingDispatchGoal())
         while not self._client.wait_for_result(rospy.Duration(0.5)):
@@ -333,22 +287,13 @@ class RosDispatch:
                     self._client.cancel_goal()
                 except Exception:            # the connection may already be gone  # noqa: BLE001
                     pass
-                return DispatchOutcome(False, False, "stopped: shut down during dispatch", tuple(self._records),
+                return DispatchOutcome(False, False, "stopped: shut down during dispatch", self._pairing.records,
                                        wall=time.monotonic() - start)
         wall = time.monotonic() - start
         result = self._client.get_result()
-        # The last action's feedback (or its dispatch message) can arrive just after the result.
-        deadline = time.monotonic() + 1.0
-        while time.monotonic() < deadline:
-            with self._lock:
-                if not self._dispatched and not self._early and not self._in_hook:
-                    break
-            time.sleep(0.002)
-        with self._lock:
-            records = tuple(sorted(self._records, key=lambda r: r.action_id))
-            self._hook = None
-        if self._abort_reason:
-            return DispatchOutcome(False, False, self._abort_reason, records, aborted=True, wall=wall)
+        records, abort_reason = self._pairing.end(settle=1.0)
+        if abort_reason:
+            return DispatchOutcome(False, False, abort_reason, records, aborted=True, wall=wall)
         if result is None:
             return DispatchOutcome(False, False, "the dispatcher returned no result", records, wall=wall)
         return DispatchOutcome(bool(result.success), bool(result.goal_achieved),
