@@ -19,7 +19,8 @@ from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.sim.broker import MosquittoBroker
 from farmbot_rosplan.sim.config import SimConfig
 from farmbot_rosplan.sim.device import SimulatedFarmbot
-from farmbot_rosplan.sim.garden_state import WeedModel, moisture_to_analog
+from farmbot_rosplan.farmbot.constants import moisture_to_analog
+from farmbot_rosplan.sim.garden_state import WeedModel
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,8 @@ import pytest
 
 from farmbot_rosplan.sim.clock import SimClock
 from farmbot_rosplan.sim.config import SimConfig, SimConfigError, parse_time_scale
-from farmbot_rosplan.sim.garden_state import (GardenState, MoistureModel, WeedModel, analog_to_moisture,
-                                              moisture_to_analog)
+from farmbot_rosplan.farmbot.constants import analog_to_moisture, moisture_to_analog
+from farmbot_rosplan.sim.garden_state import GardenState, MoistureModel, WeedModel
 from farmbot_rosplan.sim.motion import AxisMotion, MotionModel
 
 

@@ -13,7 +13,7 @@ import tornado.websocket
 
 from farmbot_rosplan.app.controller import AppController, ControllerConfig
 from farmbot_rosplan.app.loader import load_program
-from farmbot_rosplan.farmbot.action_interface import ANALOG_MAX, SOIL_PIN
+from farmbot_rosplan.farmbot.constants import ANALOG_MAX, SOIL_PIN
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.view.app_state import AppStateTracker, KnowledgeWatch
 from farmbot_rosplan.view.server import ViewServer

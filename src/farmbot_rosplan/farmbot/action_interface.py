@@ -38,6 +38,8 @@ from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO
 from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
+from farmbot_rosplan.farmbot.constants import (LOCKED_PHRASES, SOIL_PIN, TOOL_PIN, VACUUM_PIN, WATER_PIN,
+                                              analog_to_moisture)
 from farmbot_rosplan.farmbot.device_sync import (MOVE_DISTANCE, STOP_POSITION, SyncResult, read_device,
                                                  stop_updates, sync_updates)
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
@@ -45,10 +47,6 @@ from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 LOG = logging.getLogger(__name__)
 Vec = Tuple[float, float, float]
 
-WATER_PIN, VACUUM_PIN, SOIL_PIN, TOOL_PIN = 8, 9, 59, 63
-ANALOG_MAX = 1023.0
-#: a device's refusal when it is emergency-stopped (FarmBot OS; the simulator says the same)
-LOCKED_PHRASES = ("Emergency locked", "Device is locked")
 NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed"})
 SERVED = frozenset({"move", "pick_up_tool", "put_down_tool", "pick_up_seed", "place_seed", "drop_seed",
                     "check_need_water", "water_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
@@ -325,7 +323,7 @@ class FarmbotActionInterface(ActionInterface):
         self.point(position)
         value = self.client.read_pin(SOIL_PIN, celery.ANALOG, timeout=self.config.command_timeout)
         self.device_commands += 1
-        moisture = value * 100.0 / ANALOG_MAX
+        moisture = analog_to_moisture(value)
         needs = moisture < self.config.moisture_threshold
         LOG.info("soil at %s (%s): pin 59 = %g -> %.1f %% moisture: %s", position, plant, value, moisture,
                  "needs water" if needs else "no water needed")

@@ -130,7 +130,7 @@ class FarmbotClient:
         self._client.on_connect = self._on_connect
         self._client.on_disconnect = self._on_disconnect
         self._client.on_message = self._on_message
-        self._client.on_socket_open = _no_delay
+        self._client.on_socket_open = no_delay
 
     def __repr__(self) -> str:
         return f"FarmbotClient({self.config!r}, connected={self._connected})"
@@ -454,8 +454,9 @@ class FarmbotClient:
             return self._log_seq
 
 
-def _no_delay(_client, _userdata, sock) -> None:
-    """paho leaves Nagle on, which delays back-to-back small requests by a delayed ACK (~40 ms)."""
+def no_delay(_client, _userdata, sock) -> None:
+    """paho's ``on_socket_open``: turn Nagle off. paho leaves it on, which delays back-to-back small
+    messages (a request after a request, a reply after a status) by a delayed ACK (~40 ms)."""
     try:
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
     except (OSError, AttributeError):

@@ -25,9 +25,9 @@ import math
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
+from farmbot_rosplan.farmbot.constants import TOOL_PIN
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
-TOOL_PIN = 63
 #: the position object for a gantry stopped between the garden's positions (an e-stop mid-move)
 STOP_POSITION = "stoppos"
 MOVE_DISTANCE = "move-distance"

@@ -27,7 +27,6 @@ import logging
 import math
 import queue
 import re
-import socket
 import threading
 import time
 import uuid
@@ -38,15 +37,15 @@ import paho.mqtt.client as mqtt
 
 from farmbot_rosplan.errors import DeviceError
 from farmbot_rosplan.farmbot import celery
+from farmbot_rosplan.farmbot.client import no_delay
+from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, SOIL_PIN, TOOL_PIN, VACUUM_PIN,
+                                              WATER_PIN, moisture_to_analog)
 from farmbot_rosplan.sim.clock import SimClock
 from farmbot_rosplan.sim.config import SimConfig, SimTool, Vec
-from farmbot_rosplan.sim.garden_state import GardenState, moisture_to_analog
+from farmbot_rosplan.sim.garden_state import GardenState
 
 LOG = logging.getLogger(__name__)
 
-WATER_PIN, VACUUM_PIN, SOIL_PIN, TOOL_PIN = 8, 9, 59, 63
-EMERGENCY_LOCKED = 'Movement failed. "Emergency locked"'
-DEVICE_LOCKED = 'Movement failed. "Device is locked."'
 
 #: handled in the MQTT thread, never queued behind hardware work
 IMMEDIATE = frozenset({"emergency_lock", "emergency_unlock", "read_status", "send_message"})
@@ -119,7 +118,7 @@ class SimulatedFarmbot:
         client.on_connect = self._on_connect
         client.on_disconnect = self._on_disconnect
         client.on_message = self._on_message
-        client.on_socket_open = _no_delay
+        client.on_socket_open = no_delay
         client.reconnect_delay_set(min_delay=1, max_delay=30)
         self._client = client
         client.connect_async(self.host, self.port, keepalive=30)
@@ -717,14 +716,6 @@ class SimulatedFarmbot:
                  "x": x, "y": y, "z": z, "created_at": int(time.time()),
                  "major_version": major, "minor_version": minor, "patch_version": patch}
         self._publish(f"{self.topic}/logs", json.dumps(entry))
-
-
-def _no_delay(_client, _userdata, sock) -> None:
-    """paho leaves Nagle on: a status followed by a reply would wait ~40 ms for a delayed ACK."""
-    try:
-        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    except (OSError, AttributeError):
-        pass
 
 
 def _near(p: Vec, q: Vec, reach: float) -> bool:

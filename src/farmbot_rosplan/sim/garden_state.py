@@ -5,7 +5,8 @@ draws randomness from one seeded ``random.Random``.
 
 Moisture is a percentage (0-100). Through the soil sensor (analog pin 59) it
 reads as ``round(moisture / 100 * 1023)``: 0 = dry, 1023 = saturated; the
-FarmBot action interface turns the reading back into % with the same map.
+FarmBot action interface turns the reading back into % with the same map
+(both in ``farmbot_rosplan.farmbot.constants``).
 
 Algorithm 4 in the thesis spawns a weed when ``random > spawn_rate``, which
 would spawn with probability 0.9 for spawn_rate 0.1; the text means a
@@ -19,8 +20,6 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
 from farmbot_rosplan.errors import InputError
-
-ANALOG_MAX = 1023
 
 
 @dataclass(frozen=True)
@@ -51,13 +50,6 @@ class WeedModel:
         if self.period <= 0 or not 0 <= self.spawn_probability <= 1 or self.spawn_radius < 0:
             raise InputError(f"period must be > 0, probability in [0, 1], radius >= 0: {self}", "WeedModel")
 
-
-def moisture_to_analog(moisture: float) -> int:
-    return int(round(max(0.0, min(100.0, moisture)) / 100.0 * ANALOG_MAX))
-
-
-def analog_to_moisture(value: float) -> float:
-    return float(value) * 100.0 / ANALOG_MAX
 
 
 @dataclass

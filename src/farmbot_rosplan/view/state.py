@@ -18,7 +18,8 @@ import threading
 import time
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
-from ..farmbot.action_interface import ANALOG_MAX, SOIL_PIN, FarmbotActionConfig
+from ..farmbot.action_interface import FarmbotActionConfig
+from ..farmbot.constants import SOIL_PIN, analog_to_moisture
 from ..farmbot.client import _weed_points
 
 Fact = Tuple[str, Tuple[str, ...]]
@@ -237,7 +238,7 @@ class ViewState:
             return
         for a in args:
             if a in self._plant_positions:
-                self._moisture[a] = {"value": round(self._soil_raw * 100.0 / ANALOG_MAX, 2), "at": self._clock()}
+                self._moisture[a] = {"value": round(analog_to_moisture(self._soil_raw), 2), "at": self._clock()}
                 return
 
     # ----------------------------------------------------------------- KB

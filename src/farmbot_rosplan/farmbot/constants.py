@@ -1,0 +1,32 @@
+"""Facts about the FarmBot that the client side and the simulator share.
+
+Written once here: the action interface, the device sync, the farm view and the
+simulated FarmBot all import them, so the two ends cannot drift apart.
+"""
+from __future__ import annotations
+
+#: digital pins: the water valve and the vacuum pump (1 = on)
+WATER_PIN, VACUUM_PIN = 8, 9
+#: analog pin of the soil moisture sensor (0 .. ANALOG_MAX)
+SOIL_PIN = 59
+#: the tool verification pin: 0 = a tool is mounted, 1 = none
+TOOL_PIN = 63
+#: full scale of an analog reading
+ANALOG_MAX = 1023
+
+#: FarmBot OS's refusals while emergency-stopped: the move that the lock interrupts, and
+#: any later move or pin write (the simulator answers with the same texts)
+EMERGENCY_LOCKED = 'Movement failed. "Emergency locked"'
+DEVICE_LOCKED = 'Movement failed. "Device is locked."'
+#: the phrases that mark a reply as one of the two refusals above
+LOCKED_PHRASES = ("Emergency locked", "Device is locked")
+
+
+def moisture_to_analog(moisture: float) -> int:
+    """Soil moisture in % (clamped to 0-100) as the sensor reads it: ``round(moisture / 100 * ANALOG_MAX)``."""
+    return int(round(max(0.0, min(100.0, moisture)) / 100.0 * ANALOG_MAX))
+
+
+def analog_to_moisture(value: float) -> float:
+    """A soil sensor reading back in % (the inverse of ``moisture_to_analog``)."""
+    return float(value) * 100.0 / ANALOG_MAX
