@@ -9,7 +9,6 @@ import base64
 import json
 import os
 import signal
-import socket
 import subprocess
 import time
 import uuid
@@ -17,16 +16,12 @@ from pathlib import Path
 
 import pytest
 
+from farmbot_rosplan.procs import free_port, stop_process_group
+
 
 def _jwt(claims, signature):
     enc = lambda d: base64.urlsafe_b64encode(json.dumps(d).encode()).rstrip(b"=").decode()
     return f"{enc({'alg': 'RS256'})}.{enc(claims)}.{signature}"
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_no_secret_reaches_any_file_the_run_writes(tmp_path):
@@ -35,7 +30,7 @@ def test_no_secret_reaches_any_file_the_run_writes(tmp_path):
     token = _jwt({"bot": device, "mqtt": "127.0.0.1", "mqtt_ws": "ws://127.0.0.1"}, marker)
     ros_home, work = tmp_path / "ros_home", tmp_path / "work"
     env = dict(os.environ, ROS_HOME=str(ros_home), ROS_IP="127.0.0.1",
-               ROS_MASTER_URI=f"http://127.0.0.1:{_free_port()}",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}",
                FARMBOT_TOKEN=token, FARMBOT_EMAIL="me@example.test", FARMBOT_PASSWORD=marker + "pw",
                FARMBOT_MQTT_PASSWORD=marker + "mqtt")
     out = tmp_path / "stdout.log"
@@ -51,13 +46,7 @@ def test_no_secret_reaches_any_file_the_run_writes(tmp_path):
                                                 f"{out.read_text()[-3000:]}"
             time.sleep(0.5)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(60)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait(30)
+        stop_process_group(proc, signal.SIGINT, timeout=60, kill_timeout=30)
     logs = list(ros_home.rglob("roslaunch-*.log"))
     assert logs and any("FARMBOT_CREDENTIALS" in p.read_text(errors="replace") for p in logs), \
         "roslaunch's environment log was not found: the check below would prove nothing"

@@ -4,19 +4,16 @@ start every node, lose the KB, and end 65 s later with exit code 0); planner:=wa
 the run at once with the known planners listed."""
 import json
 import os
-import socket
 import subprocess
 from pathlib import Path
 
 from farmbot_rosplan import paths
+from farmbot_rosplan.procs import free_port
 
 
 def _env(tmp_path):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
     return dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
-                ROS_MASTER_URI=f"http://127.0.0.1:{port}")
+                ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
 
 
 def test_a_garden_with_a_bad_name_stops_farm_launch_before_any_node(tmp_path):

@@ -9,7 +9,6 @@ the device. A corrupt or foreign store is refused before any node starts."""
 import json
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import time
@@ -17,18 +16,14 @@ from pathlib import Path
 
 import pytest
 
+from farmbot_rosplan.procs import free_port
+
 TRANSITIONS = 9
 # lama-first rather than FF: its planning phase (translation and search, about a second) is long
 # enough for the kill to land inside it on a loaded machine; FF's few milliseconds were not (the
 # launch finished the transition while the kill was still looking for its processes)
 ARGS = ["garden:=small", "domain:=classical", "planner:=lama-first", "planner_time_limit:=10", "time_scale:=inf",
         "seed:=4", f"transitions:={TRANSITIONS}", "view:=false"]
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _ours(master_uri):
@@ -63,7 +58,7 @@ def _kill_all(master_uri):
 
 class Launch:
     def __init__(self, tmp_path, name, work, *extra):
-        self.master = f"http://127.0.0.1:{_free_port()}"
+        self.master = f"http://127.0.0.1:{free_port()}"
         env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / f"ros_{name}"))
         self.log = tmp_path / f"{name}.log"
         with open(self.log, "wb") as f:
@@ -190,7 +185,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
     after emergency_unlock a resume realizes the pending transition and finishes the run."""
     from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
     from farmbot_rosplan.garden import load_garden
-    work, port = tmp_path / "estop", _free_port()
+    work, port = tmp_path / "estop", free_port()
     db = work / "farm.db"
     args = ["time_scale:=5", "transitions:=1", f"mqtt_port:={port}"]
     first = Launch(tmp_path, "estop1", work, *args, "shutdown_on_finish:=false")

@@ -6,24 +6,19 @@ be spent, and the written report must say the run was stopped."""
 import json
 import os
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
 
+from farmbot_rosplan.procs import free_port, stop_process_group
+
 LAUNCH = Path(__file__).parent / "rostest" / "data" / "stuck_dispatch.launch"
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_sigint_during_a_stuck_dispatch_stops_the_run_cleanly(tmp_path):
     work = tmp_path / "work"
     env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
-               ROS_MASTER_URI=f"http://127.0.0.1:{_free_port()}")
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
     out = tmp_path / "stdout.log"
     with open(out, "wb") as f:
         proc = subprocess.Popen(["roslaunch", str(LAUNCH), f"work:={work}"], env=env, stdout=f,
@@ -40,9 +35,7 @@ def test_sigint_during_a_stuck_dispatch_stops_the_run_cleanly(tmp_path):
         proc.wait(60)
         took = time.monotonic() - start
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(30)
+        stop_process_group(proc, signal.SIGKILL, timeout=30)
     text = out.read_text(errors="replace")
     assert "escalating to SIGTERM" not in text and "escalating to SIGKILL" not in text, text[-3000:]
     assert took < 15, f"the run took {took:.1f} s to stop"

@@ -11,12 +11,13 @@ the report's transitions and the store's pending transition. Stops only its own 
 import json
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from farmbot_rosplan.procs import free_port
 
 
 def main():
@@ -24,9 +25,7 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     marks = [int(x) for x in sys.argv[2].split(",")]
     sig = getattr(signal, sys.argv[3]) if len(sys.argv) > 3 else signal.SIGINT
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        master = f"http://127.0.0.1:{s.getsockname()[1]}"
+    master = f"http://127.0.0.1:{free_port()}"
     env = dict(os.environ, ROS_MASTER_URI=master, ROS_IP="127.0.0.1", ROS_HOME=str(out / "ros_home"))
     work = out / "work"
     cmd = ["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "transitions:=0", "garden:=small",

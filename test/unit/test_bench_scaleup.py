@@ -9,7 +9,6 @@ import csv
 import functools
 import os
 import signal
-import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +25,7 @@ from farmbot_rosplan.bench.scaleup import (BenchConfig, BenchmarkError, Job, Job
 from farmbot_rosplan.cli import bench_planners
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
 from farmbot_rosplan.planners import FoundPlan, PlanResult, PlanStatus, Validation
+from farmbot_rosplan.procs import free_port, stop_process_group
 
 SRC = Path(scaleup.__file__).resolve().parents[2]
 DASK = str(Path(sys.executable).parent / "dask")  # Dask's own command, from the same environment
@@ -274,21 +274,9 @@ def test_an_interrupted_run_resumes_with_the_missing_runs_only(local_bench, tmp_
     assert len(store.plans()) == sum(r.n_plans for r in runs)  # no duplicated plans of the redone runs
 
 
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 def stop(proc):
     """Stop a process this test started (and its nanny's children: its own session)."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+    stop_process_group(proc, signal.SIGTERM, timeout=30)
 
 
 @pytest.fixture

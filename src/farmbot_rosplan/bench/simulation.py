@@ -15,7 +15,7 @@ import argparse
 import csv
 import json
 import os
-import socket
+import signal
 import subprocess
 import sys
 import tempfile
@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from ..errors import InputError
+from ..procs import free_port, stop_process_group
 
 COLUMNS = ("garden", "domain", "planner", "repetition", "seed", "time_scale", "planner_time_limit",
            "transitions", "completed", "stop_reason", "total_time", "dispatch_exec", "move", "rest",
@@ -62,16 +63,10 @@ def plan_runs(gardens: Sequence[str], pairs: Sequence[Tuple[str, str]], repetiti
     return runs
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def run_one(run: SimRun, transitions: int, time_scale: float, timeout: float, log_dir: Path) -> Dict:
     """Runs farm.launch for one configuration; returns the CSV row."""
     work = Path(tempfile.mkdtemp(prefix=f"sim-{run.garden}-{run.planner}-{run.repetition}-", dir=log_dir))
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
                ROS_HOME=str(work / "ros_home"))
     from ..routes import split_route_suffix
@@ -88,12 +83,7 @@ def run_one(run: SimRun, transitions: int, time_scale: float, timeout: float, lo
         try:
             proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, 2)   # SIGINT: roslaunch shuts its nodes down
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, 9)
-                proc.wait()
+            stop_process_group(proc, signal.SIGINT, timeout=30)  # SIGINT: roslaunch shuts its nodes down
     wall = time.monotonic() - start
     row = {"garden": run.garden, "domain": run.domain, "planner": run.planner, "repetition": run.repetition,
            "seed": run.seed, "time_scale": time_scale, "planner_time_limit": run.time_limit,

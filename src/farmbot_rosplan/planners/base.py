@@ -32,6 +32,7 @@ from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError
 from farmbot_rosplan.pddl.plan import Plan, move_cost
 from farmbot_rosplan.planners import parsers, tools, val
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
+from farmbot_rosplan.procs import signal_group, stop_process_group
 
 log = logging.getLogger(__name__)
 
@@ -209,7 +210,7 @@ class ExternalPlanner(Planner):
                     elapsed = time.monotonic() - start
                     if elapsed >= time_limit:
                         timed_out = True
-                        _stop_group(proc)
+                        stop_process_group(proc, signal.SIGTERM, KILL_GRACE)
                         break
                     try:
                         proc.wait(timeout=min(POLL_INTERVAL, time_limit - elapsed))
@@ -332,27 +333,11 @@ def _check_runnable(program: str) -> None:
         raise FileNotFoundError(errno.ENOENT, "not found on PATH", program)
 
 
-def _stop_group(proc: subprocess.Popen) -> None:
-    """SIGTERM to the planner's process group, SIGKILL if it has not exited after the grace period."""
-    _signal_group(proc, signal.SIGTERM)
-    try:
-        proc.wait(timeout=KILL_GRACE)
-    except subprocess.TimeoutExpired:
-        _signal_group(proc, signal.SIGKILL)
-        proc.wait()
-
-
 def _kill_group(proc: subprocess.Popen) -> None:
-    _signal_group(proc, signal.SIGKILL)
+    """SIGKILL to the whole group even when the leader has exited: its children may not have."""
+    signal_group(proc, signal.SIGKILL)
     if proc.returncode is None:
         proc.wait()
-
-
-def _signal_group(proc: subprocess.Popen, sig: int) -> None:
-    try:
-        os.killpg(proc.pid, sig)  # the session leader's pid is the group id
-    except (ProcessLookupError, PermissionError):
-        pass
 
 
 def _read(path: Path) -> str:

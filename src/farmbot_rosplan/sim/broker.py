@@ -6,6 +6,7 @@ import logging
 import os
 import pwd
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -14,16 +15,10 @@ from pathlib import Path
 from typing import Optional, Tuple
 
 from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.procs import free_port, stop_process_group
 
 LOG = logging.getLogger(__name__)
 MOSQUITTO = "/usr/sbin/mosquitto"
-
-
-def free_port(host: str = "127.0.0.1") -> int:
-    """A TCP port nobody listens on right now (the kernel's pick)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((host, 0))
-        return s.getsockname()[1]
 
 
 def port_open(host: str, port: int) -> bool:
@@ -119,14 +114,8 @@ class MosquittoBroker:
 
     def _kill(self) -> None:
         proc, self._proc = self._proc, None
-        if proc is None or proc.poll() is not None:
-            return
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
+        if proc is not None:
+            stop_process_group(proc, signal.SIGTERM, timeout=10, kill_timeout=10)
 
     def _cleanup(self) -> None:
         if self._tmp is not None:

@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional
 
-from ..bench.simulation import _free_port
+from ..procs import free_port, stop_process_group
 
 MODES = ("off", "on", "browser")
 
@@ -52,7 +52,7 @@ def _watch(env: Dict[str, str], proc: subprocess.Popen, profile: str):
 
 def run(domain: str, planner: str, mode: str, transitions: int, timeout: float, log_dir: Path) -> Dict:
     work = Path(tempfile.mkdtemp(prefix=f"view-cost-{domain}-{planner}-{mode}-", dir=log_dir))
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
                ROS_HOME=str(work / "ros_home"))
     cmd = ["roslaunch", "--screen", "-p", str(port), "farmbot_rosplan", "farm.launch", "garden:=small",
@@ -67,12 +67,7 @@ def run(domain: str, planner: str, mode: str, transitions: int, timeout: float, 
                 driver = _watch(env, proc, str(work / "chromium-profile"))
             proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop_process_group(proc, signal.SIGINT, timeout=30)
         finally:
             if driver is not None:
                 driver.quit()

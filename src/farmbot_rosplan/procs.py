@@ -1,0 +1,45 @@
+"""Child processes: a free port for them, and stopping one with its process group.
+
+The benchmarks, the simulator's broker, the planner adapter and the tests start
+children in sessions of their own (``start_new_session=True``: the child's pid
+is its group's id), so a stop reaches the child's own children too.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+from typing import Optional
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port nobody listens on right now (the kernel's pick)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
+def signal_group(proc: subprocess.Popen, sig: int) -> None:
+    """``sig`` to ``proc``'s process group; a group that is gone already is not an error."""
+    try:
+        os.killpg(proc.pid, sig)  # the session leader's pid is the group id
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def stop_process_group(proc: subprocess.Popen, first_signal: int = signal.SIGTERM, timeout: float = 10.0,
+                       kill_timeout: Optional[float] = None) -> None:
+    """Signal the group, wait, kill: ``first_signal`` to ``proc``'s process group, up to ``timeout``
+    seconds for ``proc`` to exit, then SIGKILL to the group and a wait (up to ``kill_timeout``
+    seconds, None: as long as it takes) for ``proc``. A ``proc`` that has exited already is left alone.
+
+    SIGINT is roslaunch's Ctrl-C (it shuts its nodes down); SIGTERM a plain process's stop."""
+    if proc.poll() is not None:
+        return
+    signal_group(proc, first_signal)
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        signal_group(proc, signal.SIGKILL)
+        proc.wait(timeout=kill_timeout)
