@@ -30,20 +30,12 @@ from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.sim.broker import MosquittoBroker
 from farmbot_rosplan.sim.config import SimConfig
 from farmbot_rosplan.sim.device import SimulatedFarmbot
-
-
-def percentile(values: Sequence[float], q: float) -> float:
-    s = sorted(values)
-    if not s:
-        return math.nan
-    k = (len(s) - 1) * q
-    lo, hi = math.floor(k), math.ceil(k)
-    return s[lo] + (s[hi] - s[lo]) * (k - lo)
+from farmbot_rosplan.stats import percentile_interpolated
 
 
 def summary(values: Sequence[float]) -> Dict[str, float]:
     ms = [v * 1000.0 for v in values]
-    return {"n": len(ms), "p50_ms": percentile(ms, 0.5), "p95_ms": percentile(ms, 0.95),
+    return {"n": len(ms), "p50_ms": percentile_interpolated(ms, 0.5), "p95_ms": percentile_interpolated(ms, 0.95),
             "mean_ms": statistics.fmean(ms) if ms else math.nan, "max_ms": max(ms) if ms else math.nan}
 
 
