@@ -30,19 +30,16 @@ import rospy
 
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan.dispatch.action_interface import ActionInterface
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import await_subscriber, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
-
-DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
-FEEDBACK_TOPIC = "/rosplan_plan_dispatcher/action_feedback"
-
 
 class RosActionInterface:
     """ROS wrapper of a core ActionInterface (see the module docstring)."""
 
     def __init__(self, core: ActionInterface, knowledge_base: str = "rosplan_knowledge_base",
-                 dispatch_topic: str = DISPATCH_TOPIC, feedback_topic: str = FEEDBACK_TOPIC,
+                 dispatch_topic: str = ACTION_DISPATCH, feedback_topic: str = ACTION_FEEDBACK,
                  kb: Optional[KnowledgeServiceClient] = None):
         self.core = core
         self.kb = kb or KnowledgeServiceClient(knowledge_base)
@@ -86,10 +83,11 @@ class RosActionInterface:
 
 
 @dataclass(frozen=True)
-class SimConfig:
-    knowledge_base: str = "rosplan_knowledge_base"
-    action_dispatch_topic: str = DISPATCH_TOPIC
-    action_feedback_topic: str = FEEDBACK_TOPIC
+class SimActionInterfaceConfig:
+    """The sim_action_interface node's parameters (the simulated FarmBot's are ``sim.config.SimConfig``)."""
+    knowledge_base: str = KNOWLEDGE_BASE_NODE
+    action_dispatch_topic: str = ACTION_DISPATCH
+    action_feedback_topic: str = ACTION_FEEDBACK
     action_names: Tuple[str, ...] = ()
     duration: float = 0.0
     failure_probability: float = 0.0
@@ -97,14 +95,14 @@ class SimConfig:
     fail_on: Tuple[str, ...] = ()
 
     @staticmethod
-    def from_params() -> "SimConfig":
-        d = SimConfig()
-        return SimConfig(param("knowledge_base", d.knowledge_base),
-                         param("action_dispatch_topic", d.action_dispatch_topic),
-                         param("action_feedback_topic", d.action_feedback_topic),
-                         _names(rospy.get_param("~action_names", [])), param("duration", d.duration),
-                         param("failure_probability", d.failure_probability), param("seed", d.seed),
-                         _names(rospy.get_param("~fail_on", []), lower=True))
+    def from_params() -> "SimActionInterfaceConfig":
+        d = SimActionInterfaceConfig()
+        return SimActionInterfaceConfig(param("knowledge_base", d.knowledge_base),
+                                        param("action_dispatch_topic", d.action_dispatch_topic),
+                                        param("action_feedback_topic", d.action_feedback_topic),
+                                        _names(rospy.get_param("~action_names", [])), param("duration", d.duration),
+                                        param("failure_probability", d.failure_probability), param("seed", d.seed),
+                                        _names(rospy.get_param("~fail_on", []), lower=True))
 
 
 def _names(value, lower=True) -> Tuple[str, ...]:
@@ -118,7 +116,7 @@ def sim_main(argv=None) -> None:
     from farmbot_rosplan.dispatch.sim import SimulatedActionInterface
     rospy.init_node("sim_action_interface", argv=argv)
     route_logging_to_rosout()
-    config = SimConfig.from_params()
+    config = SimActionInterfaceConfig.from_params()
     kb = KnowledgeServiceClient(config.knowledge_base)
     if not kb.wait(60.0):
         rospy.logfatal("sim_action_interface: no knowledge base at %s", kb.prefix)

@@ -57,11 +57,9 @@ from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
 from .common import route_logging_to_rosout
 
-KB = "/rosplan_knowledge_base"
-PI = "/rosplan_problem_interface"
-PL = "/rosplan_planner_interface"
-PA = "/rosplan_parsing_interface"
-DI = "/rosplan_plan_dispatcher"
+from ..names import ACTION_DISPATCH, ACTION_FEEDBACK
+from ..names import KNOWLEDGE_BASE as KB, PARSING_INTERFACE as PA, PLAN_DISPATCHER as DI
+from ..names import PLANNER_INTERFACE as PL, PROBLEM_INTERFACE as PI
 
 
 @dataclass(frozen=True)
@@ -259,8 +257,8 @@ class RosDispatch:
         self._records = []
         self._hook: Optional[Callable[[ActionRecord], Optional[str]]] = None
         self._abort_reason: Optional[str] = None
-        rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
-        rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
+        rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, self._on_dispatch)
+        rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, self._on_feedback)
 
     #: set by main(), as RosPlanning.on_stop
     on_stop: Optional[Callable[[], None]] = None

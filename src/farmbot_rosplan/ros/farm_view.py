@@ -40,13 +40,11 @@ from std_msgs.msg import String
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
 from farmbot_rosplan.srv import GetAttributeService
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, COMPLETE_PLAN, PLANNER_STATUS
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.view.server import ViewServer
 from farmbot_rosplan.view.state import ViewState
 
-PARSER = "/rosplan_parsing_interface"
-PLANNER = "/rosplan_planner_interface"
-DISPATCHER = "/rosplan_plan_dispatcher"
 
 
 class DeviceWatch:
@@ -219,10 +217,10 @@ def main(argv=None) -> None:
                                   getattr(msg, "move_cost_before", None), getattr(msg, "move_cost_after", None),
                                   getattr(msg, "route_time", None))
 
-    rospy.Subscriber(f"{PARSER}/complete_plan", CompletePlan, on_plan, queue_size=5)
-    rospy.Subscriber(f"{PLANNER}/planner_status", PlannerStatus, on_planner_status, queue_size=5)
-    rospy.Subscriber(f"{DISPATCHER}/action_dispatch", ActionDispatch, on_dispatch, queue_size=200)
-    rospy.Subscriber(f"{DISPATCHER}/action_feedback", ActionFeedback, on_feedback, queue_size=200)
+    rospy.Subscriber(COMPLETE_PLAN, CompletePlan, on_plan, queue_size=5)
+    rospy.Subscriber(PLANNER_STATUS, PlannerStatus, on_planner_status, queue_size=5)
+    rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, on_dispatch, queue_size=200)
+    rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, on_feedback, queue_size=200)
     rospy.Subscriber(param("app_state_topic", "/app_controller/state"), String, on_app, queue_size=5)
     if param("route_before_topic", ""):
         rospy.Subscriber(param("route_before_topic", ""), String, on_route_before, queue_size=5)

@@ -24,7 +24,8 @@ import rospy
 
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
-from farmbot_rosplan.ros.action_interface import FEEDBACK_TOPIC, DISPATCH_TOPIC, RosActionInterface
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK
+from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
 from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
@@ -80,8 +81,8 @@ def main(argv=None) -> None:
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: %s", err)
         raise SystemExit(1)
-    node = RosActionInterface(core, dispatch_topic=param("action_dispatch_topic", DISPATCH_TOPIC),
-                              feedback_topic=param("action_feedback_topic", FEEDBACK_TOPIC), kb=kb)
+    node = RosActionInterface(core, dispatch_topic=param("action_dispatch_topic", ACTION_DISPATCH),
+                              feedback_topic=param("action_feedback_topic", ACTION_FEEDBACK), kb=kb)
     if not node.setup(timeout=60.0):
         rospy.logfatal("farmbot_action_interface: no knowledge base")
         raise SystemExit(1)

@@ -18,7 +18,8 @@ import time
 from typing import Dict, List
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.sim.broker import free_port
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK
+from farmbot_rosplan.procs import free_port, stop_process_group
 
 LAUNCH = """<launch>
   <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch" />
@@ -36,8 +37,6 @@ LAUNCH = """<launch>
   </include>
 </launch>
 """
-DISPATCH = "/rosplan_plan_dispatcher/action_dispatch"
-FEEDBACK = "/rosplan_plan_dispatcher/action_feedback"
 
 
 def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> Dict[str, object]:
@@ -78,12 +77,12 @@ def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> D
                     done[msg.action_id] = (time.perf_counter(), msg.status, msg.information)
                     cond.notify_all()
 
-        rospy.Subscriber(FEEDBACK, fm.ActionFeedback, on_feedback, queue_size=100)
-        pub = rospy.Publisher(DISPATCH, fm.ActionDispatch, queue_size=100)
+        rospy.Subscriber(ACTION_FEEDBACK, fm.ActionFeedback, on_feedback, queue_size=100)
+        pub = rospy.Publisher(ACTION_DISPATCH, fm.ActionDispatch, queue_size=100)
         master = rosgraph.Master("/farmbot_bench")
         while True:
             _, subs, _ = master.getSystemState()
-            if any(t == DISPATCH and any("farmbot_action" in n for n in nodes) for t, nodes in subs) \
+            if any(t == ACTION_DISPATCH and any("farmbot_action" in n for n in nodes) for t, nodes in subs) \
                     and pub.get_num_connections() > 0:
                 break
             if time.monotonic() > deadline:
@@ -117,13 +116,7 @@ def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> D
         return {"time_scale": time_scale, "latency": summary([r["latency"] for r in rows]),
                 "device": summary([r["device"] for r in rows]), "overhead": summary([r["overhead"] for r in rows])}
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=10)
+        stop_process_group(proc, signal.SIGINT, timeout=30, kill_timeout=10)
         log.close()
         if ok:  # on failure the launch log stays for reading
             shutil.rmtree(tmp, ignore_errors=True)

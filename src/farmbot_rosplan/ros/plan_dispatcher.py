@@ -27,6 +27,7 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.dispatch.dispatcher import DispatchResult, DispatchStatus, SimpleDispatcher
+from farmbot_rosplan.names import COMPLETE_PLAN, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import await_subscriber, guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -38,8 +39,8 @@ PLAN_GRACE = 3.0
 
 @dataclass(frozen=True)
 class DispatcherConfig:
-    knowledge_base: str = "rosplan_knowledge_base"
-    plan_topic: str = "/rosplan_parsing_interface/complete_plan"
+    knowledge_base: str = KNOWLEDGE_BASE_NODE
+    plan_topic: str = COMPLETE_PLAN
     action_timeout: float = 120.0
 
     @staticmethod

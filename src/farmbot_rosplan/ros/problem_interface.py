@@ -27,6 +27,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, clip
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.kb.problem import ProblemGenerator
+from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
@@ -35,7 +36,7 @@ from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 class ProblemInterfaceConfig:
     domain_path: str
     problem_path: str
-    knowledge_base: str = "rosplan_knowledge_base"
+    knowledge_base: str = KNOWLEDGE_BASE_NODE
     problem_name: str = "task"
     data_path: str = ""
 
@@ -47,7 +48,7 @@ class ProblemInterfaceConfig:
     @staticmethod
     def from_params() -> "ProblemInterfaceConfig":
         return ProblemInterfaceConfig(param("domain_path", ""), param("problem_path", "/tmp/problem.pddl"),
-                                      param("knowledge_base", "rosplan_knowledge_base"),
+                                      param("knowledge_base", KNOWLEDGE_BASE_NODE),
                                       param("problem_name", "task"), param("data_path", ""))
 
 

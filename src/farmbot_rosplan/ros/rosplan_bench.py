@@ -22,7 +22,6 @@ import json
 import os
 import shutil
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -32,28 +31,19 @@ from pathlib import Path
 from typing import Dict, List, Sequence
 
 from farmbot_rosplan import paths
+from farmbot_rosplan.names import (ACTION_DISPATCH, COMPLETE_PLAN, KNOWLEDGE_BASE, PLAN_DISPATCHER, PLANNER_INTERFACE,
+                                   PLANNER_STATUS, PROBLEM_INTERFACE)
+from farmbot_rosplan.procs import free_port, stop_process_group
+from farmbot_rosplan.stats import percentile_nearest_rank
 
 SCRIPTS = paths.PACKAGE_ROOT / "scripts"
 
 
-def percentile(values: Sequence[float], q: float) -> float:
-    ordered = sorted(values)
-    if not ordered:
-        return float("nan")
-    index = min(len(ordered) - 1, max(0, int(round(q / 100.0 * (len(ordered) - 1)))))
-    return ordered[index]
-
-
 def summary_ms(values: Sequence[float]) -> Dict[str, float]:
     ms = [v * 1000.0 for v in values]
-    return {"n": len(ms), "p50_ms": round(percentile(ms, 50), 3), "p95_ms": round(percentile(ms, 95), 3),
+    return {"n": len(ms), "p50_ms": round(percentile_nearest_rank(ms, 0.50), 3),
+            "p95_ms": round(percentile_nearest_rank(ms, 0.95), 3),
             "mean_ms": round(statistics.fmean(ms), 3) if ms else float("nan")}
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Processes:
@@ -76,13 +66,7 @@ class Processes:
         return self.start(name, argv)
 
     def stop(self, proc: subprocess.Popen) -> None:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+        stop_process_group(proc, signal.SIGINT, timeout=15)
 
     def stop_all(self) -> None:
         for proc in reversed(self.procs):
@@ -109,10 +93,10 @@ def bench_kb(procs: Processes, facts: int, samples: int, workdir: Path) -> Dict[
 
     n = max(1, facts // 4)
     kb = procs.node("rosplan_knowledge_base", "rosplan_knowledge_base", domain_path=paths.domain_path("cost"))
-    _wait_services(["/rosplan_knowledge_base/update_array", "/rosplan_knowledge_base/query_state"])
-    update = rospy.ServiceProxy("/rosplan_knowledge_base/update_array", fs.KnowledgeUpdateServiceArray,
+    _wait_services([f"{KNOWLEDGE_BASE}/update_array", f"{KNOWLEDGE_BASE}/query_state"])
+    update = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/update_array", fs.KnowledgeUpdateServiceArray,
                                 persistent=True)
-    query = rospy.ServiceProxy("/rosplan_knowledge_base/query_state", fs.KnowledgeQueryService, persistent=True)
+    query = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/query_state", fs.KnowledgeQueryService, persistent=True)
 
     def push(kinds, items):
         res = update(list(kinds), _fact_msgs(items))
@@ -161,7 +145,7 @@ def bench_kb(procs: Processes, facts: int, samples: int, workdir: Path) -> Dict[
     results["update_array_1000_add"] = summary_ms(add_t)
     results["update_array_1000_remove"] = summary_ms(remove_t)
     results["update_array_1000_while_filling"] = summary_ms(fill_times)
-    counts = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", fs.GetAttributeService)("")
+    counts = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/state/propositions", fs.GetAttributeService)("")
     results["kb_facts"] = len(counts.attributes)
     update.close()
     query.close()
@@ -186,8 +170,8 @@ def bench_problem_generation(procs: Processes, samples: int, workdir: Path) -> D
                     problem_path=source)
     pi = procs.node("rosplan_problem_interface", "rosplan_problem_interface", domain_path=paths.domain_path("cost"),
                     problem_path=out)
-    _wait_services(["/rosplan_knowledge_base/state/functions", "/rosplan_problem_interface/problem_generation_server"])
-    generate = rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", Empty)
+    _wait_services([f"{KNOWLEDGE_BASE}/state/functions", f"{PROBLEM_INTERFACE}/problem_generation_server"])
+    generate = rospy.ServiceProxy(f"{PROBLEM_INTERFACE}/problem_generation_server", Empty)
     times = []
     for _ in range(samples):
         t = time.perf_counter()
@@ -234,24 +218,24 @@ def bench_dispatch(procs: Processes, actions: int, workdir: Path) -> Dict[str, o
                     problem_path=source)
     disp = procs.node("rosplan_plan_dispatcher", "rosplan_plan_dispatcher", action_timeout=60.0)
     sim = procs.node("sim_action_interface", "sim_action_interface")
-    _wait_services(["/rosplan_knowledge_base/apply_effects", "/rosplan_plan_dispatcher/dispatch_plan"])
+    _wait_services([f"{KNOWLEDGE_BASE}/apply_effects", f"{PLAN_DISPATCHER}/dispatch_plan"])
 
     received: List[float] = []
-    rospy.Subscriber("/rosplan_plan_dispatcher/action_dispatch", fm.ActionDispatch,
+    rospy.Subscriber(ACTION_DISPATCH, fm.ActionDispatch,
                      lambda m: received.append(time.perf_counter()), queue_size=1000, tcp_nodelay=True)
-    pub = rospy.Publisher("/rosplan_parsing_interface/complete_plan", fm.CompletePlan, queue_size=1, latch=True)
+    pub = rospy.Publisher(COMPLETE_PLAN, fm.CompletePlan, queue_size=1, latch=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
-        if pub.get_num_connections() > 0 and _subscribed("/rosplan_plan_dispatcher/action_dispatch", "sim_action"):
+        if pub.get_num_connections() > 0 and _subscribed(ACTION_DISPATCH, "sim_action"):
             break
         time.sleep(0.2)
     pub.publish(fm.CompletePlan([convert.dispatch_to_msg(a) for a in plan]))
     time.sleep(1.0)   # the dispatcher stores the plan from its subscriber thread
-    dispatch = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", fs.DispatchService)
+    dispatch = rospy.ServiceProxy(f"{PLAN_DISPATCHER}/dispatch_plan", fs.DispatchService)
     t = time.perf_counter()
     res = dispatch()
     total = time.perf_counter() - t
-    cost = [m for m in rospy.ServiceProxy("/rosplan_knowledge_base/state/functions", fs.GetAttributeService)(
+    cost = [m for m in rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/state/functions", fs.GetAttributeService)(
         "total-cost").attributes]
     intervals = [b - a for a, b in zip(received, received[1:])]
     result = summary_ms(intervals)
@@ -279,11 +263,11 @@ def bench_planner_interface(procs: Processes, samples: int, planner: str, workdi
     node = procs.node("rosplan_planner_interface", "rosplan_planner_interface", planner=planner,
                       planner_time_limit=60.0, domain_path=domain, problem_path=problem,
                       data_path=str(workdir) + "/", use_problem_topic=False)
-    _wait_services(["/rosplan_planner_interface/planning_server_params"])
+    _wait_services([f"{PLANNER_INTERFACE}/planning_server_params"])
     from farmbot_rosplan import msg as fm
-    call = rospy.ServiceProxy("/rosplan_planner_interface/planning_server_params", fs.PlanningService)
+    call = rospy.ServiceProxy(f"{PLANNER_INTERFACE}/planning_server_params", fs.PlanningService)
     statuses = []
-    rospy.Subscriber("/rosplan_planner_interface/planner_status", fm.PlannerStatus, statuses.append)
+    rospy.Subscriber(PLANNER_STATUS, fm.PlannerStatus, statuses.append)
     bare_planner = make_planner(planner)
     bare, bare_process, through, node_process = [], [], [], []
     bare_planner.solve(domain, problem, 60.0)   # warm the file cache for both

@@ -1,0 +1,26 @@
+"""ROS names this package shares between nodes, benchmarks and tests: ROSPlan's.
+
+Plain strings, no rospy, so the core and the test tiers can import them too.
+A node's own topics and services stay private (``~name``) in the node; what is
+here is what another process reaches it by (the defaults of ``~..._topic``
+parameters, the benchmarks' service proxies, the view's subscriptions).
+"""
+from __future__ import annotations
+
+#: the knowledge base's node name, as the ``~knowledge_base`` parameters name it
+KNOWLEDGE_BASE_NODE = "rosplan_knowledge_base"
+
+#: the nodes' namespaces (launch/includes/*.launch names them so)
+KNOWLEDGE_BASE = "/" + KNOWLEDGE_BASE_NODE
+PROBLEM_INTERFACE = "/rosplan_problem_interface"
+PLANNER_INTERFACE = "/rosplan_planner_interface"
+PARSING_INTERFACE = "/rosplan_parsing_interface"
+PLAN_DISPATCHER = "/rosplan_plan_dispatcher"
+
+#: the topics that cross nodes
+PROBLEM_INSTANCE = PROBLEM_INTERFACE + "/problem_instance"
+PLANNER_OUTPUT = PLANNER_INTERFACE + "/planner_output"
+PLANNER_STATUS = PLANNER_INTERFACE + "/planner_status"
+COMPLETE_PLAN = PARSING_INTERFACE + "/complete_plan"
+ACTION_DISPATCH = PLAN_DISPATCHER + "/action_dispatch"
+ACTION_FEEDBACK = PLAN_DISPATCHER + "/action_feedback"
