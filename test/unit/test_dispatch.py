@@ -4,7 +4,7 @@ import threading
 import pytest
 
 from farmbot_rosplan.dispatch import (ActionFeedback, ActionInterface, ActionOutcome, DispatchAction,
-                                      DispatchStatus, FeedbackStatus, PlanParseError, SimpleDispatcher,
+                                      DispatchStatus, FeedbackStatus, PlanDomainError, SimpleDispatcher,
                                       SimulatedActionInterface, parse_plan, plan_text)
 from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
@@ -69,9 +69,9 @@ def test_parse_plan_numbers_actions_and_keys_parameters_by_operator_names(domain
 
 
 def test_parse_plan_refuses_unknown_operators_and_wrong_arity(domain):
-    with pytest.raises(PlanParseError, match=r"plan action 1 \(fly home posa\): unknown operator 'fly'"):
+    with pytest.raises(PlanDomainError, match=r"plan action 1 \(fly home posa\): unknown operator 'fly'"):
         actions(domain, [("move", "home", "posa"), ("fly", "home", "posa")])
-    with pytest.raises(PlanParseError, match=r"plan action 0 \(move home\): operator move takes 2"):
+    with pytest.raises(PlanDomainError, match=r"plan action 0 \(move home\): operator move takes 2"):
         actions(domain, [("move", "home")])
 
 

@@ -14,8 +14,9 @@ from farmbot_rosplan.errors import InputError
 from farmbot_rosplan.pddl.plan import Plan
 
 
-class PlanParseError(InputError):
-    """A plan that does not fit the domain (unknown operator, wrong arity)."""
+class PlanDomainError(InputError):
+    """A well-formed plan that does not fit the domain (unknown operator, wrong arity, a parameter
+    without a value). Planner output that is not a plan at all is ``planners.PlanParseError``."""
 
 
 class FeedbackStatus(enum.IntEnum):
@@ -81,7 +82,7 @@ def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ..
 
     ``domain`` is anything with ``operator(name) -> Operator`` (a Domain, a
     KnowledgeBase, or the ROS knowledge-base client); an unknown operator or a
-    wrong number of arguments raises PlanParseError naming the action.
+    wrong number of arguments raises PlanDomainError naming the action.
     """
     out = []
     for index, action in enumerate(plan.actions):
@@ -89,10 +90,10 @@ def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ..
         try:
             op = domain.operator(action.name)
         except (KeyError, InputError) as err:
-            raise PlanParseError(f"plan action {index} {label}: unknown operator {action.name!r}"
+            raise PlanDomainError(f"plan action {index} {label}: unknown operator {action.name!r}"
                                  f" ({getattr(err, 'reason', err)})") from None
         if len(op.parameters) != len(action.args):
-            raise PlanParseError(f"plan action {index} {label}: operator {op.name} takes "
+            raise PlanDomainError(f"plan action {index} {label}: operator {op.name} takes "
                                  f"{len(op.parameters)} argument(s), got {len(action.args)}")
         keys = tuple(p.name.lstrip("?").lower() for p in op.parameters)
         out.append(DispatchAction(index, plan_id, action.name, tuple(zip(keys, action.args)),
@@ -111,7 +112,7 @@ def ground(action: DispatchAction, operator):
         args = list(action.args)
     else:
         missing = [k for k in keys if k not in given]
-        raise PlanParseError(f"action {action}: no value for parameter(s) {', '.join(missing)} of {operator.name}")
+        raise PlanDomainError(f"action {action}: no value for parameter(s) {', '.join(missing)} of {operator.name}")
     return operator.ground(args)
 
 

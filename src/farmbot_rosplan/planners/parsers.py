@@ -23,7 +23,8 @@ from farmbot_rosplan.pddl.plan import Plan, PlanAction
 
 
 class PlanParseError(InputError):
-    """Planner output that is not a plan; says which file and line."""
+    """Planner output that is not a plan; says which file and line. A plan whose actions do not fit
+    the domain is ``dispatch.PlanDomainError``."""
 
 
 _NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
