@@ -5,6 +5,7 @@ from farmbot_rosplan.app.controller import (
 from farmbot_rosplan.app.loader import load_program
 from farmbot_rosplan.app.model import Proposition
 from farmbot_rosplan.app.report import breakdown, progress_line, table, to_json
+from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND
 
 
 def P(pred, *args):
@@ -51,7 +52,7 @@ class World:
                 return DispatchOutcome(False, False, reason, (move,), aborted=True)
         for g in self.goals:
             self.facts.add(str(g))
-        rec = ActionRecord(1, "water_plant", ("a",), 0.1, 1.0, True, (("weeds_found", "0"),))
+        rec = ActionRecord(1, "water_plant", ("a",), 0.1, 1.0, True, ((INFO_WEEDS_FOUND, "0"),))
         for r in (move, rec):
             assert after_action(r) is None
         return DispatchOutcome(True, True, "", (move, rec))

@@ -6,6 +6,7 @@ import pytest
 from farmbot_rosplan.dispatch import (ActionFeedback, ActionInterface, ActionOutcome, DispatchAction,
                                       DispatchStatus, FeedbackStatus, PlanDomainError, SimpleDispatcher,
                                       SimulatedActionInterface, parse_plan, plan_text)
+from farmbot_rosplan.dispatch.actions import INFO_REASON
 from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
 from farmbot_rosplan.paths import PDDL_DIR
@@ -258,7 +259,8 @@ def test_an_exception_in_execute_is_an_action_failed_with_the_reason(kb):
     feedback = []
     outcome = Raising().handle(DispatchAction(3, 1, "move", (("x", "home"), ("y", "posa"))), kb, feedback.append)
     assert not outcome.success
-    assert feedback[-1] == ActionFeedback(3, 1, FeedbackStatus.ACTION_FAILED, (("reason", "ValueError: motor stalled"),))
+    assert feedback[-1] == ActionFeedback(3, 1, FeedbackStatus.ACTION_FAILED,
+                                          ((INFO_REASON, "ValueError: motor stalled"),))
     assert kb.query([fact("farmbot-at", "home")]).all_true
 
 

@@ -12,6 +12,7 @@ import pytest
 
 from farmbot_rosplan import paths
 from farmbot_rosplan.dispatch import DispatchAction, SimpleDispatcher, parse_plan
+from farmbot_rosplan.dispatch.actions import INFO_DEVICE_SECONDS, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.dispatch.dispatcher import DispatchStatus
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface, weeding_order
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient, WeedPoint
@@ -177,8 +178,8 @@ def test_detected_weeds_stay_in_the_interface_and_the_weeder_pulls_each(rig, gar
     standing = sim_weeds(r)
     assert len(found) >= 3 and {w.id for w in found} <= set(standing)
     assert all(math.hypot(w.x - a.x, w.y - a.y) <= 150 for w in found)
-    detect_fb = [f for f in r.feedback if f.information and dict(f.information).get("weeds_found")]
-    assert int(dict(detect_fb[-1].information)["weeds_found"]) == len(found)
+    detect_fb = [f for f in r.feedback if f.information and dict(f.information).get(INFO_WEEDS_FOUND)]
+    assert int(dict(detect_fb[-1].information)[INFO_WEEDS_FOUND]) == len(found)
     # remove_weed visits each one at working height, plunges, and pulls only that weed
     r.sim.trajectory.clear()
     result = r.dispatch("(remove_weed posa)")
@@ -190,9 +191,9 @@ def test_detected_weeds_stay_in_the_interface_and_the_weeder_pulls_each(rig, gar
     plunges = [p for p in stops if p[2] < a.z]
     assert sorted((round(x), round(y)) for x, y, _ in plunges) == sorted((round(w.x), round(w.y)) for w in found)
     assert all(z <= a.z for _, _, z in stops)                            # never up to safe height in between
-    removed_fb = [f for f in r.feedback if f.information and "weeds_removed" in dict(f.information)]
-    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == len(found)
-    assert float(dict(removed_fb[-1].information)["device_seconds"]) > 0
+    removed_fb = [f for f in r.feedback if f.information and INFO_WEEDS_REMOVED in dict(f.information)]
+    assert int(dict(removed_fb[-1].information)[INFO_WEEDS_REMOVED]) == len(found)
+    assert float(dict(removed_fb[-1].information)[INFO_DEVICE_SECONDS]) > 0
     assert ("posa",) in {i.args for i in r.kb.propositions("weed-removed")}
     assert not r.kb.propositions("weed-at") and r.interface.weeds_at("posa") == ()
     # a plant with no weed near it: no-weed-at
@@ -228,8 +229,8 @@ def test_a_weed_that_cannot_be_removed_fails_the_action_and_a_replan_removes_the
     result = r.dispatch("(remove_weed posa)")
     assert result.status == DispatchStatus.COMPLETED, result.message
     assert not ({w.id for w in found} & set(sim_weeds(r)))
-    removed_fb = [f for f in r.feedback if f.information and "weeds_removed" in dict(f.information)]
-    assert int(dict(removed_fb[-1].information)["weeds_removed"]) == 1
+    removed_fb = [f for f in r.feedback if f.information and INFO_WEEDS_REMOVED in dict(f.information)]
+    assert int(dict(removed_fb[-1].information)[INFO_WEEDS_REMOVED]) == 1
 
 
 def test_weeding_order_is_short():

@@ -13,6 +13,7 @@ import pytest
 from farmbot_rosplan import paths
 from farmbot_rosplan.bench.weeding import close_staged, detect_weeds_everywhere, staged_garden, staged_kb
 from farmbot_rosplan.dispatch import SimpleDispatcher, parse_plan
+from farmbot_rosplan.dispatch.actions import INFO_WEEDS_REMOVED
 from farmbot_rosplan.dispatch.dispatcher import DispatchStatus
 from farmbot_rosplan.errors import PlannerError
 from farmbot_rosplan.garden import load_garden
@@ -106,7 +107,7 @@ def test_ff_plan_for_500_weeds_pulls_every_weed_on_the_device(garden, weedy, tmp
     result = dispatcher.dispatch(parse_plan(plan, kb))
     assert result.status == DispatchStatus.COMPLETED, result.message
     assert result.goal_achieved
-    removed = sum(int(dict(f.information).get("weeds_removed", 0)) for f in feedback if f.information)
+    removed = sum(int(dict(f.information).get(INFO_WEEDS_REMOVED, 0)) for f in feedback if f.information)
     assert removed == weedy["found"]
     left = {w["id"] for w in sim.state_tree()["sim"]["weeds"]}
     assert not (standing & left), f"{len(standing & left)} detected weeds still standing"

@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import is_estop, is_fault
 
 from .model import Program, Proposition, Transition

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.dispatch.action_interface import INFO_WEEDS_FOUND
+from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.errors import FarmbotRosplanError
 from farmbot_rosplan.garden import Garden, load_garden

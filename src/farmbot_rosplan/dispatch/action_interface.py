@@ -15,7 +15,7 @@ import logging
 from dataclasses import dataclass
 from typing import Callable, FrozenSet, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus, ground
+from farmbot_rosplan.dispatch.actions import INFO_REASON, ActionFeedback, DispatchAction, FeedbackStatus, ground
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.kb.items import KnowledgeItem, QueryResult, UpdateKind
 
@@ -28,14 +28,6 @@ class KnowledgeClient(Protocol):
     def update_array(self, kinds: Sequence[UpdateKind], items: Sequence[KnowledgeItem]) -> None: ...
     def apply_effects(self, ground_op) -> None: ...
     def operator(self, name: str): ...
-
-
-#: keys of a success feedback's ``information``, written by action interfaces
-#: and read by the APP controller: one home for each
-INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's clock
-INFO_WALL_SECONDS = "wall_seconds"
-INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
-INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
 
 
 @dataclass(frozen=True)
@@ -93,5 +85,5 @@ class ActionInterface(abc.ABC):
         else:
             log.warning("action %s failed: %s", action, outcome.reason)
             publish_feedback(ActionFeedback(action.action_id, action.plan_id, FeedbackStatus.ACTION_FAILED,
-                                            (("reason", outcome.reason or "no reason given"),)))
+                                            ((INFO_REASON, outcome.reason or "no reason given"),)))
         return outcome

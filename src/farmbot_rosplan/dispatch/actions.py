@@ -62,6 +62,15 @@ class DispatchAction:
         return f"[{self.action_id}] ({' '.join([self.name, *self.args])})"
 
 
+#: keys of a feedback's ``information``, written by the action interfaces and the dispatcher,
+#: read by the APP controller, the benchmarks and the tests: one home for each
+INFO_REASON = "reason"                   # a failed action (or a false precondition): why
+INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's clock
+INFO_WALL_SECONDS = "wall_seconds"
+INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
+INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
+
+
 @dataclass(frozen=True)
 class ActionFeedback:
     action_id: int
@@ -72,7 +81,7 @@ class ActionFeedback:
     @property
     def reason(self) -> str:
         for key, value in self.information:
-            if key in ("reason", "message", "error"):
+            if key in (INFO_REASON, "message", "error"):
                 return value
         return ""
 

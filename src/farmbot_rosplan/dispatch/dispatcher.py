@@ -20,7 +20,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Dict, Optional, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus, ground
+from farmbot_rosplan.dispatch.actions import INFO_REASON, ActionFeedback, DispatchAction, FeedbackStatus, ground
 from farmbot_rosplan.errors import InputError
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, QueryResult
 
@@ -161,7 +161,7 @@ class SimpleDispatcher:
                 if false:
                     self.publish_feedback(ActionFeedback(action.action_id, plan_id,
                                                          FeedbackStatus.ACTION_PRECONDITION_FALSE,
-                                                         (("reason", "false: " + ", ".join(false)),)))
+                                                         ((INFO_REASON, "false: " + ", ".join(false)),)))
                     return stop(DispatchStatus.PRECONDITION_FALSE,
                                 f"preconditions of {action} do not hold: {', '.join(false)}", action)
             log.debug("dispatching %s", action)   # per action: rosout costs more than the dispatch itself

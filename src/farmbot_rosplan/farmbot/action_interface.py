@@ -33,8 +33,9 @@ import time
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.action_interface import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
-                                                       INFO_WEEDS_REMOVED, ActionInterface, ActionOutcome)
+from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
+from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
+                                              INFO_WEEDS_REMOVED)
 from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint

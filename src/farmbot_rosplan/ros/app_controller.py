@@ -51,7 +51,7 @@ from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.model import Proposition
 from ..app.report import progress_line, table, to_json
-from ..dispatch.action_interface import INFO_DEVICE_SECONDS
+from ..dispatch.actions import INFO_DEVICE_SECONDS
 from ..errors import FarmbotRosplanError, clip
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
