@@ -115,3 +115,33 @@ def test_move_costs_from_the_cost_problem(capsys):
                            str(paths.domain_path("cost")), str(problems / "scenario2-cost.pddl"))
     cost = json.loads(out)["plans"][0]
     assert code == 0 and cost["cost"] == cost["val_value"] == cost["move_cost"]
+
+
+def test_move_costs_are_the_problems_and_keep_the_service_distance(tmp_path):
+    """``plan`` prices a move by the problem's own ``(move-distance a b)``, which the generator takes from
+    ``Garden.distance``; so on a benchmark layout home and the tool bay are ``service_distance`` away,
+    not their grid distance (a geometric copy of the rule that ignores service_distance disagrees here)."""
+    from argparse import Namespace
+
+    from farmbot_rosplan import paths
+    from farmbot_rosplan.cli.plan import _distance
+    from farmbot_rosplan.garden import layout
+    from farmbot_rosplan.garden.generator import problem_positions, watering_garden_problem
+    from farmbot_rosplan.pddl.reader import load_domain, load_problem
+    from farmbot_rosplan.pddl.writer import write_problem
+
+    garden = layout("block", 12)
+    domain = load_domain(paths.domain_path("cost"))
+    path = write_problem(watering_garden_problem(garden, domain), domain, tmp_path / "watering-12.pddl")
+    problem = load_problem(path, domain)
+    distance = _distance(Namespace(distances=None, problem=path), problem)
+    far = garden.location(garden.position_names[-1]).point
+    home = garden.home.point
+    assert garden.service_distance == 1 < abs(far.x - home.x) + abs(far.y - home.y)
+    assert distance(garden.home.name, garden.position_names[-1]) == 1
+    names = problem_positions(problem, domain)
+    assert garden.home.name in names
+    for a in names:
+        for b in names:
+            if a != b:
+                assert distance(a, b) == garden.distance(a, b), (a, b)
