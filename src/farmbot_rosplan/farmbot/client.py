@@ -34,6 +34,7 @@ from farmbot_rosplan.errors import (CONNECTION_LOST, NO_REPLY, NOT_CONNECTED, NO
                                     clip)
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.celery import Reply
+from farmbot_rosplan.farmbot.constants import MQTT_PORT, MQTT_TLS_PORT, bot_topic
 
 LOG = logging.getLogger(__name__)
 
@@ -44,7 +45,7 @@ class BrokerConfig:
     appears in ``repr`` (or in any message this package writes)."""
 
     host: str = "127.0.0.1"
-    port: int = 1883
+    port: int = MQTT_PORT
     device: str = "device_1"
     username: Optional[str] = None
     password: Optional[str] = field(default=None, repr=False)
@@ -62,7 +63,7 @@ class BrokerConfig:
         """A real account: username = device id, password = the JWT; TLS on
         8883 when ``mqtt_ws`` starts with ``wss:``, else plain 1883."""
         tls = str(token.mqtt_ws or "").startswith("wss:")
-        return cls(host=token.mqtt, port=8883 if tls else 1883, device=token.bot,
+        return cls(host=token.mqtt, port=MQTT_TLS_PORT if tls else MQTT_PORT, device=token.bot,
                    username=token.bot, password=token.encoded, tls=tls)
 
 
@@ -137,7 +138,7 @@ class FarmbotClient:
 
     @property
     def topic(self) -> str:
-        return f"bot/{self.config.device}"
+        return bot_topic(self.config.device)
 
     @property
     def connected(self) -> bool:

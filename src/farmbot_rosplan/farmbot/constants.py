@@ -13,6 +13,8 @@ SOIL_PIN = 59
 TOOL_PIN = 63
 #: full scale of an analog reading
 ANALOG_MAX = 1023
+#: the broker's MQTT ports: plain, and TLS (a FarmBot account's broker)
+MQTT_PORT, MQTT_TLS_PORT = 1883, 8883
 
 #: FarmBot OS's refusals while emergency-stopped: the move that the lock interrupts, and
 #: any later move or pin write (the simulator answers with the same texts)
@@ -20,6 +22,12 @@ EMERGENCY_LOCKED = 'Movement failed. "Emergency locked"'
 DEVICE_LOCKED = 'Movement failed. "Device is locked."'
 #: the phrases that mark a reply as one of the two refusals above
 LOCKED_PHRASES = ("Emergency locked", "Device is locked")
+
+
+def bot_topic(device: str) -> str:
+    """A device's MQTT topic prefix, ``bot/<device>``: under it ``from_clients`` (requests),
+    ``from_device`` (replies), ``status``, ``logs`` and ``ping/<ts>`` / ``pong/<ts>``."""
+    return f"bot/{device}"
 
 
 def moisture_to_analog(moisture: float) -> int:

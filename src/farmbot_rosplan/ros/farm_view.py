@@ -40,6 +40,7 @@ from std_msgs.msg import String
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
 from farmbot_rosplan.srv import GetAttributeService
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
+from farmbot_rosplan.farmbot.constants import bot_topic
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, COMPLETE_PLAN, PLANNER_STATUS
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.view.server import ViewServer
@@ -52,7 +53,7 @@ class DeviceWatch:
 
     def __init__(self, config, state: ViewState):
         self.state = state
-        self.topic = f"bot/{config.device}"
+        self.topic = bot_topic(config.device)
         self.client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2,
                                   client_id=f"farmbot-rosplan-view-{uuid.uuid4().hex[:10]}")
         if config.username:

@@ -38,8 +38,8 @@ import paho.mqtt.client as mqtt
 from farmbot_rosplan.errors import DeviceError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import no_delay
-from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, SOIL_PIN, TOOL_PIN, VACUUM_PIN,
-                                              WATER_PIN, moisture_to_analog)
+from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, MQTT_PORT, SOIL_PIN, TOOL_PIN,
+                                              VACUUM_PIN, WATER_PIN, bot_topic, moisture_to_analog)
 from farmbot_rosplan.sim.clock import SimClock
 from farmbot_rosplan.sim.config import SimConfig, SimTool, Vec
 from farmbot_rosplan.sim.garden_state import GardenState
@@ -72,7 +72,7 @@ class _Job:
 class SimulatedFarmbot:
     """The simulated device; a library class (``start()`` / ``stop()``)."""
 
-    def __init__(self, config: SimConfig = SimConfig(), host: str = "127.0.0.1", port: int = 1883,
+    def __init__(self, config: SimConfig = SimConfig(), host: str = "127.0.0.1", port: int = MQTT_PORT,
                  username: Optional[str] = None, password: Optional[str] = None):
         self.config = config
         self.host, self.port = host, port
@@ -108,7 +108,7 @@ class SimulatedFarmbot:
     # --- lifecycle -------------------------------------------------------------
     @property
     def topic(self) -> str:
-        return f"bot/{self.config.device}"
+        return bot_topic(self.config.device)
 
     def start(self, timeout: float = 15.0) -> "SimulatedFarmbot":
         client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2,
