@@ -3,7 +3,7 @@ import math
 import threading
 
 from farmbot_rosplan.app.pairing import ActionPairing
-from farmbot_rosplan.dispatch.action_interface import INFO_DEVICE_SECONDS
+from farmbot_rosplan.dispatch.actions import INFO_DEVICE_SECONDS
 
 
 def test_an_action_is_timed_from_its_dispatch_to_its_feedback():

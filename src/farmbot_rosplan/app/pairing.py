@@ -18,7 +18,7 @@ import threading
 import time
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.action_interface import INFO_DEVICE_SECONDS
+from farmbot_rosplan.dispatch.actions import INFO_DEVICE_SECONDS
 
 from .controller import ActionRecord
 

@@ -15,7 +15,7 @@ import logging
 from dataclasses import dataclass
 from typing import Callable, FrozenSet, Tuple
 
-from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus, ground
+from farmbot_rosplan.dispatch.actions import INFO_REASON, ActionFeedback, DispatchAction, FeedbackStatus, ground
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import KnowledgeItem, UpdateKind
@@ -23,12 +23,6 @@ from farmbot_rosplan.kb.items import KnowledgeItem, UpdateKind
 log = logging.getLogger(__name__)
 
 
-#: keys of a success feedback's ``information``, written by action interfaces
-#: and read by the APP controller: one home for each
-INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's clock
-INFO_WALL_SECONDS = "wall_seconds"
-INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
-INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
 
 
 @dataclass(frozen=True)
@@ -86,5 +80,5 @@ class ActionInterface(abc.ABC):
         else:
             log.warning("action %s failed: %s", action, outcome.reason)
             publish_feedback(ActionFeedback(action.action_id, action.plan_id, FeedbackStatus.ACTION_FAILED,
-                                            (("reason", outcome.reason or "no reason given"),)))
+                                            ((INFO_REASON, outcome.reason or "no reason given"),)))
         return outcome

@@ -14,8 +14,9 @@ from farmbot_rosplan.errors import InputError, PddlError
 from farmbot_rosplan.pddl.plan import Plan
 
 
-class PlanParseError(InputError):
-    """A plan that does not fit the domain (unknown operator, wrong arity)."""
+class PlanDomainError(InputError):
+    """A well-formed plan that does not fit the domain (unknown operator, wrong arity, a parameter
+    without a value). Planner output that is not a plan at all is ``planners.PlanParseError``."""
 
 
 class FeedbackStatus(enum.IntEnum):
@@ -61,6 +62,15 @@ class DispatchAction:
         return f"[{self.action_id}] ({' '.join([self.name, *self.args])})"
 
 
+#: keys of a feedback's ``information``, written by the action interfaces and the dispatcher,
+#: read by the APP controller, the benchmarks and the tests: one home for each
+INFO_REASON = "reason"                   # a failed action (or a false precondition): why
+INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's clock
+INFO_WALL_SECONDS = "wall_seconds"
+INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
+INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
+
+
 @dataclass(frozen=True)
 class ActionFeedback:
     action_id: int
@@ -71,7 +81,7 @@ class ActionFeedback:
     @property
     def reason(self) -> str:
         for key, value in self.information:
-            if key in ("reason", "message", "error"):
+            if key in (INFO_REASON, "message", "error"):
                 return value
         return ""
 
@@ -81,7 +91,7 @@ def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ..
 
     ``domain`` is anything with ``operator(name) -> Operator`` (a Domain, a
     KnowledgeBase, or the ROS knowledge-base client); an unknown operator or a
-    wrong number of arguments raises PlanParseError naming the action.
+    wrong number of arguments raises PlanDomainError naming the action.
     """
     out = []
     for index, action in enumerate(plan.actions):
@@ -89,10 +99,10 @@ def parse_plan(plan: Plan, domain, plan_id: int = 0) -> Tuple[DispatchAction, ..
         try:
             op = domain.operator(action.name)
         except (KeyError, InputError) as err:
-            raise PlanParseError(f"plan action {index} {label}: unknown operator {action.name!r}"
+            raise PlanDomainError(f"plan action {index} {label}: unknown operator {action.name!r}"
                                  f" ({getattr(err, 'reason', err)})") from None
         if len(op.parameters) != len(action.args):
-            raise PlanParseError(f"plan action {index} {label}: operator {op.name} takes "
+            raise PlanDomainError(f"plan action {index} {label}: operator {op.name} takes "
                                  f"{len(op.parameters)} argument(s), got {len(action.args)}")
         keys = tuple(p.name.lstrip("?").lower() for p in op.parameters)
         out.append(DispatchAction(index, plan_id, action.name, tuple(zip(keys, action.args)),
@@ -106,7 +116,7 @@ def ground(action: DispatchAction, operator):
     try:
         return operator.ground_named(action.parameters)
     except PddlError as err:
-        raise PlanParseError(f"action {action}: {err.reason}") from None
+        raise PlanDomainError(f"action {action}: {err.reason}") from None
 
 
 def plan_text(actions, with_times: bool = True) -> str:

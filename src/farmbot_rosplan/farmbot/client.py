@@ -34,6 +34,7 @@ from farmbot_rosplan.errors import (CONNECTION_LOST, NO_REPLY, NOT_CONNECTED, NO
                                     clip)
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.celery import Reply
+from farmbot_rosplan.farmbot.constants import MQTT_PORT, MQTT_TLS_PORT, bot_topic
 
 LOG = logging.getLogger(__name__)
 
@@ -44,7 +45,7 @@ class BrokerConfig:
     appears in ``repr`` (or in any message this package writes)."""
 
     host: str = "127.0.0.1"
-    port: int = 1883
+    port: int = MQTT_PORT
     device: str = "device_1"
     username: Optional[str] = None
     password: Optional[str] = field(default=None, repr=False)
@@ -62,7 +63,7 @@ class BrokerConfig:
         """A real account: username = device id, password = the JWT; TLS on
         8883 when ``mqtt_ws`` starts with ``wss:``, else plain 1883."""
         tls = str(token.mqtt_ws or "").startswith("wss:")
-        return cls(host=token.mqtt, port=8883 if tls else 1883, device=token.bot,
+        return cls(host=token.mqtt, port=MQTT_TLS_PORT if tls else MQTT_PORT, device=token.bot,
                    username=token.bot, password=token.encoded, tls=tls)
 
 
@@ -130,14 +131,14 @@ class FarmbotClient:
         self._client.on_connect = self._on_connect
         self._client.on_disconnect = self._on_disconnect
         self._client.on_message = self._on_message
-        self._client.on_socket_open = _no_delay
+        self._client.on_socket_open = no_delay
 
     def __repr__(self) -> str:
         return f"FarmbotClient({self.config!r}, connected={self._connected})"
 
     @property
     def topic(self) -> str:
-        return f"bot/{self.config.device}"
+        return bot_topic(self.config.device)
 
     @property
     def connected(self) -> bool:
@@ -454,8 +455,9 @@ class FarmbotClient:
             return self._log_seq
 
 
-def _no_delay(_client, _userdata, sock) -> None:
-    """paho leaves Nagle on, which delays back-to-back small requests by a delayed ACK (~40 ms)."""
+def no_delay(_client, _userdata, sock) -> None:
+    """paho's ``on_socket_open``: turn Nagle off. paho leaves it on, which delays back-to-back small
+    messages (a request after a request, a reply after a status) by a delayed ACK (~40 ms)."""
     try:
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
     except (OSError, AttributeError):

@@ -55,11 +55,9 @@ from ..view.app_state import AppStateTracker, KnowledgeWatch
 from .common import PersistentService, route_logging_to_rosout
 from .knowledge_client import KnowledgeServiceClient
 
-KB = "/rosplan_knowledge_base"
-PI = "/rosplan_problem_interface"
-PL = "/rosplan_planner_interface"
-PA = "/rosplan_parsing_interface"
-DI = "/rosplan_plan_dispatcher"
+from ..names import ACTION_DISPATCH, ACTION_FEEDBACK
+from ..names import KNOWLEDGE_BASE as KB, PARSING_INTERFACE as PA, PLAN_DISPATCHER as DI
+from ..names import PLANNER_INTERFACE as PL, PROBLEM_INTERFACE as PI
 
 
 @dataclass(frozen=True)
@@ -199,8 +197,8 @@ class RosDispatch:
         self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
         self._cancel = PersistentService(f"{DI}/cancel_dispatch", Empty, repeat=False)
         self._pairing = ActionPairing(time_scale, self._cancel_dispatch)
-        rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
-        rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
+        rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, self._on_dispatch)
+        rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, self._on_feedback)
 
     #: set by main(), as RosPlanning.on_stop
     on_stop: Optional[Callable[[], None]] = None
