@@ -10,15 +10,9 @@ from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
 from farmbot_rosplan.paths import PDDL_DIR
 from farmbot_rosplan.pddl.plan import Plan
+from testdata import plan_steps
 
-SCENARIO2_PLAN = [
-    ("move", "home", "weederpos"), ("put_down_tool", "weederpos", "weeder", "weederrack"),
-    ("move", "weederpos", "wateringnozzlepos"), ("pick_up_tool", "wateringnozzlepos", "wateringnozzle"),
-    ("move", "wateringnozzlepos", "posa"), ("water_plant", "posa", "a"),
-    ("move", "posa", "posb"), ("water_plant", "posb", "b"),
-    ("move", "posb", "posc"), ("water_plant", "posc", "c"),
-    ("move", "posc", "posd"), ("water_plant", "posd", "d"),
-]
+SCENARIO2_PLAN = plan_steps("scenario2-posa-first")
 
 
 @pytest.fixture(scope="module")

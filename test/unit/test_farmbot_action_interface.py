@@ -23,33 +23,11 @@ from farmbot_rosplan.sim.broker import MosquittoBroker
 from farmbot_rosplan.sim.config import SimConfig
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import WeedModel
+from testdata import plan_text
 
 PLANTS = ("posa", "posb", "posc", "posd")
-SCENARIO2_PLAN = """(move home weederpos)
-(put_down_tool weederpos weeder weederrack)
-(move weederpos wateringnozzlepos)
-(pick_up_tool wateringnozzlepos wateringnozzle)
-(move wateringnozzlepos posd)
-(water_plant posd d)
-(move posd posc)
-(water_plant posc c)
-(move posc posb)
-(water_plant posb b)
-(move posb posa)
-(water_plant posa a)"""
-SOIL_CHECK_PLAN = """(move home weederpos)
-(put_down_tool weederpos weeder weederrack)
-(move weederpos soilsensorpos)
-(pick_up_tool soilsensorpos soilsensor)
-(move soilsensorpos posa)
-(check_need_water posa a)
-(move posa posb)
-(check_need_water posb b)
-(move posb posc)
-(check_need_water posc c)
-(move posc posd)
-(check_need_water posd d)
-(move posd home)"""
+SCENARIO2_PLAN = plan_text("scenario2")
+SOIL_CHECK_PLAN = plan_text("soil-check")
 
 
 def plan_of(text):
@@ -273,7 +251,7 @@ def test_skip_actions_send_nothing(rig):
 
 def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
     r = rig("scenario2", time_scale=1.0, status_interval=0.2)
-    plan = "(move home posd)\n(water_plant posd d)"   # 4 m: about 26 s
+    plan = plan_text("long-move")   # 4 m: about 26 s
     result = {}
     t = threading.Thread(target=lambda: result.update(r=r.dispatch(plan)))
     t.start()
@@ -423,10 +401,7 @@ def test_a_failed_lua_mount_is_an_action_failure_despite_rpc_ok(rig):
 
 
 # --- issue 12 item 16: the KB brought into line with the device at start ------------------------
-START_WITH_NOZZLE = """(move home weederpos)
-(put_down_tool weederpos weeder weederrack)
-(move weederpos wateringnozzlepos)
-(pick_up_tool wateringnozzlepos wateringnozzle)"""
+START_WITH_NOZZLE = plan_text("scenario2", first=4)   # the weeder for the nozzle
 
 
 def test_a_tool_mounted_at_start_is_synced_into_the_kb_before_the_first_plan(rig):

@@ -12,17 +12,11 @@ from farmbot_rosplan.pddl.plan import Plan, PlanAction
 from farmbot_rosplan.planners import parsers
 from farmbot_rosplan.planners.parsers import PlanParseError
 from farmbot_rosplan.planners.val import interpret_val_output
+from testdata import plan_steps
 
 DATA = Path(__file__).parent / "data" / "planner_outputs"
 
-SCENARIO2_FF = [
-    ("move", "home", "weederpos"), ("put_down_tool", "weederpos", "weeder", "weederrack"),
-    ("move", "weederpos", "wateringnozzlepos"), ("pick_up_tool", "wateringnozzlepos", "wateringnozzle"),
-    ("move", "wateringnozzlepos", "posd"), ("water_plant", "posd", "d"),
-    ("move", "posd", "posc"), ("water_plant", "posc", "c"),
-    ("move", "posc", "posb"), ("water_plant", "posb", "b"),
-    ("move", "posb", "posa"), ("water_plant", "posa", "a"),
-]
+SCENARIO2_FF = plan_steps("scenario2")
 
 
 def steps(plan: Plan):
