@@ -53,12 +53,17 @@ def write_simulation(path, columns=results.SIMULATION_COLUMNS):
                 writer.writerow({c: row.get(c, "") for c in columns})
 
 
+def document(tmp_path, out, simulation=None):
+    """results.main over tmp_path/bench (no simulation CSV unless given) into ``out``: its text."""
+    simulation = simulation or tmp_path / "none.csv"
+    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(simulation), "--out", str(out)]) == 0
+    return out.read_text()
+
+
 def test_document_puts_the_rerun_next_to_the_thesis(tmp_path):
     write_bench(tmp_path / "bench")
     out = tmp_path / "docs" / "results.md"
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(tmp_path / "none.csv"),
-                         "--out", str(out)]) == 0
-    text = out.read_text()
+    text = document(tmp_path, out)
     assert "1.68 s" in text and "0.33 s" in text
     assert "at size 100: FF 1.51 s, BFWS 0.41 s (FF/BFWS = 3.68; thesis 5.09)" in text
     assert "**FF vs BFWS planning time** - agrees" in text
@@ -79,9 +84,7 @@ def test_disagreements_are_listed(tmp_path):
     write_bench(tmp_path / "bench", ff_time=0.2, bfws_time=0.9,
                 costs={"ff": 200.0, "bfws": 600.0, "lama": 275.0, "dual-bfws": 150.0})
     out = tmp_path / "results.md"
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(tmp_path / "none.csv"),
-                         "--out", str(out)]) == 0
-    text = out.read_text()
+    text = document(tmp_path, out)
     assert "**FF vs BFWS planning time** - **disagrees**" in text
     assert "**Ranking of plan costs** - **disagrees**" in text
     assert "Does not hold: LAMA (cost domain) is cheaper than FF (classical)" in text
@@ -94,9 +97,7 @@ def test_a_short_anytime_limit_is_named_as_a_cause(tmp_path):
     write_bench(tmp_path / "bench", costs={"ff": 200.0, "bfws": 600.0, "lama": 275.0, "dual-bfws": 150.0},
                 anytime_limit=15.0)
     out = tmp_path / "results.md"
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(tmp_path / "none.csv"),
-                         "--out", str(out)]) == 0
-    text = out.read_text()
+    text = document(tmp_path, out)
     assert "The anytime limit here was 15 s, not the thesis's 90 s" in text
     assert "- time limits: BFWS 30 s, Dual-BFWS 15 s, FF 30 s, LAMA 15 s" in text
     assert "**How soon the anytime planners stop improving** - cannot tell" in text
@@ -108,8 +109,7 @@ def test_simulation_section_when_its_csv_exists(tmp_path):
     sim.parent.mkdir()
     write_simulation(sim)
     out = tmp_path / "results.md"
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(sim), "--out", str(out)]) == 0
-    text = out.read_text()
+    text = document(tmp_path, out, simulation=sim)
     assert "## The simulation (thesis section VIII" in text
     assert "- small: BFWS total / LAMA total = 1.80 (thesis: about 1.8x) - agrees" in text
     assert "- small: FF total / LAMA total = 3.00 (thesis: about 1.2x) - **disagrees**" in text
