@@ -7,25 +7,20 @@ controller only reports after its achievement goals held in the KB;
 moisture makes both water_plant and skip_watering_plant appear; weeds are
 detected and removed; and the KB's final state agrees.
 """
-import json
 import sys
-import unittest
 
 import rospy
 import rostest
 from diagnostic_msgs.msg import KeyValue
-from std_msgs.msg import String
 
 from farmbot_rosplan.msg import KnowledgeItem
-from farmbot_rosplan.srv import GetAttributeService, KnowledgeQueryService
+from farmbot_rosplan.srv import KnowledgeQueryService
+from rostest_base import RostestCase, kb_attributes
 
 
-class AppFarmTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("test_app_farm")
-        msg = rospy.wait_for_message("/app_controller/report", String, timeout=840)
-        cls.report = json.loads(msg.data)
+class AppFarmTest(RostestCase):
+    node_name = "test_app_farm"
+    report_timeout = 840
 
     def test_run_completes_21_transitions(self):
         self.assertTrue(self.report["completed"], self.report.get("stop_reason"))
@@ -63,9 +58,7 @@ class AppFarmTest(unittest.TestCase):
                                values=[KeyValue("x", f"position{i}"), KeyValue("p", f"plant{i}")])
                  for i in range(1, 16)]
         self.assertTrue(query(knowledge=items).all_true)
-        weeds = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", GetAttributeService)(
-            predicate_name="weed-at").attributes
-        self.assertEqual(list(weeds), [], "weeds left in the KB after the last d4")
+        self.assertEqual(kb_attributes("propositions", "weed-at"), [], "weeds left in the KB after the last d4")
 
 
 if __name__ == "__main__":

@@ -7,21 +7,19 @@ import json
 import os
 import sys
 import time
-import unittest
 
 import rosnode
 import rospy
 import rostest
-from std_msgs.msg import String
+
+from rostest_base import RostestCase, app_report
 
 
-class AppStartRefusals(unittest.TestCase):
-    def setUp(self):
-        if not rospy.core.is_initialized():
-            rospy.init_node("test_app_start_refusals")
+class AppStartRefusals(RostestCase):
+    node_name = "test_app_start_refusals"
 
     def report(self, node):
-        latched = json.loads(rospy.wait_for_message(f"/{node}/report", String, timeout=120).data)
+        latched = app_report(node, timeout=120)
         path = os.path.join(os.environ["ROS_HOME"], "app_start", f"{node[4:]}.json")
         deadline = time.monotonic() + 10
         while not os.path.exists(path) and time.monotonic() < deadline:

@@ -1,21 +1,15 @@
 #!/usr/bin/env python3
 """rostest: an unreachable next goal stops the APP cleanly, with the reason, without hanging."""
-import json
 import sys
-import unittest
 
-import rospy
 import rostest
-from std_msgs.msg import String
 
-from farmbot_rosplan.srv import GetAttributeService
+from rostest_base import RostestCase, kb_attributes
 
 
-class AppUnreachableTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("test_app_unreachable")
-        cls.report = json.loads(rospy.wait_for_message("/app_controller/report", String, timeout=240).data)
+class AppUnreachableTest(RostestCase):
+    node_name = "test_app_unreachable"
+    report_timeout = 240
 
     def test_stops_after_the_reachable_transition_with_both_planners_reasons(self):
         r = self.report
@@ -31,8 +25,7 @@ class AppUnreachableTest(unittest.TestCase):
         self.assertEqual(failed["plan_length"], 0)
 
     def test_kb_is_left_consistent(self):
-        props = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", GetAttributeService)
-        at = [tuple(kv.value for kv in a.values) for a in props(predicate_name="farmbot-at").attributes]
+        at = [tuple(kv.value for kv in a.values) for a in kb_attributes("propositions", "farmbot-at")]
         self.assertEqual(at, [("posseedtray",)])
 
 

@@ -6,23 +6,16 @@ alphabetical): the history rule takes the one taken least often, ties by the ord
 each is taken once in turn. 'rest' asks for what already holds (the gantry at home): it
 succeeds without a planner call.
 """
-import json
 import sys
-import unittest
 
-import rospy
 import rostest
-from std_msgs.msg import String
 
-from farmbot_rosplan.srv import GetAttributeService
+from rostest_base import RostestCase, kb_attributes
 
 
-class UserProgramTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("test_app_user_program")
-        msg = rospy.wait_for_message("/app_controller/report", String, timeout=540)
-        cls.report = json.loads(msg.data)
+class UserProgramTest(RostestCase):
+    node_name = "test_app_user_program"
+    report_timeout = 540
 
     def test_ties_taken_in_the_order_written(self):
         self.assertTrue(self.report["completed"], self.report.get("stop_reason"))
@@ -39,8 +32,7 @@ class UserProgramTest(unittest.TestCase):
                 self.assertGreater(t["plan_length"], 0, t)
 
     def test_kb_ends_at_home(self):
-        facts = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", GetAttributeService)(
-            predicate_name="farmbot-at").attributes
+        facts = kb_attributes("propositions", "farmbot-at")
         self.assertEqual([[kv.value for kv in f.values] for f in facts], [["home"]])
 
 

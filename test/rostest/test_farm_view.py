@@ -15,7 +15,6 @@ import math
 import sys
 import tempfile
 import time
-import unittest
 import urllib.request
 from pathlib import Path
 
@@ -25,6 +24,7 @@ from std_msgs.msg import String
 
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.srv import GetAttributeService
+from rostest_base import RostestCase, wait_for_param
 
 RUN_TIMEOUT = 420.0
 PAGE_STATE_JS = """
@@ -73,10 +73,12 @@ def expected_page(s: dict) -> dict:
             "goals": list(c["goals"]) if c else []}
 
 
-class FarmViewTest(unittest.TestCase):
+class FarmViewTest(RostestCase):
+    node_name = "test_farm_view"
+
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_farm_view")
+        super().setUpClass()
         cls.out = Path(rospy.get_param("~output_dir", tempfile.mkdtemp(prefix="farm_view_")))
         cls.out.mkdir(parents=True, exist_ok=True)
         cls.garden = load_garden(rospy.get_param("~garden", "small"))
@@ -84,11 +86,7 @@ class FarmViewTest(unittest.TestCase):
         rospy.Subscriber("/app_controller/report", String, cls._on_report)
         cls.goals_srv = rospy.ServiceProxy("/rosplan_knowledge_base/state/goals", GetAttributeService)
         cls.props_srv = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", GetAttributeService)
-        deadline = time.monotonic() + 120
-        cls.url = None
-        while time.monotonic() < deadline and not cls.url:
-            cls.url = rospy.get_param("/farm_view/url", None)
-            time.sleep(0.1)
+        cls.url = wait_for_param("/farm_view/url", timeout=120)
         assert cls.url, "farm_view did not set /farm_view/url within 120 s"
         cls.driver = start_chromium(tempfile.mkdtemp(prefix="chromium-profile-"))
         cls.driver.get(cls.url)

@@ -11,85 +11,43 @@ action interface to the simulated FarmBot on mosquitto.
               carries the weeder, and a plan that puts it down and picks up the nozzle runs
 """
 import os
-import sys
 import tempfile
 import threading
 import time
-import unittest
 
 import rospy
 import rostest
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_planning_helpers import propositions  # noqa: E402
-
-from farmbot_rosplan import srv as fs  # noqa: E402
-from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient  # noqa: E402
+from farmbot_rosplan import srv as fs
+from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from rostest_base import RostestCase, plan_text, wait_for_param
+from test_planning_helpers import propositions
 
 TIMEOUT = 240.0
-SCENARIO2_PLAN = """(move home weederpos)
-(put_down_tool weederpos weeder weederrack)
-(move weederpos wateringnozzlepos)
-(pick_up_tool wateringnozzlepos wateringnozzle)
-(move wateringnozzlepos posd)
-(water_plant posd d)
-(move posd posc)
-(water_plant posc c)
-(move posc posb)
-(water_plant posb b)
-(move posb posa)
-(water_plant posa a)
-"""
-SOIL_CHECK_PLAN = """(move home weederpos)
-(put_down_tool weederpos weeder weederrack)
-(move weederpos soilsensorpos)
-(pick_up_tool soilsensorpos soilsensor)
-(move soilsensorpos posa)
-(check_need_water posa a)
-(move posa posb)
-(check_need_water posb b)
-(move posb posc)
-(check_need_water posc c)
-(move posc posd)
-(check_need_water posd d)
-(move posd home)
-"""
-ESTOP_PLAN = "(move home posd)\n(water_plant posd d)\n"
+SCENARIO2_PLAN = plan_text("scenario2")
+SOIL_CHECK_PLAN = plan_text("soil-check")
+ESTOP_PLAN = plan_text("long-move")
 PLANTS = {"posa": (1000.0, 450.0), "posb": (2000.0, 450.0), "posc": (3000.0, 450.0), "posd": (4000.0, 450.0)}
 
 
-class FarmbotDispatchTest(unittest.TestCase):
+class FarmbotDispatchTest(RostestCase):
+    node_name = "farmbot_dispatch_test"
+    services = ("/rosplan_parsing_interface/parse_plan_from_file", "/rosplan_plan_dispatcher/dispatch_plan")
+    action_interface = "farmbot_action"
+    timeout = TIMEOUT
+
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("farmbot_dispatch_test")
-        deadline = time.monotonic() + TIMEOUT
-        while not rospy.get_param("/mqtt_broker/port", 0):
-            assert time.monotonic() < deadline, "the mqtt_broker node never published its port"
-            time.sleep(0.2)
-        cls.client = FarmbotClient(BrokerConfig(port=int(rospy.get_param("/mqtt_broker/port"))),
-                                   request_timeout=60).connect(timeout=60)
-        for name in ("/rosplan_parsing_interface/parse_plan_from_file", "/rosplan_plan_dispatcher/dispatch_plan"):
-            rospy.wait_for_service(name, timeout=TIMEOUT)
+        super().setUpClass()
+        port = wait_for_param("/mqtt_broker/port", TIMEOUT)
+        assert port, "the mqtt_broker node never published its port"
+        cls.client = FarmbotClient(BrokerConfig(port=int(port)), request_timeout=60).connect(timeout=60)
         cls.parse = rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan_from_file", fs.ParsingService)
         cls.dispatch = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", fs.DispatchService)
-        cls.wait_for_action_interface()
 
     @classmethod
     def tearDownClass(cls):
         cls.client.close()
-
-    @staticmethod
-    def wait_for_action_interface():
-        import rosgraph
-        master = rosgraph.Master("/farmbot_dispatch_test")
-        deadline = time.monotonic() + TIMEOUT
-        while time.monotonic() < deadline:
-            _, subs, _ = master.getSystemState()
-            if any(t == "/rosplan_plan_dispatcher/action_dispatch" and any("farmbot_action" in n for n in nodes)
-                   for t, nodes in subs):
-                return
-            time.sleep(0.2)
-        raise AssertionError("farmbot_action_interface never subscribed to action_dispatch")
 
     def run_plan(self, text):
         plans = rospy.get_param("/rosplan_parsing_interface/data_path")   # the only place it reads from
@@ -199,7 +157,7 @@ class FarmbotDispatchTest(unittest.TestCase):
             time.sleep(0.1)
         self.assertEqual({args for name, args, neg in propositions("carry-tool")}, {("weeder",)})
         self.assertEqual({args for name, args, neg in propositions("tool-mount-free")}, set())
-        r = self.run_plan("\n".join(SCENARIO2_PLAN.splitlines()[:4]) + "\n")
+        r = self.run_plan(plan_text("scenario2", first=4))
         self.assertTrue(r.success, r.message)
         self.assertEqual(self.client.read_pin(63), 0.0)
         self.assertEqual(self.sim_tree()["mounted_tool"], "Watering Nozzle")

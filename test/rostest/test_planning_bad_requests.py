@@ -4,14 +4,13 @@ import json
 import os
 import tempfile
 import time
-import unittest
 
 import rosnode
 import rospy
 import rostest
 
 from farmbot_rosplan.msg import PlannerStatus
-from test_planning_helpers import ALL_SERVICES, fact_yaml, rosservice, state, update_array_yaml, wait_for_services
+from test_planning_helpers import PlanningCase, fact_yaml, rosservice, state, update_array_yaml
 
 ADD, ADD_GOAL = 0, 1
 NODES = ["/rosplan_knowledge_base", "/rosplan_problem_interface", "/rosplan_planner_interface",
@@ -19,14 +18,12 @@ NODES = ["/rosplan_knowledge_base", "/rosplan_problem_interface", "/rosplan_plan
 SLEEPER = "sleeper"     # the stub planners of planning_bad_requests.test's planner_commands
 
 
-class BadRequests(unittest.TestCase):
-    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
-    __test__ = False
+class BadRequests(PlanningCase):
+    action_interface = None   # planning_bad_requests.test runs none: nothing here is dispatched
 
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("planning_test", anonymous=True)
-        wait_for_services(ALL_SERVICES)
+        super().setUpClass()
         cls.initial = state()
 
     def tearDown(self):

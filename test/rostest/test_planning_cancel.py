@@ -2,7 +2,6 @@
 """A running dispatch stops when its actionlib goal is cancelled or ~cancel_dispatch is called;
 the dispatcher then answers the next plan normally."""
 import threading
-import unittest
 
 import actionlib
 import rospy
@@ -11,18 +10,14 @@ import rostest
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.msg import ActionFeedback, NonBlockingDispatchAction, NonBlockingDispatchGoal
 from std_srvs.srv import Empty
-from test_planning_helpers import ALL_SERVICES, rosservice, sim_ready, wait_for_services
+from rostest_base import kb_attributes
+from test_planning_helpers import PlanningCase, rosservice
 
 
-class Cancel(unittest.TestCase):
-    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
-    __test__ = False
-
+class Cancel(PlanningCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("planning_test", anonymous=True)
-        wait_for_services(ALL_SERVICES)
-        assert sim_ready(), "the simulated action interface did not subscribe"
+        super().setUpClass()
         cls.enabled = threading.Event()
         rospy.Subscriber("/rosplan_plan_dispatcher/action_feedback", ActionFeedback, cls._on_feedback)
 
@@ -46,16 +41,12 @@ class Cancel(unittest.TestCase):
         self.assertFalse(self.running, "an action of the previous dispatch never finished")
         code, out = rosservice("/rosplan_knowledge_base/reset")
         self.assertTrue(out["success"], out)
-        for service in ("/rosplan_problem_interface/problem_generation_server",
-                        "/rosplan_planner_interface/planning_server", "/rosplan_parsing_interface/parse_plan"):
-            code, out = rosservice(service)
-            self.assertEqual(code, 0, f"{service}: {out}")
+        self.generate_plan_parse()
         rospy.sleep(1.0)   # the dispatcher stores the latched plan from its subscriber thread
         self.enabled.clear()
 
     def watered(self):
-        props = rospy.ServiceProxy("/rosplan_knowledge_base/state/propositions", fs.GetAttributeService)("watered")
-        return len(props.attributes)
+        return len(kb_attributes("propositions", "watered"))
 
     def test_1_cancel_the_actionlib_goal(self):
         self.plan()

@@ -1,14 +1,20 @@
-"""Shared by the planning rostest nodes: the `rosservice` CLI as a user runs it, and KB reads.
+"""Shared by the planning rostest nodes: their base class (PlanningCase), the `rosservice` CLI as
+a user runs it, and KB reads.
 
 Not a test itself; the test_planning_*.py nodes import it (their directory is on sys.path).
 """
 import subprocess
-import time
 
 import rospy
 import yaml
 
-SERVICE_TIMEOUT = 120.0   # generous: the machine is shared and slow
+from rostest_base import TIMEOUT as SERVICE_TIMEOUT, RostestCase, kb_attributes
+
+PLANNING_SERVICES = [
+    "/rosplan_knowledge_base/update_array", "/rosplan_knowledge_base/state/propositions",
+    "/rosplan_problem_interface/problem_generation_server", "/rosplan_planner_interface/planning_server",
+    "/rosplan_parsing_interface/parse_plan", "/rosplan_plan_dispatcher/dispatch_plan",
+]
 
 
 def rosservice(service, args=None, timeout=SERVICE_TIMEOUT):
@@ -42,41 +48,48 @@ def propositions(name=""):
 def state():
     """Everything the KB holds, for 'nothing changed' checks (through rospy proxies: faster than the CLI)."""
     from farmbot_rosplan import srv as fs
-    out = {}
-    for what in ("propositions", "functions", "goals"):
-        proxy = rospy.ServiceProxy(f"/rosplan_knowledge_base/state/{what}", fs.GetAttributeService)
-        out[what] = sorted(str(a) for a in proxy("").attributes)
+    out = {what: sorted(str(a) for a in kb_attributes(what)) for what in ("propositions", "functions", "goals")}
     proxy = rospy.ServiceProxy("/rosplan_knowledge_base/state/instances", fs.GetInstanceService)
     out["instances"] = sorted(proxy("", True, True).instances)
     out["metric"] = str(rospy.ServiceProxy("/rosplan_knowledge_base/state/metric", fs.GetMetricService)().metric)
     return out
 
 
-def wait_for_services(names, timeout=SERVICE_TIMEOUT):
-    deadline = time.monotonic() + timeout
-    for name in names:
-        rospy.wait_for_service(name, timeout=max(1.0, deadline - time.monotonic()))
+def functions(name):
+    """The KB's function ``name``: its arguments -> its value."""
+    return {tuple(kv.value for kv in a.values): a.function_value for a in kb_attributes("functions", name)}
 
 
-ALL_SERVICES = [
-    "/rosplan_knowledge_base/update_array", "/rosplan_knowledge_base/state/propositions",
-    "/rosplan_problem_interface/problem_generation_server", "/rosplan_planner_interface/planning_server",
-    "/rosplan_parsing_interface/parse_plan", "/rosplan_plan_dispatcher/dispatch_plan",
-]
+def complete_plan(timeout=60):
+    """The parsing interface's latched plan (its ActionDispatch messages)."""
+    from farmbot_rosplan.msg import CompletePlan
+    return rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=timeout).plan
+
 
 WATERED_GOALS = [("watered", ("x", "posa"), ("p", "a")), ("watered", ("x", "posb"), ("p", "b")),
                  ("watered", ("x", "posc"), ("p", "c")), ("watered", ("x", "posd"), ("p", "d"))]
 
 
-def sim_ready(timeout=SERVICE_TIMEOUT):
-    """The sim action interface subscribes to action_dispatch once it has the KB."""
-    import rosgraph
-    deadline = time.monotonic() + timeout
-    master = rosgraph.Master("/planning_test")
-    while time.monotonic() < deadline:
-        _, subs, _ = master.getSystemState()
-        for topic, nodes in subs:
-            if topic == "/rosplan_plan_dispatcher/action_dispatch" and any("sim_action" in n for n in nodes):
-                return True
-        time.sleep(0.5)
-    return False
+class PlanningCase(RostestCase):
+    """A planning_*.test node: the ROSPlan nodes' services up and the simulated action interface ready."""
+    node_name = "planning_test"
+    services = PLANNING_SERVICES
+    action_interface = "sim_action"
+
+    def generate_plan_parse(self):
+        """problem_generation_server, planning_server and parse_plan through the CLI, each answering."""
+        for service in ("/rosplan_problem_interface/problem_generation_server",
+                        "/rosplan_planner_interface/planning_server", "/rosplan_parsing_interface/parse_plan"):
+            code, out = rosservice(service)
+            self.assertEqual(code, 0, f"{service}: {out}")
+
+    def parse_and_dispatch(self):
+        """parse_plan, then dispatch_plan to the goal (rospy proxies); the plan's moves as (from, to)."""
+        from std_srvs.srv import Empty
+        from farmbot_rosplan import srv as fs
+        rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan", Empty)()
+        plan = complete_plan()
+        rospy.sleep(1.0)   # the dispatcher stores the latched plan from its subscriber thread
+        res = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", fs.DispatchService)()
+        self.assertTrue(res.success and res.goal_achieved, res.message)
+        return [tuple(kv.value for kv in a.parameters) for a in plan if a.name == "move"]

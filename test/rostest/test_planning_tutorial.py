@@ -6,35 +6,21 @@ problem_generation_server, planning_server, parse_plan, dispatch_plan -> success
 goal_achieved; every plant watered and the weeder back in its rack. Then the same
 with dispatch_plan_action through actionlib, after a reset.
 """
-import unittest
+import shutil
 
 import actionlib
 import rospy
 import rostest
 
-from farmbot_rosplan.msg import CompletePlan, NonBlockingDispatchAction, NonBlockingDispatchGoal
-from test_planning_helpers import (ALL_SERVICES, WATERED_GOALS, fact_yaml, propositions, rosservice, sim_ready,
-                                   update_array_yaml, wait_for_services)
+from farmbot_rosplan.msg import NonBlockingDispatchAction, NonBlockingDispatchGoal
+from rostest_base import PLANS
+from test_planning_helpers import (WATERED_GOALS, PlanningCase, complete_plan, fact_yaml, propositions,
+                                   rosservice, update_array_yaml)
 
 ADD_GOAL, REMOVE_GOAL = 1, 3
 
 
-class TutorialSequence(unittest.TestCase):
-    # run by rostest under its own master (planning_*.test); pytest's collection must skip it
-    __test__ = False
-
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("planning_test", anonymous=True)
-        wait_for_services(ALL_SERVICES)
-        assert sim_ready(), "the simulated action interface did not subscribe"
-
-    def plan(self):
-        for service in ("/rosplan_problem_interface/problem_generation_server",
-                        "/rosplan_planner_interface/planning_server", "/rosplan_parsing_interface/parse_plan"):
-            code, out = rosservice(service)
-            self.assertEqual(code, 0, f"{service}: {out}")
-
+class TutorialSequence(PlanningCase):
     def check_garden_done(self):
         watered = {args for _, args, neg in propositions("watered") if not neg}
         self.assertEqual(watered, {("posa", "a"), ("posb", "b"), ("posc", "c"), ("posd", "d")})
@@ -53,7 +39,7 @@ class TutorialSequence(unittest.TestCase):
         code, out = rosservice("/rosplan_knowledge_base/state/goals", "predicate_name: ''")
         self.assertEqual(len(out["attributes"]), 4)
 
-        self.plan()
+        self.generate_plan_parse()
         code, out = rosservice("/rosplan_plan_dispatcher/dispatch_plan")
         self.assertEqual(code, 0, out)
         self.assertTrue(out["success"], out)
@@ -65,7 +51,7 @@ class TutorialSequence(unittest.TestCase):
         self.assertTrue(out["success"], out)
         self.assertEqual({args for _, args, neg in propositions("watered") if not neg}, set())
         self.assertIn(("carry-tool", ("weeder",), False), propositions("carry-tool"))
-        self.plan()
+        self.generate_plan_parse()
         client = actionlib.SimpleActionClient("/rosplan_plan_dispatcher/dispatch_plan_action",
                                               NonBlockingDispatchAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(60)))
@@ -102,18 +88,16 @@ class TutorialSequence(unittest.TestCase):
         data_path = rospy.get_param("/rosplan_planner_interface/data_path")
         code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", f"plan_path: '{data_path}plan.pddl'")
         self.assertEqual((code, out["plan_parsed"]), (0, True), out)
-        plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=60).plan
+        plan = complete_plan()
         self.assertEqual([a.action_id for a in plan], list(range(len(plan))))
         water = [a for a in plan if a.name == "water_plant"]
         self.assertEqual(len(water), 4)
         self.assertEqual([kv.key for kv in water[0].parameters], ["x", "p"])
         ff_output = f"{data_path}ff-output.txt"   # a planner's whole standard output parses too
-        with open(ff_output, "w") as f:
-            f.write("ff: found legal plan as follows\n\nstep    0: MOVE HOME WEEDERPOS\n"
-                    "        1: PUT_DOWN_TOOL WEEDERPOS WEEDER WEEDERRACK\n\ntime spent: 0.00 seconds\n")
+        shutil.copyfile(PLANS / "ff-two-steps.stdout", ff_output)
         code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", f"plan_path: '{ff_output}'")
         self.assertEqual((code, out["plan_parsed"]), (0, True), out)
-        plan = rospy.wait_for_message("/rosplan_parsing_interface/complete_plan", CompletePlan, timeout=60).plan
+        plan = complete_plan()
         self.assertEqual([(a.name, [kv.key for kv in a.parameters]) for a in plan],
                          [("move", ["x", "y"]), ("put_down_tool", ["x", "t", "tr"])])
         code, out = rosservice("/rosplan_parsing_interface/parse_plan_from_file", "plan_path: '/nonexistent/plan'")
