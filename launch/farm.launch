@@ -46,6 +46,9 @@
   <arg name="weed_spawn_probability" default="0.1" />
   <arg name="weed_spawn_radius" default="100.0" />
   <arg name="wait_for_applicable" default="0" />
+  <!-- SIGINT/SIGTERM stop the run after the action in progress, given this many seconds to finish
+       (then it is cancelled); keep it a few seconds below roslaunch's 15 s SIGINT timeout -->
+  <arg name="stop_grace" default="8" />
   <!-- The gardener's own program (README, "Your own program"): a JSON file in the thesis's format
        or a compact foreach template; "" = the thesis's program on the garden. Checked against the
        domain and the garden before any node starts. -->
@@ -139,6 +142,7 @@
     <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
     <arg name="sync_param" value="/farmbot_action_interface/synced" />
+    <arg name="stop_grace" value="$(arg stop_grace)" />
   </include>
 
   <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">

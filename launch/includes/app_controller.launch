@@ -18,6 +18,8 @@
   <arg name="resume" default="false" />
   <!-- on resume: wait until this parameter holds this launch's /run_id (the device sync is done) -->
   <arg name="sync_param" default="" />
+  <!-- on SIGINT/SIGTERM: seconds the action in progress has to finish (README, "Runs without end") -->
+  <arg name="stop_grace" default="8" />
   <node name="app_controller" pkg="farmbot_rosplan" type="app_controller" output="screen" required="true">
     <param name="app_path" value="$(arg app_path)" />
     <param name="domain_path" value="$(arg domain_path)" />
@@ -34,5 +36,6 @@
     <param name="state_db" value="$(arg state_db)" />
     <param name="resume" value="$(arg resume)" />
     <param name="sync_param" value="$(arg sync_param)" />
+    <param name="stop_grace" value="$(arg stop_grace)" />
   </node>
 </launch>

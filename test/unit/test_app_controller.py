@@ -312,3 +312,48 @@ def test_an_estop_stops_the_run_at_once_and_a_resume_replans_the_pending_transit
                             resume=Progress(saved[-1].state, saved[-1].history, saved[-1].pending)).run()
     assert resumed.completed, resumed.stop_reason
     assert resumed.sequence == ("d0", "d1") and dict(resumed.history)["d0"] == 1
+
+
+# --- issue 13 item 3: SIGINT/SIGTERM stops after the action in progress --------------------------
+def test_a_stop_during_a_dispatch_keeps_the_transition_pending_and_reports_what_it_did():
+    import json
+    saved = []
+
+    class Store:
+        def started(self, progress):
+            saved.append(progress)
+
+        def finished(self, record, progress):
+            saved.append(progress)
+
+    class Stopped(World):
+        def dispatch(self, after_action):      # the stop came during the move; the dispatcher sent no more
+            self.calls.append(("dispatch",))
+            ctl.request_stop()
+            move = ActionRecord(0, "move", ("a", "b"), wall=3.0, device=3.0, succeeded=True)
+            return DispatchOutcome(False, False, "cancelled before action [1] (water_plant a)", (move,))
+
+    world = Stopped(facts=[empty()])
+    ctl = AppController(load_program(FARM), world, world, world, ControllerConfig(transitions=3), progress=Store())
+    report = ctl.run()
+    assert world.calls == [("plan", "lama"), ("dispatch",)]      # no replan, no fallback
+    assert report.transitions == () and report.stop_reason == "stop requested" and not report.completed
+    assert saved[-1].pending == "d0" and saved[-1].phase == "dispatching"
+    assert report.interrupted.name == "d0" and report.interrupted.action_counts == (("move", 1),)
+    assert "cancelled before action" in report.interrupted.reason
+    data = json.loads(to_json(report))
+    assert data["interrupted"]["actions"] == {"move": 1} and data["transitions"] == []
+    assert data["breakdown"]["dispatch_exec_wall"] == 0     # the figures hold finished transitions only
+
+
+def test_a_stop_during_planning_dispatches_nothing():
+    class PlanStopped(World):
+        def plan(self, planner, time_limit):
+            ctl.request_stop()                      # the plan was found as the stop came
+            return super().plan(planner, time_limit)
+
+    world = PlanStopped(facts=[empty()])
+    ctl = AppController(load_program(FARM), world, world, world, ControllerConfig(transitions=3))
+    report = ctl.run()
+    assert world.calls == [("plan", "lama")]
+    assert report.interrupted.reason == "stopped before dispatching the plan" and report.transitions == ()

@@ -304,3 +304,20 @@ def test_seeded_random_failures_repeat(kb):
 def test_kb_refusals_are_knowledge_errors(kb):
     with pytest.raises(KnowledgeError):
         kb.update(UpdateKind.ADD_KNOWLEDGE, fact("farmbot-at", "mars"))
+
+
+def test_cancel_after_current_waits_for_the_action_and_dispatches_no_other(kb, domain):
+    """ROSPlan's cancel_dispatch (a SIGINT's stop): the action being executed finishes and is
+    reported; the next one is not dispatched."""
+    h = Harness(kb, SimulatedActionInterface([o.name for o in domain.operators]), action_timeout=600)
+    original = h._run
+
+    def cancel_then_run(action):
+        assert h.dispatcher.cancel(after_current=True)     # while the first action runs
+        original(action)
+    h.dispatcher.publish_action = cancel_then_run
+    result = h.dispatcher.dispatch(actions(domain))
+    assert result.status == DispatchStatus.CANCELLED and "cancelled before action [1]" in result.message
+    assert result.completed == (0,) and [a.action_id for a in h.dispatched] == [0]
+    assert [fb.status for fb in h.feedback][-1] == FeedbackStatus.ACTION_SUCCEEDED_TO_GOAL_STATE
+    assert kb.query([fact("farmbot-at", "weederpos")]).all_true     # its effects are in the KB

@@ -193,6 +193,8 @@ class RunReport:
     final_state: str
     total_wall: float
     history: Tuple[Tuple[str, int], ...]
+    # the transition a stop request interrupted (what it did so far); it stays pending for a resume
+    interrupted: Optional[TransitionRecord] = None
 
     @property
     def sequence(self) -> Tuple[str, ...]:
@@ -310,6 +312,7 @@ class AppController:
             log.warning("the stored pending transition %s is not in the program; choosing anew", pending)
             pending = None
         stop_reason = ""
+        interrupted: Optional[TransitionRecord] = None
         limit = self.config.transitions
         while not self._stop_requested and (limit == 0 or len(records) < limit):
             if pending is not None:
@@ -346,6 +349,7 @@ class AppController:
             if not record.succeeded and self._stop_requested:
                 # interrupted, not failed: it stays pending in the store, and a resume replans it
                 log.warning("%s interrupted by the stop request: %s", transition.name, record.reason)
+                interrupted = record
                 break
             records.append(record)
             if record.succeeded:
@@ -365,7 +369,7 @@ class AppController:
         if stop_reason:
             log.warning("APP stopped in state %s after %d transition(s): %s", self.state, len(records), stop_reason)
         return RunReport(tuple(records), completed, stop_reason, self.state,
-                         self._wall_before + self._clock() - start, tuple(self.history.items()))
+                         self._wall_before + self._clock() - start, tuple(self.history.items()), interrupted)
 
     def _save_phase(self, phase: str) -> None:
         if self._progress is not None:
@@ -442,6 +446,9 @@ class AppController:
                 reason = f"no plan found ({outcome.reason})"
                 break
             last_plan_time += outcome.best_plan_time if outcome.best_plan_time is not None else outcome.wall_time
+            if self._stop_requested:      # it came during planning: no dispatch
+                reason = "stopped before dispatching the plan"
+                break
             self._save_phase("dispatching")
             result = self.dispatcher.dispatch(after_action)
             actions.extend(result.actions)

@@ -75,12 +75,15 @@ def to_json(report: RunReport, config: Dict = None) -> str:
         "sequence": list(report.sequence),
         "history": dict(report.history),
         "breakdown": breakdown(report),
-        "transitions": [
-            {**{k: getattr(r, k) for k in r.__dataclass_fields__ if k != "action_counts"},
-             "actions": dict(r.action_counts), "other_wall": r.other_wall}
-            for r in report.transitions
-        ],
+        "transitions": [_record(r) for r in report.transitions],
+        # not in the figures above: the transition stays pending and a resume realizes it again
+        "interrupted": _record(report.interrupted) if report.interrupted else None,
     }, indent=2)
+
+
+def _record(r: TransitionRecord) -> Dict:
+    return {**{k: getattr(r, k) for k in r.__dataclass_fields__ if k != "action_counts"},
+            "actions": dict(r.action_counts), "other_wall": r.other_wall}
 
 
 def table(report: RunReport) -> str:

@@ -86,6 +86,7 @@ class SimpleDispatcher:
         self._plan_id = -1
         self._busy = False
         self._cancelled = False
+        self._abandoned = False          # cancelled without waiting for the current action
         self.current_action: Optional[DispatchAction] = None
 
     # -------------------------------------------------------------- threads
@@ -100,12 +101,18 @@ class SimpleDispatcher:
             self._feedback[feedback.action_id] = feedback
             self._cond.notify_all()
 
-    def cancel(self) -> bool:
-        """Stop the running dispatch after the current action; False if none runs."""
+    def cancel(self, after_current: bool = False) -> bool:
+        """Stop the running dispatch: no further action is dispatched; False if none runs (or it
+        was already cancelled so).
+
+        ``after_current`` (ROSPlan's cancel_dispatch): the action being executed is still waited
+        for and reported, within its timeout. Otherwise its result is no longer awaited (a stuck
+        action, a shutdown)."""
         with self._cond:
-            if not self._busy:
+            if not self._busy or (self._cancelled and (after_current or self._abandoned)):
                 return False
             self._cancelled = True
+            self._abandoned = self._abandoned or not after_current
             self._cond.notify_all()
             return True
 
@@ -120,7 +127,7 @@ class SimpleDispatcher:
             if self._busy:
                 return DispatchResult(False, False, DispatchStatus.BUSY, "a plan is already being dispatched")
             self._busy = True
-            self._cancelled = False
+            self._cancelled = self._abandoned = False
             self._plan_id += 1
             self._feedback = {}
             plan_id = self._plan_id
@@ -164,7 +171,7 @@ class SimpleDispatcher:
             self.publish_action(action)
             feedback = self._wait(action)
             if feedback is None:
-                if self._cancelled:
+                if self._abandoned:
                     return stop(DispatchStatus.CANCELLED, f"cancelled during action {action}", action)
                 return stop(DispatchStatus.TIMEOUT,
                             f"no result for action {action} within {self.action_timeout:g} s", action)
@@ -188,7 +195,7 @@ class SimpleDispatcher:
     def _wait(self, action: DispatchAction) -> Optional[ActionFeedback]:
         deadline = time.monotonic() + self.action_timeout
         with self._cond:
-            while action.action_id not in self._feedback and not self._cancelled:
+            while action.action_id not in self._feedback and not self._abandoned:
                 left = deadline - time.monotonic()
                 if left <= 0:
                     return None

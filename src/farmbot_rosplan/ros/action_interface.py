@@ -31,7 +31,7 @@ import rospy
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan.dispatch.action_interface import ActionInterface
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import await_subscriber, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, await_subscriber, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
@@ -116,7 +116,8 @@ def _names(value, lower=True) -> Tuple[str, ...]:
 def sim_main(argv=None) -> None:
     """The sim_action_interface node: every served action succeeds (or fails as configured)."""
     from farmbot_rosplan.dispatch.sim import SimulatedActionInterface
-    rospy.init_node("sim_action_interface", argv=argv)
+    rospy.init_node("sim_action_interface", argv=argv, disable_signals=True)
+    StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     config = SimConfig.from_params()
     kb = KnowledgeServiceClient(config.knowledge_base)

@@ -15,6 +15,10 @@ Parameters (read once at start, ``~``):
   state_db (str, "")            the farm store: program state, history counts and records saved at each step
   resume (bool, false)          go on from the stored progress (a pending transition is replanned)
   sync_param (str, "")          before the first plan, wait until this parameter holds /run_id (the device sync is done)
+  stop_grace (float, 8)         on SIGINT/SIGTERM, seconds the action in progress has to finish before it is
+                                cancelled (no new plan or action either way); see ros.common.StopAfterRun
+Sets ros.common.RUN_PARAM (its ~running) to stop_grace while the run goes on and deletes it once the run has
+stopped and its report is written: after a SIGINT/SIGTERM the nodes the run needs stay up until then.
 
 Uses: /rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
 /rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
@@ -52,7 +56,7 @@ from ..errors import FarmbotRosplanError, KnowledgeError, clip
 from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
-from .common import PersistentService, route_logging_to_rosout
+from .common import RUN_PARAM, STOP_MARGIN, PersistentService, StopAfterRun, route_logging_to_rosout
 from .knowledge_client import KnowledgeServiceClient
 
 KB = "/rosplan_knowledge_base"
@@ -75,6 +79,7 @@ class NodeConfig:
     state_db: str = ""
     resume: bool = False
     sync_param: str = ""
+    stop_grace: float = 8.0
 
     @classmethod
     def from_params(cls) -> "NodeConfig":
@@ -98,6 +103,7 @@ class NodeConfig:
             state_db=str(rospy.get_param("~state_db", "")),
             resume=bool(rospy.get_param("~resume", False)),
             sync_param=str(rospy.get_param("~sync_param", "")),
+            stop_grace=max(0.0, float(rospy.get_param("~stop_grace", 8.0))),
         )
 
 
@@ -113,6 +119,7 @@ class RosPlanning:
         self._status: Optional[PlannerStatus] = None
         self._plan_msg: Optional[CompletePlan] = None
         self._cond = threading.Condition()
+        self.stopping = threading.Event()      # set by a SIGINT/SIGTERM: no new planning call
         rospy.Subscriber(f"{PL}/planner_status", PlannerStatus, self._on_status)
         rospy.Subscriber(f"{PA}/complete_plan", CompletePlan, self._on_plan)
 
@@ -130,7 +137,7 @@ class RosPlanning:
     on_stop: Optional[Callable[[], None]] = None
 
     def _stopping(self) -> bool:
-        if rospy.is_shutdown():
+        if rospy.is_shutdown() or self.stopping.is_set():
             if self.on_stop is not None:
                 self.on_stop()
             return True
@@ -199,6 +206,11 @@ class RosDispatch:
         self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
         self._cancel = PersistentService(f"{DI}/cancel_dispatch", Empty, repeat=False)
         self._pairing = ActionPairing(time_scale, self._cancel_dispatch)
+        # set by a SIGINT/SIGTERM: the dispatcher sends no further action, the current one runs on ...
+        self.stopping = threading.Event()
+        # ... until the grace has passed: then the dispatch is given up (a stuck action)
+        self.give_up = threading.Event()
+        self._grace = 0.0
         rospy.Subscriber(f"{DI}/action_dispatch", ActionDispatch, self._on_dispatch)
         rospy.Subscriber(f"{DI}/action_feedback", ActionFeedback, self._on_feedback)
 
@@ -211,8 +223,18 @@ class RosDispatch:
     def _cancel_dispatch(self) -> None:
         try:
             self._cancel()
-        except rospy.ServiceException:
+        except (rospy.ROSException, OSError):    # ServiceException is one; the dispatcher may be gone
             pass
+
+    def stop(self, grace: float) -> None:
+        """A SIGINT/SIGTERM: no further action (ROSPlan's cancel_dispatch, a no-op when no dispatch
+        runs); the action in progress gets ``grace`` seconds, then the dispatch is given up."""
+        self._grace = grace
+        self.stopping.set()
+        self._cancel_dispatch()
+        timer = threading.Timer(grace, self.give_up.set)
+        timer.daemon = True
+        timer.start()
 
     def _on_dispatch(self, msg: ActionDispatch):
         self._pairing.dispatched(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
@@ -228,15 +250,19 @@ class RosDispatch:
         start = time.monotonic()
         self._client.send_goal(NonBlockingDispatchGoal())
         while not self._client.wait_for_result(rospy.Duration(0.5)):
-            if rospy.is_shutdown():
+            if self.stopping.is_set() and not self.give_up.is_set():
+                # again each time: a stop that came as the goal was sent found no dispatch to cancel
+                self._cancel_dispatch()
+            if rospy.is_shutdown() or self.give_up.is_set():
                 if self.on_stop is not None:
                     self.on_stop()           # before the controller looks: a stop, not a failure to replan
                 try:
                     self._client.cancel_goal()
                 except Exception:            # the connection may already be gone  # noqa: BLE001
                     pass
-                return DispatchOutcome(False, False, "stopped: shut down during dispatch", self._pairing.records,
-                                       wall=time.monotonic() - start)
+                reason = ("stopped: shut down during dispatch" if rospy.is_shutdown() else
+                          f"stopped: the action in progress did not finish within {self._grace:g} s; cancelled")
+                return DispatchOutcome(False, False, reason, self._pairing.records, wall=time.monotonic() - start)
         wall = time.monotonic() - start
         result = self._client.get_result()
         records, abort_reason = self._pairing.end(settle=1.0)
@@ -323,13 +349,25 @@ def _wait_for_sync(cfg: "NodeConfig") -> None:
 
 
 def main() -> None:
-    rospy.init_node("app_controller")
+    # SIGINT/SIGTERM stop the run after the action in progress (StopAfterRun below), not at once
+    rospy.init_node("app_controller", disable_signals=True)
     route_logging_to_rosout()
     try:
         cfg = NodeConfig.from_params()
     except (KeyError, TypeError, ValueError) as err:
         rospy.logfatal(f"app_controller: bad parameters: {clip(err)}")
         return
+    running = threading.Event()       # the run goes on: a signal waits for its report
+    stop_run = []                     # what a signal does once the run is built
+
+    def on_signal():
+        for step in stop_run:
+            step()
+    stopper = StopAfterRun(on_signal, busy=running.is_set, limit=lambda: cfg.stop_grace + STOP_MARGIN).install()
+    try:
+        rospy.delete_param(RUN_PARAM)     # left by a run on this master that died
+    except KeyError:
+        pass
     progress = rospy.Publisher("~progress", String, queue_size=100)
     report_pub = rospy.Publisher("~report", String, queue_size=1, latch=True)
     # a planner name the planner interface does not know used to run every transition on the fallback
@@ -390,16 +428,31 @@ def main() -> None:
                                cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed)
     tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)
+    stop_run.extend((controller.request_stop, planning.stopping.set, lambda: dispatch.stop(cfg.stop_grace)))
     rospy.loginfo(f"app_controller: {len(program.transitions)} transitions, states {', '.join(program.states)}; "
                   f"running {cfg.controller.transitions or 'until stopped'} transition(s) with {cfg.controller.planner}")
     planning.on_stop = dispatch.on_stop = controller.request_stop
-    report = controller.run()
-    tracker.finished(report)
-    if rospy.is_shutdown() and report.stop_reason == "stop requested":
-        report = replace(report, stop_reason="stopped by a shutdown (SIGINT) before the run ended")
-    text = to_json(report, _config_of(cfg))
-    _write_report(cfg, report_pub, text)
+    if not rospy.is_shutdown():
+        rospy.set_param(RUN_PARAM, cfg.stop_grace)
+        running.set()
+    if stopper.signal_name:           # it came while the run was being built
+        on_signal()
+    try:
+        report = controller.run()
+        tracker.finished(report)
+        if (stopper.signal_name or rospy.is_shutdown()) and report.stop_reason == "stop requested":
+            report = replace(report, stop_reason=f"stopped by a shutdown ({stopper.signal_name or 'SIGINT'}) "
+                                                 f"before the run ended")
+        _write_report(cfg, report_pub, to_json(report, _config_of(cfg)))
+    finally:
+        running.clear()
+        try:
+            rospy.delete_param(RUN_PARAM)   # the run has stopped: the nodes it needed may go
+        except (KeyError, OSError):
+            pass
     rospy.loginfo("app_controller: run report\n" + table(report))
+    if stopper.signal_name:
+        rospy.signal_shutdown(f"{stopper.signal_name}: the run has stopped and its report is written")
     if rospy.is_shutdown():
         return
     if cfg.shutdown_on_finish:

@@ -1,12 +1,14 @@
 """Small helpers the planning-system nodes share: logging to rosout, guarded
 service handlers (a node never dies on a bad request), reading ~params, the
-persistent service proxy."""
+persistent service proxy, and stopping after the APP run on SIGINT/SIGTERM."""
 from __future__ import annotations
 
 import functools
 import logging
+import signal
 import threading
 import time
+from typing import Callable, Optional
 
 import rospy
 
@@ -126,3 +128,62 @@ class PersistentService:
                     self._proxy = None
                     if attempt or not self.repeat or handler_failed(err) or rospy.is_shutdown():
                         raise
+
+
+#: Set by the APP controller while its run goes on, to its stop grace in seconds; deleted once the
+#: run has stopped and its report is written. Relative: the controller's ``~running`` in this namespace.
+RUN_PARAM = "app_controller/running"
+#: seconds a node waits beyond the controller's grace (cancelling, saving, writing the report); the
+#: default grace plus this stays below roslaunch's 15 s between SIGINT and SIGTERM
+STOP_MARGIN = 4.0
+
+
+class StopAfterRun:
+    """SIGINT/SIGTERM for a node the APP run needs until it has stopped (the KB, the dispatcher,
+    the action interfaces, the simulated FarmBot, the MQTT broker, the controller itself).
+
+    Install it from the main thread after ``rospy.init_node(..., disable_signals=True)``. On the
+    first signal, in a thread: ``on_signal()``, then wait while ``busy()`` holds, at most
+    ``limit()`` seconds, then ``rospy.signal_shutdown``. By default ``busy`` is "the APP
+    controller's RUN_PARAM is set" and ``limit`` its value plus STOP_MARGIN: a node that no run
+    needs (no controller, or it has stopped) shuts down at once. A second signal shuts down at once.
+    """
+
+    def __init__(self, on_signal: Optional[Callable[[], None]] = None, busy: Optional[Callable[[], bool]] = None,
+                 limit: Optional[Callable[[], float]] = None):
+        self._on_signal = on_signal
+        self._busy = busy or (lambda: rospy.get_param(RUN_PARAM, None) is not None)
+        self._limit = limit or (lambda: float(rospy.get_param(RUN_PARAM, 0.0) or 0.0) + STOP_MARGIN)
+        self.signal_name: Optional[str] = None      # "SIGINT" or "SIGTERM" once one arrived
+
+    def install(self) -> "StopAfterRun":
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, _frame) -> None:
+        # a signal handler runs in the main thread between two bytecodes: no master calls here
+        if self.signal_name is not None:
+            rospy.signal_shutdown(f"second {signal.Signals(signum).name}")
+            return
+        self.signal_name = signal.Signals(signum).name
+        threading.Thread(target=self._stop, name="stop-after-run", daemon=True).start()
+
+    def _stop(self) -> None:
+        reason = self.signal_name
+        try:
+            if self._on_signal is not None:
+                self._on_signal()
+            if self._busy():
+                deadline = time.monotonic() + self._limit()
+                rospy.loginfo("%s: %s; waiting for the APP run to stop", rospy.get_name(), reason)
+                while self._busy() and not rospy.is_shutdown():
+                    if time.monotonic() >= deadline:
+                        reason += ", the APP run did not stop in time"
+                        break
+                    time.sleep(0.1)
+                else:
+                    reason += " after the APP run stopped"
+        except Exception as err:  # the master may be gone: shut down all the same  # noqa: BLE001
+            reason += f" ({err})"
+        rospy.signal_shutdown(reason)

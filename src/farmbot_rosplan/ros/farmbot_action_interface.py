@@ -25,7 +25,7 @@ import rospy
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.ros.action_interface import FEEDBACK_TOPIC, DISPATCH_TOPIC, RosActionInterface
-from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
 from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -53,7 +53,8 @@ def interface_config() -> FarmbotActionConfig:
 
 
 def main(argv=None) -> None:
-    rospy.init_node("farmbot_action_interface", argv=argv)
+    rospy.init_node("farmbot_action_interface", argv=argv, disable_signals=True)
+    StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     try:
         from farmbot_rosplan.garden import load_garden

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import rospy
 
-from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.sim.broker import MosquittoBroker
 
 DEFAULT_PORT_PARAM = "/mqtt_broker/port"
@@ -49,7 +49,8 @@ def broker_port(port: int, port_param: str = DEFAULT_PORT_PARAM, timeout: float 
 
 
 def main(argv=None) -> None:
-    rospy.init_node("mqtt_broker", argv=argv)
+    rospy.init_node("mqtt_broker", argv=argv, disable_signals=True)
+    StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     cfg = BrokerNodeConfig.from_params()
     users = None

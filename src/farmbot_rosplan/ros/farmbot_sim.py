@@ -24,7 +24,7 @@ import os
 
 import rospy
 
-from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import attach_sim_store
 from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.sim.config import build_config, parse_time_scale
@@ -48,7 +48,8 @@ def config_from_params():
 
 
 def main(argv=None) -> None:
-    rospy.init_node("farmbot_sim", argv=argv)
+    rospy.init_node("farmbot_sim", argv=argv, disable_signals=True)
+    StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     try:
         config = config_from_params()

@@ -33,7 +33,7 @@ from farmbot_rosplan.errors import FarmbotRosplanError, KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase
 from farmbot_rosplan.msg import StatusUpdate
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import caller_of, guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, caller_of, guarded, param, route_logging_to_rosout
 
 
 @dataclass(frozen=True)
@@ -244,7 +244,8 @@ class KnowledgeBaseNode:
 
 
 def main(argv=None) -> None:
-    rospy.init_node("rosplan_knowledge_base", argv=argv)
+    rospy.init_node("rosplan_knowledge_base", argv=argv, disable_signals=True)
+    StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     config = KnowledgeBaseConfig.from_params()
     try:

@@ -6,12 +6,16 @@ Parameters (read once):
   ~action_timeout   seconds to wait for each action's result (default 120)
 
 Services: ~dispatch_plan (DispatchService: success, goal_achieved, trailing message),
-          ~cancel_dispatch (std_srvs/Empty)
-Actions:  ~dispatch_plan_action (NonBlockingDispatch; cancelling the goal cancels the dispatch)
+          ~cancel_dispatch (std_srvs/Empty; as ROSPlan's: no further action is dispatched, the
+          current one is waited for and reported)
+Actions:  ~dispatch_plan_action (NonBlockingDispatch; cancelling the goal stops the dispatch at once,
+          without waiting for the current action)
 Topics:   publishes ~action_dispatch (ActionDispatch) and ACTION_PRECONDITION_FALSE on
           ~action_feedback; listens on ~action_feedback (ActionFeedback)
 
 A received plan is dispatched once, as ROSPlan's dispatcher does: parse again to dispatch again.
+On SIGINT/SIGTERM it dispatches no further action and stays up while the APP run stops
+(ros.common.StopAfterRun), so that the current action's feedback still comes through.
 """
 from __future__ import annotations
 
@@ -28,7 +32,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.dispatch.dispatcher import DispatchResult, DispatchStatus, SimpleDispatcher
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import await_subscriber, guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, await_subscriber, guarded, param, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 
@@ -130,17 +134,18 @@ class PlanDispatcherNode:
 
     @guarded(None)
     def cancel(self, req):
-        if self.dispatcher.cancel():
-            rospy.loginfo("dispatch cancelled")
+        if self.dispatcher.cancel(after_current=True):
+            rospy.loginfo("dispatch cancelled: no further action")
         return EmptyResponse()
 
 
 def main(argv=None) -> None:
-    rospy.init_node("rosplan_plan_dispatcher", argv=argv)
+    rospy.init_node("rosplan_plan_dispatcher", argv=argv, disable_signals=True)
     route_logging_to_rosout()
     config = DispatcherConfig.from_params()
     node = PlanDispatcherNode(config, KnowledgeServiceClient(config.knowledge_base))
     node.setup()
+    StopAfterRun(on_signal=lambda: node.dispatcher.cancel(after_current=True)).install()
     # actionlib's execute thread is not a daemon: a dispatch waiting for an action that never
     # answers kept the process alive until roslaunch's SIGKILL; cancelling wakes it at once
     rospy.on_shutdown(node.dispatcher.cancel)
