@@ -364,6 +364,9 @@ def main() -> None:
         for step in stop_run:
             step()
     stopper = StopAfterRun(on_signal, busy=running.is_set, limit=lambda: cfg.stop_grace + STOP_MARGIN).install()
+    if cfg.stop_grace + STOP_MARGIN > 15:
+        rospy.logwarn(f"app_controller: stop_grace {cfg.stop_grace:g} s: roslaunch sends SIGTERM 15 s after SIGINT "
+                      f"(unless --sigint-timeout says more), which ends the grace early")
     try:
         rospy.delete_param(RUN_PARAM)     # left by a run on this master that died
     except KeyError:
