@@ -8,7 +8,7 @@ answer NaN for no samples. They differ between ranks:
   The FarmBot latency benchmark (``bench/farmbot.py``) reports these.
 - ``percentile_nearest_rank``: the sample at rank ``round(q * (n - 1))``
   (Python's round, half to even), always one of the samples. The ROSPlan
-  benchmark (``ros/rosplan_bench.py``) reports these.
+  benchmark (``ros/bench_rosplan.py``) reports these.
 """
 from __future__ import annotations
 

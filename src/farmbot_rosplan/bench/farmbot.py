@@ -1,6 +1,6 @@
 """FarmBot-side latencies (bench_farmbot).
 
-The command line is ``ros/farmbot_bench.py`` ``main()``: it adds ``--ros`` (the move through the nodes).
+The command line is ``ros/bench_farmbot.py`` ``main()``: it adds ``--ros`` (the move through the nodes).
 
 1. MQTT round trip of a zero-duration command through mosquitto: a
    ``wait 0 ms`` request (it goes through the device's hardware queue), a

@@ -1,5 +1,5 @@
 """One planning run, as the planner interface serves it: the planner, then the route
-optimiser, then plan.pddl (no ROS; ros/planner_interface.py wires it to services).
+optimiser, then plan.pddl (no ROS; ros/rosplan_planner_interface.py wires it to services).
 
 ``PlanningOutcome`` is what one run gives: ``wall_time`` and ``best_plan_time``
 name what ``PlanResult.wall_time`` and ``PlanResult.best_plan_time`` name (the

@@ -28,7 +28,7 @@ from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
-from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 

@@ -26,7 +26,7 @@ import rospy
 
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import attach_sim_store
-from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.sim.config import build_config, parse_time_scale
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
