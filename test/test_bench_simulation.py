@@ -5,7 +5,8 @@ import csv
 import subprocess
 import time
 
-from farmbot_rosplan.bench.simulation import COLUMNS, main
+from farmbot_rosplan.bench.simulation import COLUMNS
+from farmbot_rosplan.cli.bench_simulation import main
 
 
 def test_tiny_simulation_experiment_resumes_and_plots(tmp_path):

@@ -3,6 +3,7 @@ import csv
 
 from farmbot_rosplan.bench import results
 from farmbot_rosplan.bench.scaleup import PlanRow, ResultStore, RunRow, JobOutcome
+from farmbot_rosplan.cli import make_results
 
 THESIS_SERIES = (("ff", "classical"), ("bfws", "classical"), ("lama", "cost"), ("dual-bfws", "cost"))
 
@@ -54,9 +55,10 @@ def write_simulation(path, columns=results.SIMULATION_COLUMNS):
 
 
 def document(tmp_path, out, simulation=None):
-    """results.main over tmp_path/bench (no simulation CSV unless given) into ``out``: its text."""
+    """make_results.main over tmp_path/bench (no simulation CSV unless given) into ``out``: its text."""
     simulation = simulation or tmp_path / "none.csv"
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(simulation), "--out", str(out)]) == 0
+    assert make_results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(simulation),
+                              "--out", str(out)]) == 0
     return out.read_text()
 
 
@@ -132,15 +134,15 @@ def test_simulation_csv_without_its_columns_is_refused_naming_the_file(tmp_path,
     write_bench(tmp_path / "bench")
     sim = tmp_path / "sim.csv"
     write_simulation(sim, columns=results.SIMULATION_COLUMNS[:5])
-    assert results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(sim),
-                         "--out", str(tmp_path / "r.md")]) == 2
+    assert make_results.main(["--bench", str(tmp_path / "bench"), "--simulation", str(sim),
+                              "--out", str(tmp_path / "r.md")]) == 2
     err = capsys.readouterr().err
     assert str(sim) in err and "dispatch_exec" in err
 
 
 def test_nothing_to_report_is_an_error(tmp_path, capsys):
-    assert results.main(["--bench", str(tmp_path), "--simulation", str(tmp_path / "x.csv"),
-                         "--out", str(tmp_path / "r.md")]) == 2
+    assert make_results.main(["--bench", str(tmp_path), "--simulation", str(tmp_path / "x.csv"),
+                              "--out", str(tmp_path / "r.md")]) == 2
     assert "no results to report" in capsys.readouterr().err
 
 

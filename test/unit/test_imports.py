@@ -3,6 +3,8 @@
 Every import counts, including those inside functions: no package but ``ros``
 imports ``farmbot_rosplan.ros`` or ``farmbot_rosplan.cli``, ``ros`` does not
 import ``cli``, and the graph of imports between subpackages has no cycle.
+Item 5: every file in scripts/ is a shim that calls ``main()`` of
+``farmbot_rosplan.ros.<script>`` or ``farmbot_rosplan.cli.<script>`` (no other code).
 """
 import ast
 from pathlib import Path
@@ -129,3 +131,71 @@ def test_no_import_cycles_between_subpackages():
     detail = "\n".join(f"cycle {' <-> '.join(c)}:\n" + _describe(edges, [(a, b) for a, b in edges if a in c and b in c])
                        for c in found)
     assert not found, f"import cycles between subpackages:\n{detail}\nthe whole graph:\n{graph}"
+
+
+# --- scripts/ (issue 11, item 5): one command-line module per script, with the same name ---------------
+
+SCRIPTS = ROOT.parents[1] / "scripts"
+
+
+def _is_main_call(node: ast.AST) -> bool:
+    """``main()`` or ``sys.exit(main())``."""
+    if not isinstance(node, ast.Expr) or not isinstance(node.value, ast.Call):
+        return False
+    call = node.value
+    if isinstance(call.func, ast.Name) and call.func.id == "main":
+        return not call.args
+    return (isinstance(call.func, ast.Attribute) and call.func.attr == "exit" and len(call.args) == 1
+            and _is_main_call(ast.Expr(call.args[0])))
+
+
+def _shim_problems(path: Path) -> List[str]:
+    """Why ``path`` is not a shim calling main() of farmbot_rosplan.ros.<name> or .cli.<name> ([] if it is)."""
+    name = path.name
+    tree = ast.parse(path.read_text(), str(path))
+    wanted = {f"farmbot_rosplan.ros.{name}", f"farmbot_rosplan.cli.{name}"}
+    sources, problems = [], []
+    for i, node in enumerate(tree.body):
+        if i == 0 and isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
+            continue            # the docstring
+        if isinstance(node, ast.Import) and [a.name for a in node.names] == ["sys"]:
+            continue
+        if isinstance(node, ast.ImportFrom) and [(a.name, a.asname) for a in node.names] == [("main", None)]:
+            sources.append(node.module)
+            continue
+        if _is_main_call(node):
+            continue
+        if (isinstance(node, ast.If) and ast.unparse(node.test) in ('__name__ == "__main__"', "__name__ == '__main__'")
+                and not node.orelse and all(_is_main_call(n) for n in node.body)):
+            continue
+        problems.append(f"line {node.lineno}: {ast.unparse(node).splitlines()[0]!r} is more than a shim")
+    if len(sources) != 1 or sources[0] not in wanted:
+        problems.append(f"imports main from {sources or 'nowhere'}, not from {' or '.join(sorted(wanted))}")
+        return problems
+    module = ROOT.joinpath(*sources[0].split(".")[1:]).with_suffix(".py")
+    if not module.is_file():
+        problems.append(f"{module.relative_to(ROOT.parents[1])} does not exist")
+    elif not any(isinstance(n, ast.FunctionDef) and n.name == "main" for n in ast.parse(module.read_text()).body):
+        problems.append(f"{module.relative_to(ROOT.parents[1])} has no top-level main()")
+    return problems
+
+
+def test_every_script_is_a_shim_over_the_module_of_its_name():
+    scripts = sorted(p for p in SCRIPTS.iterdir() if p.is_file())
+    assert len(scripts) > 20
+    bad = {p.name: why for p in scripts for why in [_shim_problems(p)] if why}
+    assert not bad, "scripts that are not shims over farmbot_rosplan.{ros,cli}.<script name>:\n" + "\n".join(
+        f"  scripts/{name}: {'; '.join(why)}" for name, why in sorted(bad.items()))
+
+
+def test_the_shim_check_refuses_a_mismatched_name_and_extra_code(tmp_path):
+    script = tmp_path / "plan"
+    script.write_text('"""x"""\nfrom farmbot_rosplan.cli.generate_app import main\n\nmain()\n')
+    assert any("not from farmbot_rosplan.cli.plan" in p for p in _shim_problems(script))
+    script.write_text('"""x"""\nimport sys\n\nfrom farmbot_rosplan.cli.plan import main\n\nprint(1)\nsys.exit(main())\n')
+    assert _shim_problems(script) == ["line 6: 'print(1)' is more than a shim"]
+    script.write_text('"""x"""\nfrom farmbot_rosplan.cli.plan import main\n\nif __name__ == "__main__":\n    main()\n')
+    assert _shim_problems(script) == []
+    missing = tmp_path / "no_such_tool"
+    missing.write_text('from farmbot_rosplan.cli.no_such_tool import main\nmain()\n')
+    assert _shim_problems(missing) == ["src/farmbot_rosplan/cli/no_such_tool.py does not exist"]

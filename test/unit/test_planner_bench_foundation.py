@@ -2,6 +2,7 @@
 import pytest
 
 from farmbot_rosplan.bench import foundation
+from farmbot_rosplan.cli import bench_foundation
 from farmbot_rosplan.pddl.plan import Plan
 from farmbot_rosplan.planners import FoundPlan, PlanResult, PlanStatus, Validation
 
@@ -45,5 +46,5 @@ def test_a_tiny_real_run(tmp_path):
 
 
 def test_bad_arguments_are_one_line(capsys):
-    assert foundation.main(["--planners", "popf", "--quiet"]) == 2
+    assert bench_foundation.main(["--planners", "popf", "--quiet"]) == 2
     assert capsys.readouterr().err.strip() == "bench_foundation: unknown planner 'popf'"

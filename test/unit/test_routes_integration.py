@@ -111,8 +111,8 @@ def test_the_app_report_shows_the_move_cost_saved_per_transition():
 
 
 def test_make_results_reports_each_planner_against_the_optimum(tmp_path):
-    from farmbot_rosplan.bench import results
     from farmbot_rosplan.bench.scaleup import JobOutcome, ResultStore, RunRow
+    from farmbot_rosplan.cli import make_results
 
     def row(planner, domain, cost, ratio, route_time=None):
         return RunRow(planner, domain, "garden", 50, 0, 5.0, "solved", 0, 0.1, 0.2, 1, cost, cost, 102, 102, True,
@@ -125,13 +125,13 @@ def test_make_results_reports_each_planner_against_the_optimum(tmp_path):
                        None, None, None, 5.0, "", "time limit", optimal_cost=20186.0, optimal_exact=True)):
         store.append(JobOutcome(run))
     out = tmp_path / "doc" / "results.md"
-    assert results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "routes"),
-                         "--out", str(out)]) == 0
+    assert make_results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "routes"),
+                              "--out", str(out)]) == 0
     text = out.read_text()
     assert "## Optimal routes (issue 10)" in text
     assert "- LAMA-first (5 s limit): worst 3.772x the optimum (garden 50); within 1% in 0 of 1 runs" in text
     assert "- LAMA-first + route (5 s limit): worst 1.000x the optimum (garden 50); within 1% in all 1 runs" in text
     assert "| LAMA-first + route | cost | 5 | garden | 50 | 1 | 20186 | 20186 | 1.000 | 1.000 | 1/1 | 0.280 | 0.280 |" in text
     assert (out.parent / "results" / "fig26_cost_ratio_garden.png").exists()
-    assert results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "nowhere"),
-                         "--out", str(out)]) == 2
+    assert make_results.main(["--bench", str(tmp_path / "none"), "--routes", str(tmp_path / "nowhere"),
+                              "--out", str(out)]) == 2

@@ -114,11 +114,12 @@ def test_ff_plan_for_500_weeds_pulls_every_weed_on_the_device(garden, weedy, tmp
 
 
 def test_bench_weeding_and_its_results_section(tmp_path, capsys):
-    from farmbot_rosplan.bench import results, weeding
+    from farmbot_rosplan.bench import results
+    from farmbot_rosplan.cli import bench_weeding
 
     out = tmp_path / "weeding.csv"
-    assert weeding.main(["--garden", "small", "--rounds", "2", "--planners", "ff", "--repeats", "1",
-                         "--out", str(out)]) == 0
+    assert bench_weeding.main(["--garden", "small", "--rounds", "2", "--planners", "ff", "--repeats", "1",
+                               "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "small: 15 plants, 30 weeds found by detect_weed" in printed
     rows = list(__import__("csv").DictReader(out.open()))
@@ -128,5 +129,5 @@ def test_bench_weeding_and_its_results_section(tmp_path, capsys):
     assert d3["objects"] == d4["objects"] and d4["weeds"] == "30"
     section = "\n".join(results.weeding_section(rows))
     assert "## Weeding that scales" in section and "| FF | classical | 30 |" in section
-    assert weeding.main(["--planners", "ff:strips"]) == 2
+    assert bench_weeding.main(["--planners", "ff:strips"]) == 2
     assert "the domain is classical or cost" in capsys.readouterr().err

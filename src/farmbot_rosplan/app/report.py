@@ -121,22 +121,3 @@ def from_json(text: str) -> RunReport:
     return RunReport(records, bool(data.get("completed")), data.get("stop_reason", ""),
                      data.get("final_state", ""), float(data.get("breakdown", {}).get("total_wall", 0.0)),
                      tuple(data.get("history", {}).items()))
-
-
-def main(argv=None) -> int:
-    """``farm_report REPORT.json``: prints a finished run's progress lines and Table IV breakdown."""
-    import argparse
-    import sys
-    parser = argparse.ArgumentParser(prog="farm_report", description=main.__doc__)
-    parser.add_argument("report")
-    args = parser.parse_args(argv)
-    try:
-        report = from_json(open(args.report).read())
-    except (OSError, ValueError, TypeError) as err:
-        print(f"farm_report: {args.report}: {err}", file=sys.stderr)
-        return 1
-    for r in report.transitions:
-        print(progress_line(r))
-    print()
-    print(table(report))
-    return 0 if report.completed else 2

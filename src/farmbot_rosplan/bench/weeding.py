@@ -14,10 +14,7 @@ weeds there are, so the ratio should stay near 1).
 """
 from __future__ import annotations
 
-import argparse
-import csv
 import math
-import statistics
 import sys
 import tempfile
 from dataclasses import replace
@@ -28,7 +25,7 @@ from farmbot_rosplan import paths
 from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.garden import Garden, load_garden
+from farmbot_rosplan.garden import Garden
 from farmbot_rosplan.garden.generator import initial_world_problem
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 from farmbot_rosplan.kb.knowledge_base import KnowledgeBase
@@ -126,48 +123,27 @@ def problems(garden: Garden, kind: str, updates) -> Dict[str, Tuple[int, int, st
     return out
 
 
-def _domain_kind(planner) -> str:
+def domain_kind(planner) -> str:
     """The thesis's pairing (section VIII-A): LAMA and Dual-BFWS on the cost domain, the others classical."""
     return "cost" if planner.needs_costs or planner.name == "lama" else "classical"
 
 
-def main(argv=None) -> int:
-    from farmbot_rosplan.planners import PLANNER_NAMES, PlanStatus, make_planner
-
-    parser = argparse.ArgumentParser(prog="bench_weeding", description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--garden", default="large", help="small, large or a garden file (default large)")
-    parser.add_argument("--rounds", type=int, default=7, help="weeds grown around each plant (default 7)")
-    parser.add_argument("--planners", default="ff,lama-first,lama",
-                        help=f"comma-separated NAME or NAME:DOMAIN, NAME from {', '.join(PLANNER_NAMES)}; "
-                             f"the domain defaults to the thesis's pairing (lama, dual-bfws: cost; others: "
-                             f"classical); anytime planners count the time to their first plan")
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--time-limit", type=float, default=60.0)
-    parser.add_argument("--out", type=Path, help="CSV of every run")
-    args = parser.parse_args(argv)
-    try:
-        garden = load_garden(args.garden)
-        planners = []
-        for spec in (n.strip() for n in args.planners.split(",") if n.strip()):
-            name, _, kind = spec.partition(":")
-            planner = make_planner(name)
-            kind = kind or _domain_kind(planner)
-            if kind not in ("classical", "cost"):
-                raise FarmbotRosplanError(f"--planners {spec!r}: the domain is classical or cost, not {kind!r}")
-            planners.append((planner, kind))
-        if args.rounds < 0 or args.repeats < 1:
-            raise FarmbotRosplanError("--rounds must be >= 0 and --repeats >= 1")
-    except FarmbotRosplanError as err:
-        print(f"bench_weeding: {err}", file=sys.stderr)
-        return 2
-    staged = staged_garden(garden, args.rounds)
+def detected_weeds(garden: Garden, rounds: int) -> Tuple[List, int]:
+    """Stage the garden with ``rounds`` weeds around every plant and run detect_weed at each:
+    (the KB updates it sent, the number of weeds found)."""
+    staged = staged_garden(garden, rounds)
     try:
         kb = staged_kb(garden, "classical", "d4")
-        updates, found = detect_weeds_everywhere(garden, staged[3], kb)
+        return detect_weeds_everywhere(garden, staged[3], kb)
     finally:
         close_staged(staged)
-    print(f"{garden.name}: {len(garden.positions)} plants, {found} weeds found by detect_weed")
+
+
+def solve_stages(garden: Garden, planners, updates, found: int, repeats: int, time_limit: float) -> List[Dict]:
+    """Solve d3 and d4 (with the detected weeds' ``updates``) with each (planner, domain kind)
+    ``repeats`` times: one row per solve."""
+    from farmbot_rosplan.planners import PlanStatus
+
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench_weeding-") as tmp:
         for planner, kind in planners:
@@ -175,8 +151,8 @@ def main(argv=None) -> int:
             for stage, (n_objects, n_facts, text) in texts.items():
                 path = Path(tmp) / f"{stage}-{kind}.pddl"
                 path.write_text(text)
-                for rep in range(1, args.repeats + 1):
-                    result = planner.solve(paths.domain_path(kind), path, args.time_limit, validate=True)
+                for rep in range(1, repeats + 1):
+                    result = planner.solve(paths.domain_path(kind), path, time_limit, validate=True)
                     first = result.plans[0] if result.plans else None
                     t = first.time if (planner.anytime and first) else result.wall_time
                     valid = bool(first and first.validation and first.validation.valid)
@@ -187,23 +163,4 @@ def main(argv=None) -> int:
                                  "length": len(first.plan.actions) if first else 0})
                     if result.status is not PlanStatus.SOLVED:
                         print(f"  {planner.name} {stage}: {result.status.value}: {result.message}", file=sys.stderr)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        with args.out.open("w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-    print(f"{'planner':<12} {'domain':<10} {'objects d3/d4':>14} {'d3 median s':>12} {'d4 median s':>12} "
-          f"{'d4/d3':>7}  plans valid")
-    for planner, kind in planners:
-        mine = [r for r in rows if r["planner"] == planner.name and r["domain"] == kind]
-        med = {s: statistics.median(r["time"] for r in mine if r["stage"] == s) for s in GOALS}
-        ratio = med["d4"] / med["d3"] if med["d3"] > 0 else math.inf
-        objs = "/".join(str(next(r["objects"] for r in mine if r["stage"] == s)) for s in GOALS)
-        print(f"{planner.name:<12} {mine[0]['domain']:<10} {objs:>14} {med['d3']:12.3f} {med['d4']:12.3f} {ratio:7.2f}  "
-              f"{sum(r['valid'] for r in mine)}/{len(mine)}")
-    return 0 if all(r["valid"] for r in rows) else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    return rows
