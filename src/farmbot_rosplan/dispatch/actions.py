@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Tuple
 
 from farmbot_rosplan.errors import InputError, PddlError
 from farmbot_rosplan.pddl.plan import Plan
@@ -133,10 +133,3 @@ def plan_text(actions, with_times: bool = True) -> str:
         else:
             lines.append(body)
     return "\n".join(lines) + ("\n" if lines else "")
-
-
-def find_action(actions, action_id: int) -> Optional[DispatchAction]:
-    for a in actions:
-        if a.action_id == action_id:
-            return a
-    return None

@@ -4,9 +4,14 @@ For each action in order: ground its operator, check the positive and
 negative preconditions against the KB (on failure publish
 ACTION_PRECONDITION_FALSE and stop), publish the action, wait for
 ACTION_SUCCEEDED_TO_GOAL_STATE or ACTION_FAILED with the same action and
-plan id (a per-action timeout), call the optional ``after_action`` hook
-(the APP controller checks maintenance goals there and may stop the
-dispatch). At the end ``goal_achieved`` says whether the KB's goals hold.
+plan id (a per-action timeout), then call the optional ``after_action`` hook,
+which may return a reason to stop the dispatch (status ABORTED). At the end
+``goal_achieved`` says whether the KB's goals hold.
+
+The dispatcher node (ros/rosplan_plan_dispatcher.py) sets no hook: the APP
+controller checks a transition's maintenance goals in its own process after
+each action that succeeded (app.pairing.ActionPairing) and stops a
+violating dispatch through the node's ``~cancel_dispatch`` (status CANCELLED).
 
 The ROS node calls ``dispatch`` from a service thread and ``on_feedback``
 from the subscriber thread; ``cancel`` may come from any thread.
@@ -86,7 +91,6 @@ class SimpleDispatcher:
         self._plan_id = -1
         self._busy = False
         self._cancelled = False
-        self.current_action: Optional[DispatchAction] = None
 
     # -------------------------------------------------------------- threads
 
@@ -130,7 +134,6 @@ class SimpleDispatcher:
         finally:
             with self._cond:
                 self._busy = False
-                self.current_action = None
 
     def _run(self, actions, plan_id, hook) -> DispatchResult:
         completed = []
@@ -143,7 +146,6 @@ class SimpleDispatcher:
         for action in actions:
             if self._cancelled:
                 return stop(DispatchStatus.CANCELLED, f"cancelled before action {action}")
-            self.current_action = action
             try:
                 ground_op = ground(action, self.kb.operator(action.name))
             except InputError as err:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Tuple, Union
+from typing import Optional, Tuple
 
 from farmbot_rosplan.errors import KnowledgeError, clip
 
@@ -234,7 +234,3 @@ class QueryResult:
     all_true: bool
     results: Tuple[bool, ...]
     false_items: Tuple[KnowledgeItem, ...] = field(default=())
-
-
-#: What an update or a query may carry, for type hints.
-Value = Union[float, Expression]

@@ -318,7 +318,7 @@ def main(argv=None) -> int:
                ROS_HOME=str(workdir / "ros_home"))
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOME")})
     procs = Processes(env, workdir)
-    roscore = procs.start("roscore", ["roscore", "-p", str(port)])
+    procs.start("roscore", ["roscore", "-p", str(port)])
     results: Dict[str, object] = {"port": port, "workdir": str(workdir)}
     try:
         import rosgraph

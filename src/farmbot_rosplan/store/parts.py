@@ -10,7 +10,7 @@ from farmbot_rosplan.app.controller import Progress, TransitionRecord
 from farmbot_rosplan.dispatch.action_interface import ActionInterface
 from farmbot_rosplan.errors import FarmbotRosplanError
 
-from .codec import problem_from_json, problem_to_json, record_from_json, record_to_json
+from .codec import problem_from_json, record_from_json, record_to_json
 from .db import FarmStore, StoreError
 
 log = logging.getLogger(__name__)
