@@ -16,6 +16,7 @@ import threading
 from typing import Optional, Sequence
 
 from farmbot_rosplan.errors import FarmbotRosplanError
+from farmbot_rosplan.farmbot.constants import MQTT_PORT
 from farmbot_rosplan.sim.config import build_config, parse_time_scale  # build_config: also the node's
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
@@ -24,7 +25,7 @@ from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="farmbot_sim", description="A simulated FarmBot on an MQTT broker.")
     p.add_argument("--host", default="127.0.0.1")
-    p.add_argument("--port", type=int, default=1883)
+    p.add_argument("--port", type=int, default=MQTT_PORT)
     p.add_argument("--device", default="device_1", help="device id, device_<n> (default device_1)")
     p.add_argument("--garden", default="", help="small, large, scenarios or a garden JSON file")
     p.add_argument("--plants", default="none", help="pre-planted positions: all, none or name,name,...")

@@ -10,6 +10,7 @@ Parameters (read once at start, ``~``):
   max_replans (int, 2)          replans after an action failure
   wait_for_applicable (float, 0)  seconds to keep retrying when nothing is applicable
   time_scale (float, 1)         the simulated device's time scale, for actions that do not report device time
+  service_timeout (float, 60)   seconds to wait at start for the planning system, the dispatcher and ~sync_param
   report_path (str, "")         where to write the JSON run report
   shutdown_on_finish (bool, true) shut the whole launch down when the run ends
   state_db (str, "")            the farm store: program state, history counts and records saved at each step

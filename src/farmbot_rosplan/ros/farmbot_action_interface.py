@@ -24,7 +24,7 @@ import rospy
 
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
-from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
@@ -70,7 +70,7 @@ def main(argv=None) -> None:
         raise SystemExit(1)
     rospy.on_shutdown(client.close)
     device = FarmbotActionInterface(client, garden, domain, config)
-    kb = KnowledgeServiceClient(param("knowledge_base", "rosplan_knowledge_base"))
+    kb = KnowledgeServiceClient(param("knowledge_base", KNOWLEDGE_BASE_NODE))
     try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
         core = stored_action_interface(device, kb, garden, domain)
     except Exception as err:

@@ -19,6 +19,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.kb.interface import KnowledgeUnreachable
 from farmbot_rosplan.kb.items import KnowledgeItem, QueryResult, UpdateKind
+from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.pddl.model import GroundOperator, Operator
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import PersistentService, handler_failed
@@ -27,7 +28,7 @@ from farmbot_rosplan.ros.common import PersistentService, handler_failed
 class KnowledgeServiceClient:
     """``kb.KnowledgeInterface`` over ``/<knowledge_base>/...``; see the module docstring."""
 
-    def __init__(self, knowledge_base: str = "rosplan_knowledge_base"):
+    def __init__(self, knowledge_base: str = KNOWLEDGE_BASE_NODE):
         self.prefix = "/" + knowledge_base.strip("/") + "/"
         p = self.prefix
         self._query = PersistentService(p + "query_state", fs.KnowledgeQueryService)

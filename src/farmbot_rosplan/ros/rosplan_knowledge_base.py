@@ -11,6 +11,7 @@ Services (all private):
   domain/name, domain/types, domain/predicates, domain/functions, domain/operators,
   domain/operator_details, domain/predicate_details,
   state/instances, state/propositions, state/functions, state/goals, state/metric,
+  state/problem (GetProblemService, added: the state as PDDL problem text in one call),
   query_state, update, update_array, clear (std_srvs/Empty), reset (std_srvs/Trigger, added),
   apply_effects (farmbot_rosplan/ApplyOperatorEffects, added: a ground operator's effects, atomically)
 

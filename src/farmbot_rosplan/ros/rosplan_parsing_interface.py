@@ -31,6 +31,7 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
 from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
+from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE, PLANNER_OUTPUT
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.planning import newer_than, plan_from_output, read_plan_file
 from farmbot_rosplan.ros import convert
@@ -40,8 +41,8 @@ from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 @dataclass(frozen=True)
 class ParsingConfig:
-    knowledge_base: str = "rosplan_knowledge_base"
-    planner_topic: str = "/rosplan_planner_interface/planner_output"
+    knowledge_base: str = KNOWLEDGE_BASE_NODE
+    planner_topic: str = PLANNER_OUTPUT
     plan_path: str = ""
     data_path: str = ""
 

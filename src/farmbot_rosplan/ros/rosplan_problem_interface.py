@@ -11,6 +11,8 @@ Parameters (read once):
 Services: ~problem_generation_server (std_srvs/Empty; fails with the reason),
           ~problem_generation_server_params (ProblemService, with a trailing message)
 Topics:   ~problem_instance (std_msgs/String, latched)
+Uses:     the KB's state/problem when it offers it (looked for at start, 5 s), else its
+          state/instances, state/propositions, state/functions, state/goals and state/metric
 """
 from __future__ import annotations
 
