@@ -5,7 +5,7 @@ import os
 from pathlib import Path
 from typing import Iterable, Union
 
-from farmbot_rosplan.errors import RequestError, clip
+from farmbot_rosplan.errors import InputError, RequestError, clip
 
 #: src/farmbot_rosplan/paths.py -> repository root (the catkin package).
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
@@ -30,7 +30,7 @@ def domain_path(kind: str) -> Path:
     try:
         return DOMAIN_FILES[kind]
     except KeyError:
-        raise ValueError(f"unknown domain kind {kind!r}; expected one of {sorted(DOMAIN_FILES)}") from None
+        raise InputError(f"unknown domain kind {kind!r}; expected one of {sorted(DOMAIN_FILES)}") from None
 
 
 def confine(requested: str, root: Union[str, Path], field: str, also: Iterable[Union[str, Path]] = ()) -> Path:

@@ -7,7 +7,7 @@ from farmbot_rosplan.dispatch import (ActionFeedback, ActionInterface, ActionOut
                                       DispatchStatus, FeedbackStatus, PlanDomainError, SimpleDispatcher,
                                       SimulatedActionInterface, parse_plan, plan_text)
 from farmbot_rosplan.dispatch.actions import INFO_REASON
-from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.errors import InputError, KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
 from farmbot_rosplan.paths import PDDL_DIR
 from farmbot_rosplan.pddl.plan import Plan
@@ -283,7 +283,7 @@ def test_simulated_interface_fail_on_by_name_ground_action_or_id_and_probability
     slept = []
     SimulatedActionInterface(["move"], duration=2.5, sleep=slept.append).execute(a, kb)
     assert slept == [2.5]
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         SimulatedActionInterface(["move"], failure_probability=1.5)
 
 

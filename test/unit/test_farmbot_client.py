@@ -11,7 +11,7 @@ import uuid
 import paho.mqtt.client as mqtt
 import pytest
 
-from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.errors import DeviceError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.account import (AccountError, Credentials, credentials_from_env, fetch_token, login,
                                              token_from_jwt)
@@ -50,7 +50,7 @@ def test_command_builders_match_the_reference_wire_format():
     m = celery.move(x=1, dz=-2, speed=50, safe_z=True)
     kinds = [i["kind"] for i in m["body"]]
     assert kinds == ["axis_overwrite", "axis_addition"] + ["speed_overwrite"] * 3 + ["safe_z"]
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         celery.move_absolute(0, 0, 0, speed=0)
 
 

@@ -4,6 +4,7 @@ import random
 
 import pytest
 
+from farmbot_rosplan.errors import InputError
 from farmbot_rosplan.sim.clock import SimClock
 from farmbot_rosplan.sim.config import SimConfig, SimConfigError, parse_time_scale
 from farmbot_rosplan.farmbot.constants import analog_to_moisture, moisture_to_analog
@@ -143,7 +144,7 @@ def test_event_clock_advances_only_by_work():
     abort.set()
     assert clock.sleep(5, abort) == 0.0
     assert clock.now() == 12.5
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         SimClock(0)
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
-from farmbot_rosplan.errors import KnowledgeError, is_estop, is_fault
+from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
@@ -143,13 +143,13 @@ class ControllerConfig:
 
     def __post_init__(self):
         if self.transitions < 0:
-            raise ValueError("transitions must be >= 0")
+            raise InputError("transitions must be >= 0")
         if self.time_limit <= 0:
-            raise ValueError("time_limit must be > 0")
+            raise InputError("time_limit must be > 0")
         if self.max_replans < 0:
-            raise ValueError("max_replans must be >= 0")
+            raise InputError("max_replans must be >= 0")
         if self.max_fault_replans < 0 or self.backoff_initial < 0 or self.backoff_max < self.backoff_initial:
-            raise ValueError("max_fault_replans and backoff_initial must be >= 0, backoff_max >= backoff_initial")
+            raise InputError("max_fault_replans and backoff_initial must be >= 0, backoff_max >= backoff_initial")
 
 
 @dataclass(frozen=True)

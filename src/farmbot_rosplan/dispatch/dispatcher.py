@@ -79,7 +79,7 @@ class SimpleDispatcher:
                  action_timeout: float = 120.0, after_action: Optional[AfterAction] = None,
                  check_preconditions: bool = True):
         if action_timeout <= 0:
-            raise ValueError(f"action_timeout must be positive, got {action_timeout}")
+            raise InputError(f"action_timeout must be positive, got {action_timeout}")
         self.kb = kb
         self.publish_action = publish_action
         self.publish_feedback = publish_feedback or (lambda fb: None)

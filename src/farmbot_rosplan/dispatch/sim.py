@@ -8,6 +8,7 @@ import time
 from typing import Callable, Iterable, Optional
 
 from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
+from farmbot_rosplan.errors import InputError
 
 
 class SimulatedActionInterface(ActionInterface):
@@ -18,9 +19,9 @@ class SimulatedActionInterface(ActionInterface):
                  fail_on: Iterable[str] = (), seed: Optional[int] = 0,
                  sleep: Callable[[float], None] = time.sleep):
         if not 0.0 <= failure_probability <= 1.0:
-            raise ValueError(f"failure_probability must be in [0, 1], got {failure_probability}")
+            raise InputError(f"failure_probability must be in [0, 1], got {failure_probability}")
         if duration < 0:
-            raise ValueError(f"duration must not be negative, got {duration}")
+            raise InputError(f"duration must not be negative, got {duration}")
         self.action_names = frozenset(n.lower() for n in action_names)
         self.duration = float(duration)
         self.failure_probability = float(failure_probability)

@@ -12,7 +12,7 @@ import uuid
 from dataclasses import dataclass
 from typing import Any, Dict, Iterable, Optional, Tuple
 
-from farmbot_rosplan.errors import clip
+from farmbot_rosplan.errors import InputError, clip
 
 Command = Dict[str, Any]
 
@@ -77,7 +77,7 @@ def move(x: Optional[float] = None, y: Optional[float] = None, z: Optional[float
 
 def find_home(axis: str = "all", speed: int = 100) -> Command:
     if axis not in ("x", "y", "z", "all"):
-        raise ValueError(f"find_home: axis must be x, y, z or all, not {axis!r}")
+        raise InputError(f"find_home: axis must be x, y, z or all, not {axis!r}")
     return {"kind": "find_home", "args": {"axis": axis, "speed": _speed(speed)}}
 
 
@@ -195,5 +195,5 @@ def command_kinds(request: Dict[str, Any]) -> Tuple[str, ...]:
 def _speed(speed: float) -> int:
     speed = int(speed)
     if not 1 <= speed <= 100:
-        raise ValueError(f"speed must be 1-100 % of the axis maximum, not {speed}")
+        raise InputError(f"speed must be 1-100 % of the axis maximum, not {speed}")
     return speed

@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Iterable, List, Optional, Sequence, Tuple, Union
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.errors import GardenError, PddlError
+from farmbot_rosplan.errors import GardenError, InputError, PddlError
 from farmbot_rosplan.garden.layouts import layout as make_layout
 from farmbot_rosplan.garden.model import Garden
 from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Problem, TypedName
@@ -33,9 +33,10 @@ def resolve_domain(domain: DomainLike) -> Domain:
     from farmbot_rosplan.pddl.reader import load_domain
 
     try:
-        return load_domain(paths.domain_path(domain))
-    except ValueError as exc:
-        raise PddlError(str(exc)) from None
+        path = paths.domain_path(domain)
+    except InputError as exc:
+        raise PddlError(exc.reason) from None
+    return load_domain(path)
 
 
 def has_costs(domain: Domain) -> bool:

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError
+from farmbot_rosplan.errors import FarmbotRosplanError, InputError, PlannerError
 from farmbot_rosplan.pddl.plan import Plan, move_cost
 from farmbot_rosplan.planners import parsers, tools, val
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
@@ -116,7 +116,7 @@ class Planner(abc.ABC):
             return self.accepts_costs
         if domain_kind == "classical":
             return not self.needs_costs
-        raise ValueError(f"unknown domain kind {domain_kind!r}; expected 'classical' or 'cost'")
+        raise InputError(f"unknown domain kind {domain_kind!r}; expected 'classical' or 'cost'")
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name}>"
@@ -167,7 +167,7 @@ class ExternalPlanner(Planner):
               validate: bool = True, distance: Optional[Distance] = None) -> PlanResult:
         domain, problem = Path(domain).absolute(), Path(problem).absolute()
         if time_limit <= 0:
-            raise ValueError(f"time_limit must be positive, not {time_limit}")
+            raise InputError(f"time_limit must be positive, not {time_limit}")
         for path in (domain, problem):
             if not path.is_file():
                 return self._result(PlanStatus.ERROR, message=f"{path}: no such file")

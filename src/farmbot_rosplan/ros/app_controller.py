@@ -49,7 +49,7 @@ from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.pairing import ActionPairing
 from ..app.report import progress_line, table, to_json
-from ..errors import FarmbotRosplanError, KnowledgeError, clip
+from ..errors import FarmbotRosplanError, InputError, KnowledgeError, clip
 from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
@@ -326,7 +326,7 @@ def main() -> None:
     route_logging_to_rosout()
     try:
         cfg = NodeConfig.from_params()
-    except (KeyError, TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError, InputError) as err:
         rospy.logfatal(f"app_controller: bad parameters: {clip(err)}")
         return
     progress = rospy.Publisher("~progress", String, queue_size=100)

@@ -8,11 +8,13 @@ import math
 import threading
 import time
 
+from farmbot_rosplan.errors import InputError
+
 
 class SimClock:
     def __init__(self, time_scale: float = 1.0, start: float = 0.0):
         if not time_scale > 0:
-            raise ValueError(f"time scale must be positive (inf for event time), not {time_scale}")
+            raise InputError(f"time scale must be positive (inf for event time), not {time_scale}")
         self.time_scale = float(time_scale)
         self.virtual = math.isinf(self.time_scale)
         self._lock = threading.Lock()

@@ -35,7 +35,7 @@ from typing import Any, Callable, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
-from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.errors import DeviceError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import no_delay
 from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, MQTT_PORT, SOIL_PIN, TOOL_PIN,
@@ -194,9 +194,9 @@ class SimulatedFarmbot:
         queued request but never answers it (FarmBot OS #1496). ``after``: how
         many moves (stall) or requests (silent) go through normally first."""
         if kind not in ("stall", "silent"):
-            raise ValueError(f"fault kind must be 'stall' or 'silent', not {kind!r}")
+            raise InputError(f"fault kind must be 'stall' or 'silent', not {kind!r}")
         if not isinstance(after, int) or after < 0:
-            raise ValueError(f"after must be a whole number >= 0, not {after!r}")
+            raise InputError(f"after must be a whole number >= 0, not {after!r}")
         with self._lock:
             self._faults.append([kind, after])
 
