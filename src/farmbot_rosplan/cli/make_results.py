@@ -15,7 +15,8 @@ from typing import Optional, Sequence
 
 from farmbot_rosplan.bench import results
 from farmbot_rosplan.bench.results import read_simulation, write_document
-from farmbot_rosplan.bench.scaleup import PLANS_CSV, RUNS_CSV, BenchmarkError, PlanRow, ResultStore, RunRow, read_plans, read_runs
+from farmbot_rosplan.bench.scaleup import (PLANS_CSV, RUNS_CSV, BenchmarkError, PlanRow, ResultStore, RunRow,
+                                           read_plans, read_runs)
 from farmbot_rosplan.errors import FarmbotRosplanError
 from farmbot_rosplan.paths import PACKAGE_ROOT
 
