@@ -14,6 +14,7 @@ Parameters (read once):
   ~knowledge_base, ~action_dispatch_topic, ~action_feedback_topic  (as sim_action_interface)
   ~safe_z, ~moisture_threshold, ~watering_ms, ~move_timeout, ~command_timeout
   ~state_db, ~resume  the farm store (ros/farm_store.py)
+Topics: subscribes to ~action_dispatch_topic (ActionDispatch), publishes ~action_feedback_topic (ActionFeedback).
 Sets ~synced to /run_id once the KB agrees with the device (position, mounted tool) at start.
 Credentials are never read from parameters and never logged; start with farm_launch,
 which hands them over without the environment (roslaunch logs every node's environment).
