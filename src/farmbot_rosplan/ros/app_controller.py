@@ -10,6 +10,7 @@ Parameters (read once at start, ``~``):
   max_replans (int, 2)          replans after an action failure
   wait_for_applicable (float, 0)  seconds to keep retrying when nothing is applicable
   time_scale (float, 1)         the simulated device's time scale, for actions that do not report device time
+  service_timeout (float, 60)   seconds to wait at start for the planning system, the dispatcher and ~sync_param
   report_path (str, "")         where to write the JSON run report
   shutdown_on_finish (bool, true) shut the whole launch down when the run ends
   state_db (str, "")            the farm store: program state, history counts and records saved at each step
@@ -52,7 +53,7 @@ from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.pairing import ActionPairing
 from ..app.report import progress_line, table, to_json
-from ..errors import FarmbotRosplanError, KnowledgeError, clip
+from ..errors import FarmbotRosplanError, InputError, KnowledgeError, clip
 from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
 from ..view.app_state import AppStateTracker, KnowledgeWatch
@@ -352,7 +353,7 @@ def main() -> None:
     route_logging_to_rosout()
     try:
         cfg = NodeConfig.from_params()
-    except (KeyError, TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError, InputError) as err:
         rospy.logfatal(f"app_controller: bad parameters: {clip(err)}")
         return
     running = threading.Event()       # the run goes on: a signal waits for its report

@@ -14,6 +14,7 @@ Parameters (read once):
   ~knowledge_base, ~action_dispatch_topic, ~action_feedback_topic  (as sim_action_interface)
   ~safe_z, ~moisture_threshold, ~watering_ms, ~move_timeout, ~command_timeout
   ~state_db, ~resume  the farm store (ros/farm_store.py)
+Topics: subscribes to ~action_dispatch_topic (ActionDispatch), publishes ~action_feedback_topic (ActionFeedback).
 Sets ~synced to /run_id once the KB agrees with the device (position, mounted tool) at start.
 Credentials are never read from parameters and never logged; start with farm_launch,
 which hands them over without the environment (roslaunch logs every node's environment).
@@ -24,11 +25,11 @@ import rospy
 
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
-from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK
+from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
-from farmbot_rosplan.ros.farmbot_mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 
@@ -71,7 +72,7 @@ def main(argv=None) -> None:
         raise SystemExit(1)
     rospy.on_shutdown(client.close)
     device = FarmbotActionInterface(client, garden, domain, config)
-    kb = KnowledgeServiceClient(param("knowledge_base", "rosplan_knowledge_base"))
+    kb = KnowledgeServiceClient(param("knowledge_base", KNOWLEDGE_BASE_NODE))
     try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
         core = stored_action_interface(device, kb, garden, domain)
     except Exception as err:
