@@ -9,6 +9,7 @@ plan returned). The PlannerStatus message carries the same fields.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Optional, Tuple
@@ -18,6 +19,7 @@ from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestErr
 from farmbot_rosplan.names import PROBLEM_INSTANCE
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
+from farmbot_rosplan.pddl.reader import load_domain, load_problem
 from farmbot_rosplan.planners import PLANNER_NAMES, command_planner, make_planner
 from farmbot_rosplan.routes import optimise_result
 
@@ -87,16 +89,26 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     if problem_text is not None:
         Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
         Path(config.problem_path).write_text(problem_text)
-    result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
-                           validate=config.validate)
-    route = None
-    planned = result.best.plan if result.best is not None else None
-    if config.route_optimizer:
-        try:
-            result, route = optimise_result(result, config.domain_path, config.problem_path,
-                                            validate=config.validate)
-        except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
-            result = replace(result, message="; ".join(m for m in (result.message, f"route not optimised: {err}") if m))
+    reader = ThreadPoolExecutor(max_workers=1)
+    try:
+        # The optimiser needs the problem as a model: read it (tarski; 0.2 s at 50 positions, 0.7 s at
+        # 100) while the planner runs in its own process, not after it.
+        models = reader.submit(_read_models, config.domain_path, config.problem_path) \
+            if config.route_optimizer else None
+        result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
+                               validate=config.validate)
+        route = None
+        planned = result.best.plan if result.best is not None else None
+        if models is not None and planned is not None:
+            try:
+                domain, problem = models.result()
+                result, route = optimise_result(result, config.domain_path, config.problem_path,
+                                                validate=config.validate, domain=domain, problem=problem)
+            except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
+                result = replace(result, message="; ".join(
+                    m for m in (result.message, f"route not optimised: {err}") if m))
+    finally:
+        reader.shutdown(wait=False)   # no plan: the read is not waited for
     best = result.best
     if best is None:
         message = result.message or f"{planner.name}: {result.status.value}"
@@ -112,6 +124,11 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     before = route_of(planned) if (route is not None and route.changed and planned is not None) else ()
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
                            cost, planner.name, result.best_plan_time, len(result.plans), route, before)
+
+
+def _read_models(domain_path: str, problem_path: str):
+    domain = load_domain(domain_path)
+    return domain, load_problem(problem_path, domain)
 
 
 def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
