@@ -24,8 +24,8 @@
     <param name="mqtt_host" value="$(arg mqtt_host)" />
     <param name="mqtt_port" value="$(arg mqtt_port)" />
     <param name="knowledge_base" value="$(arg knowledge_base)" />
-    <param name="action_dispatch_topic" value="/rosplan_plan_dispatcher/action_dispatch" />
-    <param name="action_feedback_topic" value="/rosplan_plan_dispatcher/action_feedback" />
+    <param name="action_dispatch_topic" value="rosplan_plan_dispatcher/action_dispatch" />
+    <param name="action_feedback_topic" value="rosplan_plan_dispatcher/action_feedback" />
     <param name="moisture_threshold" value="$(arg moisture_threshold)" />
     <param name="watering_ms" value="$(arg watering_ms)" />
     <param name="move_timeout" value="$(arg move_timeout)" />

@@ -5,7 +5,7 @@
   <arg name="data_path" default="" />
   <node name="rosplan_parsing_interface" pkg="farmbot_rosplan" type="rosplan_parsing_interface" respawn="false" output="screen">
     <param name="knowledge_base" value="$(arg knowledge_base)" />
-    <param name="planner_topic" value="/rosplan_planner_interface/planner_output" />
+    <param name="planner_topic" value="rosplan_planner_interface/planner_output" />
     <param name="plan_path" value="$(eval arg('data_path').rstrip('/') + '/plan.pddl' if arg('data_path') else '')" />
     <!-- parse_plan_from_file reads only files under it -->
     <param name="data_path" value="$(arg data_path)" />

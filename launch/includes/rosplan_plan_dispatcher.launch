@@ -5,7 +5,7 @@
   <arg name="action_timeout" default="120" />
   <node name="rosplan_plan_dispatcher" pkg="farmbot_rosplan" type="rosplan_plan_dispatcher" respawn="false" output="screen">
     <param name="knowledge_base" value="$(arg knowledge_base)" />
-    <param name="plan_topic" value="/rosplan_parsing_interface/complete_plan" />
+    <param name="plan_topic" value="rosplan_parsing_interface/complete_plan" />
     <param name="action_timeout" value="$(arg action_timeout)" />
   </node>
 </launch>

@@ -18,7 +18,7 @@
     <param name="problem_path" value="$(arg problem_path)" />
     <param name="data_path" value="$(arg data_path)" />
     <param name="use_problem_topic" value="$(arg use_problem_topic)" />
-    <param name="problem_topic" value="/rosplan_problem_interface/problem_instance" />
+    <param name="problem_topic" value="rosplan_problem_interface/problem_instance" />
     <param name="planner" value="$(arg planner)" />
     <param name="planner_command" value="$(arg planner_command)" />
     <rosparam param="planner_commands" subst_value="true">$(arg planner_commands)</rosparam>

@@ -32,6 +32,7 @@ def wait_for_subscriber(topic, node_part, timeout=TIMEOUT):
     interfaces subscribe to action_dispatch only once they have the KB."""
     import rosgraph
     master = rosgraph.Master(rospy.get_name())
+    topic = rospy.resolve_name(topic)   # a relative name (names.py) as the master has it
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         _, subs, _ = master.getSystemState()

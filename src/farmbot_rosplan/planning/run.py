@@ -15,6 +15,7 @@ from typing import Optional, Tuple
 
 from farmbot_rosplan.dispatch.actions import plan_text
 from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
+from farmbot_rosplan.names import PROBLEM_INSTANCE
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
 from farmbot_rosplan.planners import PLANNER_NAMES, command_planner, make_planner
@@ -32,7 +33,7 @@ class PlannerConfig:
     problem_path: str = ""
     data_path: str = "/tmp/"
     use_problem_topic: bool = True
-    problem_topic: str = "/rosplan_problem_interface/problem_instance"
+    problem_topic: str = PROBLEM_INSTANCE
     validate: bool = True
     planner_commands: Tuple[Tuple[str, str], ...] = ()   # (name, command line), from the launch file only
     route_optimizer: bool = True

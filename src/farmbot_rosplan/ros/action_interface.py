@@ -12,8 +12,8 @@ KnowledgeServiceClient (kb.KnowledgeInterface over the KB node's services).
 
 Parameters of the ``sim_action_interface`` node (read once):
   ~knowledge_base     default rosplan_knowledge_base
-  ~action_dispatch_topic  default /rosplan_plan_dispatcher/action_dispatch
-  ~action_feedback_topic  default /rosplan_plan_dispatcher/action_feedback
+  ~action_dispatch_topic  default rosplan_plan_dispatcher/action_dispatch (relative: in the node's namespace)
+  ~action_feedback_topic  default rosplan_plan_dispatcher/action_feedback
   ~action_names       operators served (list or comma-separated; default: every operator of the domain)
   ~duration           seconds each simulated action takes (default 0)
   ~failure_probability  (default 0), ~seed (default 0)

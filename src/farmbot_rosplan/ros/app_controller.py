@@ -16,10 +16,11 @@ Parameters (read once at start, ``~``):
   resume (bool, false)          go on from the stored progress (a pending transition is replanned)
   sync_param (str, "")          before the first plan, wait until this parameter holds /run_id (the device sync is done)
 
-Uses: /rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
-/rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
-(+ ~planner_status topic), /rosplan_parsing_interface/parse_plan (+ complete_plan),
-/rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
+Uses, in its own namespace (names.py; ROSPlan's /rosplan_... in the root namespace):
+rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
+rosplan_problem_interface/problem_generation_server, rosplan_planner_interface/planning_server_params
+(+ ~planner_status topic), rosplan_parsing_interface/parse_plan (+ complete_plan),
+rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
 Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end;
 ~state (std_msgs/String JSON, latched): the program graph, the current state, the history counts, the
 current transition and its goals, the figures so far (view/app_state.py), at each transition's start and end.

@@ -17,12 +17,12 @@ Parameters (read once, ``~``):
   weed_match_radius (float, 150)  mm: detected weeds this near a plant are its weeds (as the action interface)
   kb_poll_interval (float, 1.0)   s between KB reads, and only after an action has finished (a read
                                   costs the KB a few ms that an action may wait for)
-  knowledge_base (str, rosplan_knowledge_base); app_state_topic (str, /app_controller/state)
+  knowledge_base (str, rosplan_knowledge_base); app_state_topic (str, app_controller/state)
   route_before_topic (str, "")    a std_msgs/String JSON list of position names: the plan's route
                                   before the route optimiser, drawn dashed when set
-Subscribes: /rosplan_parsing_interface/complete_plan, /rosplan_planner_interface/planner_status
-  (the route optimiser's report, when it has one), /rosplan_plan_dispatcher/action_dispatch,
-  /rosplan_plan_dispatcher/action_feedback, the app state topic; MQTT bot/<device>/status and /logs.
+Subscribes (in its namespace): rosplan_parsing_interface/complete_plan, rosplan_planner_interface/planner_status
+  (the route optimiser's report, when it has one), rosplan_plan_dispatcher/action_dispatch,
+  rosplan_plan_dispatcher/action_feedback, the app state topic; MQTT bot/<device>/status and /logs.
 Calls: <knowledge_base>/state/propositions.
 Sets ~url (str): the page's address, for scripts and tests.
 """
@@ -115,7 +115,7 @@ class KnowledgePoll:
     def __init__(self, state: ViewState, knowledge_base: str, interval: float):
         self.state = state
         self.interval = max(0.05, interval)
-        self.service = f"/{knowledge_base.strip('/')}/state/propositions"
+        self.service = f"{knowledge_base.rstrip('/')}/state/propositions"
         self._dirty = threading.Event()
         self._dirty.set()
         self._thread = threading.Thread(target=self._run, name="farm_view_kb", daemon=True)
@@ -222,7 +222,7 @@ def main(argv=None) -> None:
     rospy.Subscriber(PLANNER_STATUS, PlannerStatus, on_planner_status, queue_size=5)
     rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, on_dispatch, queue_size=200)
     rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, on_feedback, queue_size=200)
-    rospy.Subscriber(param("app_state_topic", "/app_controller/state"), String, on_app, queue_size=5)
+    rospy.Subscriber(param("app_state_topic", "app_controller/state"), String, on_app, queue_size=5)
     if param("route_before_topic", ""):
         rospy.Subscriber(param("route_before_topic", ""), String, on_route_before, queue_size=5)
     kb.start()

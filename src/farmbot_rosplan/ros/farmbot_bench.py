@@ -87,7 +87,7 @@ def ros_move_latency(moves: int, time_scale: float, timeout: float = 180.0) -> D
         master = rosgraph.Master("/farmbot_bench")
         while True:
             _, subs, _ = master.getSystemState()
-            if any(t == ACTION_DISPATCH and any("farmbot_action" in n for n in nodes) for t, nodes in subs) \
+            if any(t == rospy.resolve_name(ACTION_DISPATCH) and any("farmbot_action" in n for n in nodes) for t, nodes in subs) \
                     and pub.get_num_connections() > 0:
                 break
             if time.monotonic() > deadline:

@@ -25,10 +25,11 @@ from farmbot_rosplan.ros.common import PersistentService, handler_failed
 
 
 class KnowledgeServiceClient:
-    """``kb.KnowledgeInterface`` over ``/<knowledge_base>/...``; see the module docstring."""
+    """``kb.KnowledgeInterface`` over ``<knowledge_base>/...``; see the module docstring. A relative
+    ``knowledge_base`` (the default) resolves in the node's namespace, as ROSPlan's names do."""
 
     def __init__(self, knowledge_base: str = "rosplan_knowledge_base"):
-        self.prefix = "/" + knowledge_base.strip("/") + "/"
+        self.prefix = knowledge_base.rstrip("/") + "/"
         p = self.prefix
         self._query = PersistentService(p + "query_state", fs.KnowledgeQueryService)
         self._update_array = PersistentService(p + "update_array", fs.KnowledgeUpdateServiceArray)

@@ -3,7 +3,7 @@
 Parameters (read once):
   ~knowledge_base  KB node whose domain/operator_details give the parameter names
                    (default rosplan_knowledge_base)
-  ~planner_topic   default /rosplan_planner_interface/planner_output
+  ~planner_topic   default rosplan_planner_interface/planner_output (names.PLANNER_OUTPUT)
   ~plan_path       the plan file the planner interface writes (data_path/plan.pddl; "" = none):
                    parse_plan reads it when it is newer than the last planner_output message
                    (a quick client can ask to parse before the latched message arrives)
@@ -31,6 +31,7 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
 from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
+from farmbot_rosplan.names import PLANNER_OUTPUT
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.planning import newer_than, plan_from_output, read_plan_file
 from farmbot_rosplan.ros import convert
@@ -41,7 +42,7 @@ from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 @dataclass(frozen=True)
 class ParsingConfig:
     knowledge_base: str = "rosplan_knowledge_base"
-    planner_topic: str = "/rosplan_planner_interface/planner_output"
+    planner_topic: str = PLANNER_OUTPUT
     plan_path: str = ""
     data_path: str = ""
 

@@ -2,7 +2,7 @@
 
 Parameters (read once):
   ~knowledge_base   KB node (default rosplan_knowledge_base)
-  ~plan_topic       default /rosplan_parsing_interface/complete_plan
+  ~plan_topic       default rosplan_parsing_interface/complete_plan (in the node's namespace)
   ~action_timeout   seconds to wait for each action's result (default 120)
 
 Services: ~dispatch_plan (DispatchService: success, goal_achieved, trailing message),

@@ -10,7 +10,7 @@ Parameters (read once):
   ~planner_time_limit  seconds (default 30)
   ~domain_path, ~problem_path, ~data_path (plan.pddl is written there)
   ~use_problem_topic   take the problem from ~problem_topic (default true, as ROSPlan)
-  ~problem_topic       default /rosplan_problem_interface/problem_instance
+  ~problem_topic       default rosplan_problem_interface/problem_instance (in the node's namespace)
   ~validate            check plans with VAL (default true)
   ~route_optimizer     optimise the plan's route after the planner (farmbot_rosplan.routes; default
                        true): the shorter plan is kept only when it replays, VAL accepts it and it

@@ -61,7 +61,7 @@ class ProblemInterfaceNode:
         self.pub = rospy.Publisher("~problem_instance", String, queue_size=1, latch=True)
         # farmbot_rosplan's KB writes its state as a problem in one call; another (ROSPlan) KB is
         # read item by item through its state/* services, as ROSPlan's problem interface does.
-        name = f"/{self.config.knowledge_base.strip('/')}/state/problem"
+        name = f"{self.config.knowledge_base.rstrip('/')}/state/problem"
         try:
             rospy.wait_for_service(name, timeout=5.0)
             self.fast = True

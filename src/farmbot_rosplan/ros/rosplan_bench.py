@@ -249,7 +249,9 @@ def bench_dispatch(procs: Processes, actions: int, workdir: Path) -> Dict[str, o
 
 def _subscribed(topic: str, node_part: str) -> bool:
     import rosgraph
+    import rospy
     _, subs, _ = rosgraph.Master("/bench_rosplan").getSystemState()
+    topic = rospy.resolve_name(topic)   # names.py's are relative; the master's are absolute
     return any(t == topic and any(node_part in n for n in nodes) for t, nodes in subs)
 
 
