@@ -10,8 +10,9 @@ template), checked against the domain and the garden's objects, every error
 with its JSON path, before anything is written. ``store`` makes the farm's
 store (``--db``) for a new garden, or with ``--resume true`` checks that the
 stored state is of this garden, domain and program (``--app-json``, the
-program as written by ``--what app``), so a foreign or corrupt file is
-refused before any node starts. farm.launch calls it from
+program as written by ``--what app``) and device (``--device``, the simulated
+FarmBot's id; "" = not recorded), so a foreign or corrupt file is refused before
+any node starts. farm.launch calls it from
 ``<param command=...>`` so the files exist before any node starts, whatever
 garden (a name or a file) the user gave. It prints the path without a newline.
 """
@@ -51,13 +52,13 @@ def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, p
     return path
 
 
-def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Path) -> Path:
+def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Path, device: str = "") -> Path:
     from ..app.loader import load_program, vocabulary_from
     from ..store import FarmStore, fresh_store, identity_of
     dom = load_domain(domain_path(domain))
     g = load_garden(garden)
     program = load_program(str(app_json), vocabulary_from(dom, initial_world_problem(g, dom)))
-    identity = identity_of(g, dom, program)
+    identity = identity_of(g, dom, program, device)
     if resume:
         FarmStore(db, identity, check=True).close()
     else:
@@ -78,6 +79,7 @@ def main(argv=None) -> int:
     parser.add_argument("--resume", type=str.lower, choices=("true", "false", "1", "0"), default="false",
                         help="--what store: check the stored state instead of starting a new one")
     parser.add_argument("--app-json", type=Path, help="--what store: the program the run uses")
+    parser.add_argument("--device", default="", help="--what store: the FarmBot's device id ('' = not recorded)")
     parser.add_argument("-o", "--output", type=Path, help="the file to write (default: a name in --dir)")
     args = parser.parse_args(argv)
     try:
@@ -90,7 +92,7 @@ def main(argv=None) -> int:
                     raise FarmbotRosplanError("resume:=true needs a store (state_db is empty)")
                 return 0
             path = prepare_store(Path(args.db), args.resume in ("true", "1"), args.garden, args.domain,
-                                 args.app_json)
+                                 args.app_json, args.device)
         elif args.what == "problem":
             path = write_problem(args.garden, args.domain, args.dir, args.output)
         else:

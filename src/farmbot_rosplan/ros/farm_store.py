@@ -15,19 +15,21 @@ from farmbot_rosplan.errors import FarmbotRosplanError
 from farmbot_rosplan.ros.common import param
 
 
-def _open(garden):
+def _open(garden, device: str):
+    """The store, refused when it is another garden's or another device's (bed B's for bed A)."""
     from farmbot_rosplan.store import FarmStore, identity_of
-    return FarmStore(param("state_db", ""), identity_of(garden=garden))
+    return FarmStore(param("state_db", ""), identity_of(garden=garden, device=device))
 
 
-def stored_action_interface(core, kb, garden, domain=None):
+def stored_action_interface(core, kb, garden, domain=None, device: str = ""):
     """``core`` unchanged without ``~state_db``; else one that saves its kept world after every
     action. On ``~resume`` the kept weeds (and stop positions) come back; ``sync_at_start``
-    then brings the KB into line with the device. Raises FarmbotRosplanError."""
+    then brings the KB into line with the device. ``device``: the device id the store must
+    name (when it names one). Raises FarmbotRosplanError."""
     if not param("state_db", ""):
         return core
     from farmbot_rosplan.store.parts import StoredActionInterface
-    store = _open(garden)
+    store = _open(garden, device)
     lock = threading.Lock()
 
     def save(state):
@@ -63,7 +65,7 @@ def attach_sim_store(sim, garden_name: str):
     if not param("state_db", ""):
         return
     from farmbot_rosplan.garden import load_garden
-    store = _open(load_garden(garden_name) if garden_name else None)
+    store = _open(load_garden(garden_name) if garden_name else None, sim.config.device)
     lock = threading.Lock()
     if param("resume", False):
         data = store.get("sim")

@@ -72,7 +72,7 @@ def main(argv=None) -> None:
     device = FarmbotActionInterface(client, garden, domain, config)
     kb = KnowledgeServiceClient(param("knowledge_base", "rosplan_knowledge_base"))
     try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
-        core = stored_action_interface(device, kb, garden, domain)
+        core = stored_action_interface(device, kb, garden, domain, device=client.config.device)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: farm store: %s", err)
         raise SystemExit(1)

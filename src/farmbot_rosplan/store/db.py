@@ -2,7 +2,7 @@
 
 Schema (version 1)::
 
-    header(id = 1, schema, garden, domain, program, created)   -- what this state belongs to
+    header(id = 1, schema, garden, domain, program, created, device)   -- what this state belongs to
     state(part PRIMARY KEY, value JSON, updated)                -- one row per owner:
         kb       the KB's objects, facts, goals, metric               (rosplan_knowledge_base)
         kb/functions/NAME  one function's values (written only when they changed)
@@ -14,9 +14,10 @@ Schema (version 1)::
 Each part has one writer, and each write is one transaction, so a process killed
 at any moment leaves every part as it was after its last completed write. The
 header names the garden, the domain and the program (by name and a digest of
-their content); a file that is not such a store, or one of another garden,
-domain or program, is refused with its path and the reason, and nothing of it
-is loaded. WAL with ``synchronous=NORMAL`` survives a killed process; a power
+their content) and the simulated FarmBot's device id; a file that is not such a store, or
+one of another garden, domain, program or device, is refused with its path and the reason,
+and nothing of it is loaded. (A header without a device, written before it was recorded
+or for a real FarmBot, whose id is known only after the login, leaves the device unchecked.) WAL with ``synchronous=NORMAL`` survives a killed process; a power
 cut may lose the last writes (never corrupts): that is an action in flight,
 which a resume re-reads from the device.
 """
@@ -41,7 +42,8 @@ SCHEMA_VERSION = 1
 
 _SCHEMA = """
 CREATE TABLE header (id INTEGER PRIMARY KEY CHECK (id = 1), schema INTEGER NOT NULL, garden TEXT NOT NULL,
-                     domain TEXT NOT NULL, program TEXT NOT NULL, created TEXT NOT NULL);
+                     domain TEXT NOT NULL, program TEXT NOT NULL, created TEXT NOT NULL,
+                     device TEXT NOT NULL DEFAULT '');
 CREATE TABLE state (part TEXT PRIMARY KEY, value TEXT NOT NULL, updated TEXT NOT NULL);
 CREATE TABLE transitions (idx INTEGER PRIMARY KEY, record TEXT NOT NULL);
 """
@@ -53,20 +55,22 @@ class StoreError(InputError):
 
 @dataclass(frozen=True)
 class StoreIdentity:
-    """What a stored state belongs to: ``name@digest`` for the garden, the domain and the program.
+    """What a stored state belongs to: ``name@digest`` for the garden, the domain and the program,
+    and the FarmBot's device id (several FarmBots, one store each: docs/multi_farmbot.md).
 
     A node checks the fields it knows; "" = not checked."""
 
     garden: str = ""
     domain: str = ""
     program: str = ""
+    device: str = ""
 
 
 def _digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()[:16]
 
 
-def identity_of(garden=None, domain=None, program=None) -> StoreIdentity:
+def identity_of(garden=None, domain=None, program=None, device: str = "") -> StoreIdentity:
     """The identity of a garden (garden.Garden), a domain (pddl.model.Domain) and a program
     (app.model.Program); each optional. Digests are of the content, so a renamed copy of the
     same file is the same garden, and an edited one is not."""
@@ -80,7 +84,7 @@ def identity_of(garden=None, domain=None, program=None) -> StoreIdentity:
     if domain is not None:   # not its file name: the same domain read from another path is the same
         d = f"{domain.name}@{_digest(canon({k: v for k, v in asdict(domain).items() if k != 'source'}))}"
     p = f"{Path(program.source).stem or 'program'}@{_digest(canon(program.to_json()))}" if program is not None else ""
-    return StoreIdentity(g, d, p)
+    return StoreIdentity(g, d, p, device or "")
 
 
 def _now() -> str:
@@ -197,8 +201,9 @@ def fresh_store(path, identity: StoreIdentity) -> FarmStore:
         with db:
             for statement in filter(str.strip, _SCHEMA.split(";")):
                 db.execute(statement)
-            db.execute("INSERT INTO header (id, schema, garden, domain, program, created) VALUES (1, ?, ?, ?, ?, ?)",
-                       (SCHEMA_VERSION, identity.garden, identity.domain, identity.program, _now()))
+            db.execute("INSERT INTO header (id, schema, garden, domain, program, created, device) "
+                       "VALUES (1, ?, ?, ?, ?, ?, ?)",
+                       (SCHEMA_VERSION, identity.garden, identity.domain, identity.program, _now(), identity.device))
     finally:
         db.close()
     return FarmStore(path, identity)
@@ -232,21 +237,25 @@ def _read_header(db: sqlite3.Connection, path: Path) -> StoreIdentity:
         if not {"header", "state", "transitions"} <= tables:
             raise StoreError(f"not a farm store: tables {', '.join(sorted(tables)) or 'none'} "
                              f"(want header, state, transitions)", str(path))
-        rows = db.execute("SELECT schema, garden, domain, program FROM header").fetchall()
+        # a store from before the device was recorded has no such column: its device is ""
+        columns = {r[1] for r in db.execute("PRAGMA table_info(header)")}
+        device = "device" if "device" in columns else "''"
+        rows = db.execute(f"SELECT schema, garden, domain, program, {device} FROM header").fetchall()
     except sqlite3.DatabaseError as err:
         raise StoreError(f"not a farm store: {err}", str(path)) from None
     if len(rows) != 1:
         raise StoreError(f"not a farm store: {len(rows)} header rows", str(path))
-    schema, garden, domain, program = rows[0]
+    schema, garden, domain, program, device = rows[0]
     if schema != SCHEMA_VERSION:
         raise StoreError(f"schema version {schema}, this farmbot_rosplan reads {SCHEMA_VERSION}", str(path))
-    return StoreIdentity(str(garden), str(domain), str(program))
+    return StoreIdentity(str(garden), str(domain), str(program), str(device))
 
 
 def _compare(stored: StoreIdentity, expect: StoreIdentity, path: Path) -> None:
     bad = [f"{f.name}: stored {getattr(stored, f.name)!r}, this run {getattr(expect, f.name)!r}"
            for f in fields(StoreIdentity)
-           if getattr(expect, f.name) and getattr(expect, f.name) != getattr(stored, f.name)]
+           if getattr(expect, f.name) and getattr(expect, f.name) != getattr(stored, f.name)
+           and (f.name != "device" or stored.device)]   # no device in the header: not recorded
     if bad:
         raise StoreError("the stored state is of another " + "; another ".join(bad) +
                          " (start without resume:=true to begin a new one; the old file is kept as .old)", str(path))
