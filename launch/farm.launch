@@ -2,7 +2,7 @@
 <!-- The whole system: the garden runs itself.
        roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=cost|classical]
            [planner:=NAME] [planner_time_limit:=S] [route:=true|false] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
-           [app:=FILE]
+           [app:=FILE] [ns:=NAME device:=ID broker:=true|false]
      sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
      sim:=false connects the action interface to a real FarmBot, credentials from the environment
      (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD: start with farm_launch; or FARMBOT_CREDENTIALS). -->
@@ -13,6 +13,12 @@
   <env name="FARMBOT_EMAIL" value="" />
   <env name="FARMBOT_PASSWORD" value="" />
   <env name="FARMBOT_MQTT_PASSWORD" value="" />
+  <!-- Several FarmBots on one ROS master (docs/multi_farmbot.md): ns:=bed_a runs every node but the
+       MQTT broker under /bed_a/ (ROSPlan's names become /bed_a/rosplan_knowledge_base/...), with its own
+       work_dir and store; device:= names its FarmBot on MQTT (bot/<device>/...). broker:=false joins the
+       broker another launch started (its /mqtt_broker/port, or mqtt_port:=). "" = the root namespace. -->
+  <arg name="ns" default="" />
+  <arg name="broker" default="true" />
   <arg name="garden" default="small" />
   <arg name="domain" default="cost" />
   <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />
@@ -32,7 +38,7 @@
   <arg name="mqtt_port" default="0" />
   <arg name="max_replans" default="2" />
   <arg name="action_timeout" default="900" />
-  <arg name="work_dir" default="/tmp/farmbot_rosplan/farm" />
+  <arg name="work_dir" default="$(eval '/tmp/farmbot_rosplan/farm' + ('/' + str(arg('ns')) if arg('ns') else ''))" />
   <arg name="report_path" default="$(arg work_dir)/report.json" />
   <arg name="shutdown_on_finish" default="true" />
   <!-- The simulated garden: thesis VIII-B3/B4 values (moisture 20 %, -0.02 %/s, +10 % per watering,
@@ -56,9 +62,12 @@
   <arg name="state_db" default="$(arg work_dir)/farm.db" />
   <arg name="resume" default="false" />
   <arg name="store" value="$(eval '' if arg('state_db').lower() == 'none' else arg('state_db'))" />
-  <!-- The live view in a browser (farm_view): view_port 0 = a free port; it prints its URL. -->
+  <!-- the device the store must name: a real FarmBot's id is known only after the login (not recorded) -->
+  <arg name="store_device" value="$(eval arg('device') if arg('sim') else '')" />
+  <!-- The live view in a browser (farm_view): view_port 0 = a free port (the default with ns:=); it
+       prints its URL. -->
   <arg name="view" default="true" />
-  <arg name="view_port" default="8080" />
+  <arg name="view_port" default="$(eval 0 if arg('ns') else 8080)" />
   <arg name="view_host" default="127.0.0.1" />
 
   <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
@@ -70,11 +79,24 @@
        master.log per transition. Set, it is read once per node. -->
   <param name="/rosout_disable_topics_generation" value="false" />
 
+  <group if="$(eval arg('sim') and arg('broker'))">
+    <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch">
+      <arg name="port" value="$(arg mqtt_port)" />
+      <arg name="host" value="$(arg mqtt_host)" />
+    </include>
+  </group>
+
+  <!-- Everything else in the namespace (not indented, to keep the file's history readable); every
+       name below and in the includes is relative. -->
+  <group ns="$(eval arg('ns') or '/')">
+
   <!-- Written while the launch file is read, before any node starts: the APP's initial world
        (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
-  <param name="/farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
-  <param name="/farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) --domain $(arg domain) --app=$(arg app) -o $(arg app_path)" />
-  <param name="/farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path)" />
+  <param name="farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
+  <param name="farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) --domain $(arg domain) --app=$(arg app) -o $(arg app_path)" />
+  <param name="farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path) --device=$(arg store_device)" />
+  <!-- the resume sync: a value left by an earlier launch on the same master (the same /run_id) is not this one's -->
+  <param name="farmbot_action_interface/synced" value="" />
 
   <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
     <arg name="domain_path" value="$(arg domain_path)" />
@@ -90,10 +112,6 @@
   </include>
 
   <group if="$(arg sim)">
-    <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch">
-      <arg name="port" value="$(arg mqtt_port)" />
-      <arg name="host" value="$(arg mqtt_host)" />
-    </include>
     <include file="$(find farmbot_rosplan)/launch/includes/farmbot_sim.launch">
       <arg name="garden" value="$(arg garden)" />
       <arg name="device" value="$(arg device)" />
@@ -138,7 +156,7 @@
     <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
     <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
-    <arg name="sync_param" value="/farmbot_action_interface/synced" />
+    <arg name="sync_param" value="farmbot_action_interface/synced" />
   </include>
 
   <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">
@@ -149,6 +167,7 @@
     <arg name="sim" value="$(arg sim)" />
     <arg name="mqtt_host" value="$(arg mqtt_host)" />
     <arg name="mqtt_port" value="$(arg mqtt_port)" />
-    <arg name="route_before_topic" value="/rosplan_planner_interface/route_before" />
+    <arg name="route_before_topic" value="rosplan_planner_interface/route_before" />
   </include>
+  </group>
 </launch>
