@@ -44,6 +44,23 @@ def test_a_store_of_another_garden_domain_or_program_is_refused(tmp_path, field)
     FarmStore(db, StoreIdentity(garden=ID.garden)).close()     # a node checks what it knows
 
 
+def test_a_store_of_another_device_is_refused_and_one_without_a_device_is_not_checked(tmp_path):
+    # several FarmBots, one store each (docs/multi_farmbot.md): bed A's store is not bed B's
+    db = tmp_path / "farm.db"
+    fresh_store(db, StoreIdentity(**{**ID.__dict__, "device": "device_1"})).close()
+    FarmStore(db, StoreIdentity(garden=ID.garden, device="device_1")).close()
+    with pytest.raises(StoreError, match="another device: stored 'device_1', this run 'device_2'"):
+        FarmStore(db, StoreIdentity(garden=ID.garden, device="device_2"))
+    # a header without the device (a real FarmBot's, or one written before the column existed)
+    fresh_store(db, ID).close()
+    FarmStore(db, StoreIdentity(device="device_2")).close()
+    con = sqlite3.connect(db)
+    con.executescript("ALTER TABLE header DROP COLUMN device;")
+    con.close()
+    with FarmStore(db, StoreIdentity(garden=ID.garden, device="device_2")) as store:
+        assert store.identity == ID
+
+
 def test_corrupt_foreign_and_missing_files_are_refused_with_path_and_reason(tmp_path):
     junk = tmp_path / "junk.db"
     junk.write_bytes(b"this is not a database, just bytes " * 200)
