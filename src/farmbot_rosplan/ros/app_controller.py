@@ -293,7 +293,7 @@ def _missing_services(names: Sequence[str], timeout: float) -> Sequence[str]:
         try:
             rospy.wait_for_service(name, timeout=max(0.1, deadline - time.monotonic()))
         except rospy.ROSException:      # the timeout; ROSInterruptException (shutdown) is one too
-            missing.append(name)
+            missing.append(rospy.resolve_name(name))   # as resolved in this node's namespace
     return missing
 
 
@@ -353,8 +353,8 @@ def main() -> None:
         return
     dispatch = RosDispatch(cfg.time_scale)
     if not dispatch.wait_for_server(cfg.service_timeout):
-        _refuse_start(cfg, report_pub, f"the dispatcher's action server {DI}/dispatch_plan_action did not come up "
-                                       f"within {cfg.service_timeout:g} s")
+        _refuse_start(cfg, report_pub, f"the dispatcher's action server {rospy.resolve_name(DI)}/dispatch_plan_action "
+                                       f"did not come up within {cfg.service_timeout:g} s")
         return
 
     def on_transition(rec):
