@@ -21,10 +21,11 @@ Parameters (read once at start, ``~``):
 Sets ros.common.RUN_PARAM (its ~running) to stop_grace while the run goes on and deletes it once the run has
 stopped and its report is written: after a SIGINT/SIGTERM the nodes the run needs stay up until then.
 
-Uses: /rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
-/rosplan_problem_interface/problem_generation_server, /rosplan_planner_interface/planning_server_params
-(+ ~planner_status topic), /rosplan_parsing_interface/parse_plan (+ complete_plan),
-/rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
+Uses, in its own namespace (names.py; ROSPlan's /rosplan_... in the root namespace):
+rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
+rosplan_problem_interface/problem_generation_server, rosplan_planner_interface/planning_server_params
+(+ ~planner_status topic), rosplan_parsing_interface/parse_plan (+ complete_plan),
+rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
 Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end;
 ~state (std_msgs/String JSON, latched): the program graph, the current state, the history counts, the
 current transition and its goals, the figures so far (view/app_state.py), at each transition's start and end.
@@ -319,7 +320,7 @@ def _missing_services(names: Sequence[str], timeout: float) -> Sequence[str]:
         try:
             rospy.wait_for_service(name, timeout=max(0.1, deadline - time.monotonic()))
         except rospy.ROSException:      # the timeout; ROSInterruptException (shutdown) is one too
-            missing.append(name)
+            missing.append(rospy.resolve_name(name))   # as resolved in this node's namespace
     return missing
 
 
@@ -394,8 +395,8 @@ def main() -> None:
         return
     dispatch = RosDispatch(cfg.time_scale)
     if not dispatch.wait_for_server(cfg.service_timeout):
-        _refuse_start(cfg, report_pub, f"the dispatcher's action server {DI}/dispatch_plan_action did not come up "
-                                       f"within {cfg.service_timeout:g} s")
+        _refuse_start(cfg, report_pub, f"the dispatcher's action server {rospy.resolve_name(DI)}/dispatch_plan_action "
+                                       f"did not come up within {cfg.service_timeout:g} s")
         return
 
     def on_transition(rec):

@@ -3,7 +3,7 @@
 Parameters (read once):
   ~knowledge_base  KB node whose domain/operator_details give the parameter names
                    (default rosplan_knowledge_base)
-  ~planner_topic   default /rosplan_planner_interface/planner_output
+  ~planner_topic   default rosplan_planner_interface/planner_output (names.PLANNER_OUTPUT)
   ~plan_path       the plan file the planner interface writes (data_path/plan.pddl; "" = none):
                    parse_plan reads it when it is newer than the last planner_output message
                    (a quick client can ask to parse before the latched message arrives)
