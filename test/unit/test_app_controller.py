@@ -287,17 +287,22 @@ ESTOP = ('action 0 (move home posd) failed: (move home posd): e-stop: device_1 r
          'position: farmbot-at stoppos')
 
 
-def test_an_estop_stops_the_run_at_once_and_a_resume_replans_the_pending_transition():
-    from farmbot_rosplan.app.controller import Progress
-    world, t = FaultyWorld(outage=1, reason=ESTOP, facts=[empty()]), FakeTime()
-    saved = []
-
+def _recorder(saved):
+    """A ProgressPort that appends every progress it is given to ``saved``."""
     class Store:
         def started(self, progress):
             saved.append(progress)
 
         def finished(self, record, progress):
             saved.append(progress)
+    return Store
+
+def test_an_estop_stops_the_run_at_once_and_a_resume_replans_the_pending_transition():
+    from farmbot_rosplan.app.controller import Progress
+    world, t = FaultyWorld(outage=1, reason=ESTOP, facts=[empty()]), FakeTime()
+    saved = []
+
+    Store = _recorder(saved)
 
     cfg = ControllerConfig(transitions=2, max_replans=2)
     report = AppController(load_program(FARM), world, world, world, cfg,
@@ -320,12 +325,7 @@ def test_a_stop_during_a_dispatch_keeps_the_transition_pending_and_reports_what_
     import json
     saved = []
 
-    class Store:
-        def started(self, progress):
-            saved.append(progress)
-
-        def finished(self, record, progress):
-            saved.append(progress)
+    Store = _recorder(saved)
 
     class Stopped(World):
         def dispatch(self, after_action):      # the stop came during the move; the dispatcher sent no more

@@ -8,26 +8,11 @@ from farmbot_rosplan.dispatch import (ActionFeedback, ActionInterface, ActionOut
                                       SimulatedActionInterface, parse_plan, plan_text)
 from farmbot_rosplan.dispatch.actions import INFO_REASON
 from farmbot_rosplan.errors import InputError, KnowledgeError
-from farmbot_rosplan.kb import KnowledgeBase, UpdateKind, fact
-from farmbot_rosplan.paths import PDDL_DIR
+from farmbot_rosplan.kb import UpdateKind, fact
 from farmbot_rosplan.pddl.plan import Plan
 from testdata import plan_steps
 
 SCENARIO2_PLAN = plan_steps("scenario2-posa-first")
-
-
-@pytest.fixture(scope="module")
-def domain():
-    from farmbot_rosplan.pddl.reader import load_domain
-    return load_domain(PDDL_DIR / "domain-classical.pddl")
-
-
-@pytest.fixture
-def kb(domain):
-    from farmbot_rosplan.pddl.reader import load_problem
-    kb = KnowledgeBase(domain)
-    kb.load_problem(load_problem(PDDL_DIR / "problems" / "scenario2.pddl", domain))
-    return kb
 
 
 def actions(domain, steps=SCENARIO2_PLAN):

@@ -16,7 +16,6 @@ from farmbot_rosplan.app.model import Proposition
 from farmbot_rosplan.dispatch import DispatchStatus, SimpleDispatcher, SimulatedActionInterface, parse_plan
 from farmbot_rosplan.kb import KnowledgeBase, KnowledgeInterface, fact
 from farmbot_rosplan.kb.problem import ProblemGenerator
-from farmbot_rosplan.paths import PDDL_DIR
 from farmbot_rosplan.pddl.plan import Plan
 
 #: written out, so that a method dropped from the Protocol fails too
@@ -45,20 +44,6 @@ def check_implements(cls):
     for name in protocol_methods():
         assert parameters(getattr(cls, name)) == parameters(getattr(KnowledgeInterface, name)), \
             f"{cls.__name__}.{name} has other parameters than KnowledgeInterface.{name}"
-
-
-@pytest.fixture(scope="module")
-def domain():
-    from farmbot_rosplan.pddl.reader import load_domain
-    return load_domain(PDDL_DIR / "domain-classical.pddl")
-
-
-@pytest.fixture
-def kb(domain):
-    from farmbot_rosplan.pddl.reader import load_problem
-    kb = KnowledgeBase(domain)
-    kb.load_problem(load_problem(PDDL_DIR / "problems" / "scenario2.pddl", domain))
-    return kb
 
 
 def test_the_core_knowledge_base_implements_the_protocol(kb):
