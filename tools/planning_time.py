@@ -6,7 +6,8 @@ rosplan_planner_interface node makes it, without ROS (farmbot_rosplan.planning.r
 
 GARDEN_OR_LAYOUT: small, large, a garden file, or block:N / row:N (a benchmark layout of N
 positions). The problem is `generate_problem --task watering --domain cost`'s. Prints one line per
-problem: the median and every run's seconds, and what the optimiser did on the last run.
+problem: the median and every run's seconds, the optimiser's median and worst seconds (replay and
+VAL included), and what the optimiser did on the last run.
 """
 import argparse
 import statistics
@@ -41,7 +42,7 @@ def main() -> int:
     domain = load_domain(domain_path)
     for spec in args.problems:
         text = problem_text(spec, domain)
-        seconds, outcome = [], None
+        seconds, optimiser, outcome = [], [], None
         for _ in range(args.repeats):
             with tempfile.TemporaryDirectory() as work:
                 config = PlannerConfig(planner=args.planner, planner_time_limit=args.time_limit,
@@ -50,10 +51,14 @@ def main() -> int:
                 start = time.perf_counter()
                 outcome = run_planner(config, text)
                 seconds.append(time.perf_counter() - start)
+                if outcome.route is not None:
+                    optimiser.append(outcome.route.seconds)
         route = outcome.route.summary() if outcome and outcome.route else "no route optimiser"
         print(f"{spec} (watering, {args.planner}{'' if args.no_route else '+route'}): "
               f"median {statistics.median(seconds):.3f} s over {len(seconds)} runs "
-              f"[{', '.join(f'{s:.2f}' for s in seconds)}]; plan found: {outcome.plan_found}; {route}")
+              f"[{', '.join(f'{s:.2f}' for s in seconds)}]; optimiser median "
+              f"{statistics.median(optimiser) if optimiser else float('nan'):.3f} s "
+              f"(max {max(optimiser) if optimiser else float('nan'):.3f}); plan found: {outcome.plan_found}; last: {route}")
     return 0
 
 
