@@ -251,8 +251,8 @@ def test_skip_actions_send_nothing(rig):
 
 
 def test_estop_during_a_move_fails_the_dispatch_cleanly(rig, broker):
-    r = rig("scenario2", time_scale=1.0, status_interval=0.2)
-    plan = plan_text("long-move")   # 4 m: about 26 s
+    r = rig("scenario2", time_scale=4.0, status_interval=0.2)
+    plan = plan_text("long-move")   # 4 m: about 26 s in real time, 6.5 s at time scale 4
     result = {}
     t = threading.Thread(target=lambda: result.update(r=r.dispatch(plan)))
     t.start()

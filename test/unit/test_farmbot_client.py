@@ -369,9 +369,14 @@ def test_garbage_on_every_topic_is_dropped_and_the_client_still_moves(broker, ca
         for _ in range(300):      # a flood: 10,000 would be the same, only slower
             raw.publish(f"bot/{device}/from_device", b"{", qos=1)
         raw.publish(f"bot/{device}/from_device", b"[", qos=1).wait_for_publish(10)
-        deadline = time.monotonic() + 30
-        while client._dropped.total < 300 + len(MALFORMED_PAYLOADS) * 3 and time.monotonic() < deadline:
+        # wait until the client has taken them all: its drop count stops rising (not every bad
+        # shape is counted as a drop, so there is no exact total to wait for)
+        deadline, last, still = time.monotonic() + 30, -1, 0
+        while still < 10 and time.monotonic() < deadline:
             time.sleep(0.05)
+            total = client._dropped.total
+            still, last = (still + 1, last) if total == last else (0, total)
+        assert client._dropped.total >= 300, client._dropped.total
         assert client._client._thread.is_alive(), "paho's network thread died"
         client.move_absolute(300, 400, -20)
         assert sim.position == (300.0, 400.0, -20.0)
