@@ -13,11 +13,9 @@ first: ``rospy.resolve_name(ACTION_DISPATCH)``.
 """
 from __future__ import annotations
 
-#: the knowledge base's node name, as the ``~knowledge_base`` parameters name it
+#: the nodes' names, the prefixes of their services and topics (launch/includes/*.launch names them so);
+#: KNOWLEDGE_BASE_NODE is also the default of every ``~knowledge_base`` parameter
 KNOWLEDGE_BASE_NODE = "rosplan_knowledge_base"
-
-#: the nodes' names, the prefixes of their services and topics (launch/includes/*.launch names them so)
-KNOWLEDGE_BASE = KNOWLEDGE_BASE_NODE
 PROBLEM_INTERFACE = "rosplan_problem_interface"
 PLANNER_INTERFACE = "rosplan_planner_interface"
 PARSING_INTERFACE = "rosplan_parsing_interface"

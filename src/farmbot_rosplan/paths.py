@@ -33,6 +33,12 @@ def domain_path(kind: str) -> Path:
         raise InputError(f"unknown domain kind {kind!r}; expected one of {sorted(DOMAIN_FILES)}") from None
 
 
+def request_root(data_path: str, own_file: str) -> str:
+    """Where a node lets service requests name files: its ``data_path``, else the
+    directory of its own configured file ("" when both are empty: no request path is allowed)."""
+    return data_path or (str(Path(own_file).parent) if own_file else "")
+
+
 def confine(requested: str, root: Union[str, Path], field: str, also: Iterable[Union[str, Path]] = ()) -> Path:
     """``requested`` as an absolute path when it lies under ``root`` (after
     resolving ``..`` and symbolic links) or is one of ``also`` (the node's own

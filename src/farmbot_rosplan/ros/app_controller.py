@@ -62,7 +62,7 @@ from .common import RUN_PARAM, STOP_MARGIN, PersistentService, StopAfterRun, rou
 from .knowledge_client import KnowledgeServiceClient
 
 from ..names import ACTION_DISPATCH, ACTION_FEEDBACK
-from ..names import KNOWLEDGE_BASE as KB, PARSING_INTERFACE as PA, PLAN_DISPATCHER as DI
+from ..names import KNOWLEDGE_BASE_NODE as KB, PARSING_INTERFACE as PA, PLAN_DISPATCHER as DI
 from ..names import PLANNER_INTERFACE as PL, PROBLEM_INTERFACE as PI
 
 

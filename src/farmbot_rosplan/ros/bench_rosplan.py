@@ -31,8 +31,8 @@ from pathlib import Path
 from typing import Dict, List, Sequence
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.names import (ACTION_DISPATCH, COMPLETE_PLAN, KNOWLEDGE_BASE, PLAN_DISPATCHER, PLANNER_INTERFACE,
-                                   PLANNER_STATUS, PROBLEM_INTERFACE)
+from farmbot_rosplan.names import (ACTION_DISPATCH, COMPLETE_PLAN, KNOWLEDGE_BASE_NODE, PLAN_DISPATCHER,
+                                   PLANNER_INTERFACE, PLANNER_STATUS, PROBLEM_INTERFACE)
 from farmbot_rosplan.procs import free_port, stop_process_group
 from farmbot_rosplan.stats import percentile_nearest_rank
 
@@ -93,10 +93,10 @@ def bench_kb(procs: Processes, facts: int, samples: int, workdir: Path) -> Dict[
 
     n = max(1, facts // 4)
     kb = procs.node("rosplan_knowledge_base", "rosplan_knowledge_base", domain_path=paths.domain_path("cost"))
-    _wait_services([f"{KNOWLEDGE_BASE}/update_array", f"{KNOWLEDGE_BASE}/query_state"])
-    update = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/update_array", fs.KnowledgeUpdateServiceArray,
+    _wait_services([f"{KNOWLEDGE_BASE_NODE}/update_array", f"{KNOWLEDGE_BASE_NODE}/query_state"])
+    update = rospy.ServiceProxy(f"{KNOWLEDGE_BASE_NODE}/update_array", fs.KnowledgeUpdateServiceArray,
                                 persistent=True)
-    query = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/query_state", fs.KnowledgeQueryService, persistent=True)
+    query = rospy.ServiceProxy(f"{KNOWLEDGE_BASE_NODE}/query_state", fs.KnowledgeQueryService, persistent=True)
 
     def push(kinds, items):
         res = update(list(kinds), _fact_msgs(items))
@@ -145,7 +145,7 @@ def bench_kb(procs: Processes, facts: int, samples: int, workdir: Path) -> Dict[
     results["update_array_1000_add"] = summary_ms(add_t)
     results["update_array_1000_remove"] = summary_ms(remove_t)
     results["update_array_1000_while_filling"] = summary_ms(fill_times)
-    counts = rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/state/propositions", fs.GetAttributeService)("")
+    counts = rospy.ServiceProxy(f"{KNOWLEDGE_BASE_NODE}/state/propositions", fs.GetAttributeService)("")
     results["kb_facts"] = len(counts.attributes)
     update.close()
     query.close()
@@ -170,7 +170,7 @@ def bench_problem_generation(procs: Processes, samples: int, workdir: Path) -> D
                     problem_path=source)
     pi = procs.node("rosplan_problem_interface", "rosplan_problem_interface", domain_path=paths.domain_path("cost"),
                     problem_path=out)
-    _wait_services([f"{KNOWLEDGE_BASE}/state/functions", f"{PROBLEM_INTERFACE}/problem_generation_server"])
+    _wait_services([f"{KNOWLEDGE_BASE_NODE}/state/functions", f"{PROBLEM_INTERFACE}/problem_generation_server"])
     generate = rospy.ServiceProxy(f"{PROBLEM_INTERFACE}/problem_generation_server", Empty)
     times = []
     for _ in range(samples):
@@ -218,7 +218,7 @@ def bench_dispatch(procs: Processes, actions: int, workdir: Path) -> Dict[str, o
                     problem_path=source)
     disp = procs.node("rosplan_plan_dispatcher", "rosplan_plan_dispatcher", action_timeout=60.0)
     sim = procs.node("sim_action_interface", "sim_action_interface")
-    _wait_services([f"{KNOWLEDGE_BASE}/apply_effects", f"{PLAN_DISPATCHER}/dispatch_plan"])
+    _wait_services([f"{KNOWLEDGE_BASE_NODE}/apply_effects", f"{PLAN_DISPATCHER}/dispatch_plan"])
 
     received: List[float] = []
     rospy.Subscriber(ACTION_DISPATCH, fm.ActionDispatch,
@@ -235,7 +235,7 @@ def bench_dispatch(procs: Processes, actions: int, workdir: Path) -> Dict[str, o
     t = time.perf_counter()
     res = dispatch()
     total = time.perf_counter() - t
-    cost = [m for m in rospy.ServiceProxy(f"{KNOWLEDGE_BASE}/state/functions", fs.GetAttributeService)(
+    cost = [m for m in rospy.ServiceProxy(f"{KNOWLEDGE_BASE_NODE}/state/functions", fs.GetAttributeService)(
         "total-cost").attributes]
     intervals = [b - a for a, b in zip(received, received[1:])]
     result = summary_ms(intervals)

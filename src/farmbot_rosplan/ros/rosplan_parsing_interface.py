@@ -20,7 +20,6 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Optional
 
 import rospy
@@ -32,7 +31,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
 from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
 from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE, PLANNER_OUTPUT
-from farmbot_rosplan.paths import confine
+from farmbot_rosplan.paths import confine, request_root
 from farmbot_rosplan.planning import newer_than, plan_from_output, read_plan_file
 from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
@@ -49,7 +48,7 @@ class ParsingConfig:
     @property
     def plan_root(self) -> str:
         """Where parse_plan_from_file may read: data_path, else plan_path's directory."""
-        return self.data_path or (str(Path(self.plan_path).parent) if self.plan_path else "")
+        return request_root(self.data_path, self.plan_path)
 
     @staticmethod
     def from_params() -> "ParsingConfig":

@@ -26,7 +26,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, clip
-from farmbot_rosplan.paths import confine
+from farmbot_rosplan.paths import confine, request_root
 from farmbot_rosplan.kb.problem import ProblemGenerator
 from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
@@ -44,7 +44,7 @@ class ProblemInterfaceConfig:
     @property
     def write_root(self) -> str:
         """Where a request may have the problem written: data_path, else problem_path's directory."""
-        return self.data_path or (str(Path(self.problem_path).parent) if self.problem_path else "")
+        return request_root(self.data_path, self.problem_path)
 
     @staticmethod
     def from_params() -> "ProblemInterfaceConfig":

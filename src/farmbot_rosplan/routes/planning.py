@@ -40,7 +40,7 @@ def optimise_result(result, domain_path: PathLike, problem_path: PathLike, dista
     a problem with all its move distances takes longer than optimising it).
     """
     from farmbot_rosplan.pddl.reader import load_domain, load_problem
-    from farmbot_rosplan.planners import FoundPlan, Validation, problem_has_metric
+    from farmbot_rosplan.planners import FoundPlan, Validation
     from farmbot_rosplan.planners import val as val_module
     from farmbot_rosplan.planners.distances import distances_of
 
@@ -66,7 +66,7 @@ def optimise_result(result, domain_path: PathLike, problem_path: PathLike, dista
     if not report.changed:
         return replace(result, message=message), report
     validation = report.validation
-    if validation is not None and problem_has_metric(problem_path):
+    if validation is not None and problem.metric is not None:   # the model is read: no second pass over the file
         cost = validation.value
     else:
         cost = report.cost_after
