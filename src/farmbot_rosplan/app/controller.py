@@ -12,8 +12,9 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import deque
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
+from typing import Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
@@ -21,6 +22,7 @@ from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 
 from .model import Program, Proposition, Transition
+from .totals import KEPT_RECORDS, RunTotals
 
 log = logging.getLogger(__name__)
 
@@ -187,6 +189,10 @@ class TransitionRecord:
 
 @dataclass(frozen=True)
 class RunReport:
+    """A run's outcome. ``transitions`` lists every finished transition, except in a run without
+    end (transitions 0), which keeps its last KEPT_RECORDS (the store has them all); ``totals``
+    covers every one, and Table IV (report.breakdown) is built from it."""
+
     transitions: Tuple[TransitionRecord, ...]
     completed: bool
     stop_reason: str
@@ -195,6 +201,7 @@ class RunReport:
     history: Tuple[Tuple[str, int], ...]
     # the transition a stop request interrupted (what it did so far); it stays pending for a resume
     interrupted: Optional[TransitionRecord] = None
+    totals: Optional[RunTotals] = None     # None: the sums of ``transitions``
 
     @property
     def sequence(self) -> Tuple[str, ...]:
@@ -208,7 +215,8 @@ class Progress:
     ``pending`` is a transition that was taken and not finished (the process stopped or
     died during it); a resume realizes it again, replanning from the current knowledge,
     without counting it twice. ``records`` are the finished transitions of the earlier
-    parts of the run and ``wall`` their wall seconds, so the report covers the whole run.
+    parts of the run (or the last of them: ``totals`` then covers them all; None: the sums of
+    ``records``) and ``wall`` their wall seconds, so the report covers the whole run.
     """
 
     state: str
@@ -217,6 +225,7 @@ class Progress:
     phase: str = ""                  # "planning" or "dispatching" while pending
     records: Tuple[TransitionRecord, ...] = ()
     wall: float = 0.0
+    totals: Optional[RunTotals] = None
 
 
 class ProgressPort(Protocol):
@@ -306,15 +315,18 @@ class AppController:
     def run(self) -> RunReport:
         start = self._clock()
         resumed = self._resume
-        records: List[TransitionRecord] = list(resumed.records) if resumed else []
+        limit = self.config.transitions
+        # a run without end keeps its last records and the sums of all (memory stays bounded)
+        records: Deque[TransitionRecord] = deque(resumed.records if resumed else (),
+                                                 maxlen=None if limit else KEPT_RECORDS)
+        totals = resumed.totals if resumed and resumed.totals is not None else RunTotals.of(records)
         pending = resumed.pending if resumed else None
         if pending is not None and pending not in self.history:
             log.warning("the stored pending transition %s is not in the program; choosing anew", pending)
             pending = None
         stop_reason = ""
         interrupted: Optional[TransitionRecord] = None
-        limit = self.config.transitions
-        while not self._stop_requested and (limit == 0 or len(records) < limit):
+        while not self._stop_requested and (limit == 0 or totals.count < limit):
             if pending is not None:
                 # taken before the restart and not finished: realized again from what the KB
                 # knows now (its guards may no longer hold half-way through), counted once
@@ -334,7 +346,7 @@ class AppController:
             self._pending = transition.name
             self._save_phase("planning")
             try:
-                record = self._realize(transition, len(records))
+                record = self._realize(transition, totals.count)
             except Exception as err:         # as above; the transition stays pending for a resume
                 if not self._stop_requested:
                     log.exception("%s: a port failed", transition.name)
@@ -352,6 +364,7 @@ class AppController:
                 interrupted = record
                 break
             records.append(record)
+            totals = totals.plus(record)
             if record.succeeded:
                 self.state = transition.end
             self._pending = None
@@ -362,14 +375,15 @@ class AppController:
             if not record.succeeded:
                 stop_reason = f"transition {record.name} ({record.start} -> {record.end}) failed: {record.reason}"
                 break
-        completed = not stop_reason and (limit == 0 or len(records) == limit)
+        completed = not stop_reason and (limit == 0 or totals.count == limit)
         if self._stop_requested and not stop_reason:
             stop_reason = "stop requested"
             completed = limit == 0
         if stop_reason:
-            log.warning("APP stopped in state %s after %d transition(s): %s", self.state, len(records), stop_reason)
+            log.warning("APP stopped in state %s after %d transition(s): %s", self.state, totals.count, stop_reason)
         return RunReport(tuple(records), completed, stop_reason, self.state,
-                         self._wall_before + self._clock() - start, tuple(self.history.items()), interrupted)
+                         self._wall_before + self._clock() - start, tuple(self.history.items()), interrupted,
+                         totals)
 
     def _save_phase(self, phase: str) -> None:
         if self._progress is not None:

@@ -12,8 +12,11 @@ import json
 from typing import Dict
 
 from .controller import RunReport, TransitionRecord
+from .totals import RunTotals
 
 _RECORD_FIELDS = tuple(TransitionRecord.__dataclass_fields__)
+#: the route optimiser's savings the table lists one by one (the most recent)
+SHOWN_SAVINGS = 100
 
 
 def progress_line(r: TransitionRecord) -> str:
@@ -36,37 +39,18 @@ def progress_line(r: TransitionRecord) -> str:
             + (("  " + ", ".join(extras)) if extras else "") + f"  {status}")
 
 
+def totals_of(report: RunReport) -> RunTotals:
+    """The report's running sums; a report built without them sums its records."""
+    return report.totals if report.totals is not None else RunTotals.of(report.transitions)
+
+
 def breakdown(report: RunReport) -> Dict[str, float]:
-    """Table IV columns, summed over the run."""
-    t = report.transitions
-    planning = sum(r.planning_time for r in t)
-    exec_wall = sum(r.exec_wall for r in t)
-    exec_device = sum(r.exec_device for r in t)
-    move_device = sum(r.move_device for r in t)
-    move_wall = sum(r.move_wall for r in t)
-    other_wall = max(0.0, report.total_wall - planning - exec_wall)
-    return {
-        "total_wall": report.total_wall,
-        "total_sim": exec_device + planning + other_wall,
-        "dispatch_exec_sim": exec_device,
-        "dispatch_exec_wall": exec_wall,
-        "move_sim": move_device,
-        "move_wall": move_wall,
-        "rest_sim": exec_device - move_device,
-        "planner_limit": sum(r.planner_limit for r in t),
-        "planner_time": planning,
-        "planner_last_plan": sum(r.last_plan_time for r in t),
-        "other_wall": other_wall,
-        "other_per_transition": other_wall / len(t) if t else 0.0,
-        "weeds_found": sum(r.weeds_found for r in t),
-        "weeds_removed": sum(r.weeds_removed for r in t),
-        # the route optimiser: move cost (move-distance units, mm) saved, over the plans it optimised
-        "move_cost_saved": sum(r.move_saved for r in t if r.move_saved is not None),
-        "route_optimised_plans": sum(r.move_saved is not None for r in t),
-    }
+    """Table IV columns, summed over the run (every transition, listed or not)."""
+    return totals_of(report).breakdown(report.total_wall)
 
 
 def to_json(report: RunReport, config: Dict = None) -> str:
+    totals = totals_of(report)
     return json.dumps({
         "config": config or {},
         "completed": report.completed,
@@ -74,7 +58,10 @@ def to_json(report: RunReport, config: Dict = None) -> str:
         "final_state": report.final_state,
         "sequence": list(report.sequence),
         "history": dict(report.history),
-        "breakdown": breakdown(report),
+        "breakdown": totals.breakdown(report.total_wall),
+        "totals": totals.to_json(),
+        # every finished transition, unless a run without end kept only its last ones (the store has all)
+        "transition_count": totals.count,
         "transitions": [_record(r) for r in report.transitions],
         # not in the figures above: the transition stays pending and a resume realizes it again
         "interrupted": _record(report.interrupted) if report.interrupted else None,
@@ -101,14 +88,17 @@ def table(report: RunReport) -> str:
     width = max(len(r[0]) for r in rows)
     lines = [f"{'':{width}}  {'simulated s':>12}  {'wall s':>10}"]
     lines += [f"{name:{width}}  {sim:12.2f}  {wall:10.2f}" for name, sim, wall in rows]
-    n = len(report.transitions)
-    lines.append(f"{n} transition(s): {' '.join(report.sequence)}; other time per transition "
+    n = totals_of(report).count
+    listed = "" if n == len(report.transitions) else f" (the last {len(report.transitions)} listed)"
+    lines.append(f"{n} transition(s){listed}: {' '.join(report.sequence)}; other time per transition "
                  f"{1000 * b['other_per_transition']:.1f} ms")
     lines.append(f"weeds: {b['weeds_found']:g} found, {b['weeds_removed']:g} removed")
     if b["route_optimised_plans"]:
-        saved = [r for r in report.transitions if r.move_saved is not None]
-        lines.append(f"route optimiser: move cost saved {b['move_cost_saved']:g} in {len(saved)} plan(s), "
-                     f"{b['move_cost_saved'] / len(saved):.0f} per transition; by transition: "
+        saved = [r for r in report.transitions if r.move_saved is not None][-SHOWN_SAVINGS:]
+        plans = b["route_optimised_plans"]
+        lines.append(f"route optimiser: move cost saved {b['move_cost_saved']:g} in {plans:g} plan(s), "
+                     f"{b['move_cost_saved'] / plans:.0f} per transition; by transition"
+                     + ("" if len(saved) == plans else f" (the last {len(saved)})") + ": "
                      + " ".join(f"{r.name} {r.move_saved:g}" for r in saved))
     lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
     return "\n".join(lines)
@@ -121,6 +111,7 @@ def from_json(text: str) -> RunReport:
         TransitionRecord(**{k: v for k, v in t.items() if k in _RECORD_FIELDS and k != "action_counts"},
                          action_counts=tuple(sorted(t.get("actions", {}).items())))
         for t in data.get("transitions", []))
+    totals = RunTotals.from_json(data["totals"]) if "totals" in data else None
     return RunReport(records, bool(data.get("completed")), data.get("stop_reason", ""),
                      data.get("final_state", ""), float(data.get("breakdown", {}).get("total_wall", 0.0)),
-                     tuple(data.get("history", {}).items()))
+                     tuple(data.get("history", {}).items()), totals=totals)

@@ -54,6 +54,7 @@ from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
 from ..app.pairing import ActionPairing
 from ..app.report import progress_line, table, to_json
+from ..app.totals import KEPT_RECORDS
 from ..errors import FarmbotRosplanError, InputError, KnowledgeError, clip
 from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
@@ -329,12 +330,30 @@ def _open_progress(cfg: "NodeConfig", program):
     from ..store import FarmStore, identity_of
     from ..store.parts import StoreProgress, load_progress
     store = FarmStore(cfg.state_db, identity_of(program=program))
-    resumed = load_progress(store) if cfg.resume else None
+    # a run without end keeps only its last records in memory; the final report reads them all
+    keep = None if cfg.controller.transitions else KEPT_RECORDS
+    resumed = load_progress(store, keep) if cfg.resume else None
     if resumed is not None:
-        rospy.loginfo(f"app_controller: resuming in state {resumed.state} after {len(resumed.records)} "
+        rospy.loginfo(f"app_controller: resuming in state {resumed.state} after {resumed.totals.count} "
                       f"transition(s)" + (f", {resumed.pending} to be replanned ({resumed.phase} when stopped)"
                                           if resumed.pending else ""))
     return StoreProgress(store), resumed
+
+
+def _with_stored_records(store, report: RunReport) -> RunReport:
+    """The report listing every finished transition of the run, all its parts, from the store
+    (a run without end kept only its last ones in memory)."""
+    from ..store.parts import stored_records
+    try:
+        records = tuple(stored_records(store))
+    except FarmbotRosplanError as err:
+        rospy.logerr(f"app_controller: the report lists the transitions kept in memory only: {clip(err)}")
+        return report
+    if len(records) != report.totals.count:
+        rospy.logwarn(f"app_controller: the store has {len(records)} transition records, the run "
+                      f"{report.totals.count}; the report lists the ones kept in memory")
+        return report
+    return replace(report, transitions=records)
 
 
 def _wait_for_sync(cfg: "NodeConfig") -> None:
@@ -446,6 +465,8 @@ def main() -> None:
         if (stopper.signal_name or rospy.is_shutdown()) and report.stop_reason == "stop requested":
             report = replace(report, stop_reason=f"stopped by a shutdown ({stopper.signal_name or 'SIGINT'}) "
                                                  f"before the run ended")
+        if store_port is not None:
+            report = _with_stored_records(store_port.store, report)
         _write_report(cfg, report_pub, to_json(report, _config_of(cfg)))
     finally:
         running.clear()

@@ -32,7 +32,7 @@ import sqlite3
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional
+from typing import Dict, Iterator, List, Mapping, Optional
 
 from farmbot_rosplan.errors import InputError
 
@@ -162,15 +162,22 @@ class FarmStore:
                              ("program", json.dumps(program, separators=(",", ":")), _now()))
 
     def transitions(self) -> List[dict]:
+        return list(self.iter_transitions())
+
+    def iter_transitions(self) -> Iterator[dict]:
+        """The records in order, read a batch at a time (a run of any length, in little memory)."""
         with self._said("read the transitions"):
-            rows = self._db.execute("SELECT idx, record FROM transitions ORDER BY idx").fetchall()
-        out = []
-        for idx, text in rows:
-            try:
-                out.append(json.loads(text))
-            except ValueError as err:
-                raise StoreError(f"transition record {idx} is not JSON: {err}", str(self.path)) from None
-        return out
+            cursor = self._db.execute("SELECT idx, record FROM transitions ORDER BY idx")
+        while True:
+            with self._said("read the transitions"):
+                rows = cursor.fetchmany(256)
+            if not rows:
+                return
+            for idx, text in rows:
+                try:
+                    yield json.loads(text)
+                except ValueError as err:
+                    raise StoreError(f"transition record {idx} is not JSON: {err}", str(self.path)) from None
 
     def close(self) -> None:
         self._db.close()

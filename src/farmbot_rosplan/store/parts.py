@@ -4,9 +4,11 @@ store's path and the part, never a half-restored owner."""
 from __future__ import annotations
 
 import logging
-from typing import Optional
+from collections import deque
+from typing import Iterator, Optional
 
 from farmbot_rosplan.app.controller import Progress, TransitionRecord
+from farmbot_rosplan.app.totals import RunTotals
 from farmbot_rosplan.dispatch.action_interface import ActionInterface
 from farmbot_rosplan.errors import FarmbotRosplanError
 
@@ -93,18 +95,32 @@ class StoreProgress:
         self.store.finish_transition(record.index, record_to_json(record), self._with_wall(progress))
 
 
-def load_progress(store: FarmStore) -> Optional[Progress]:
-    """The stored progress with every finished record; None when nothing is stored yet."""
+def load_progress(store: FarmStore, keep: Optional[int] = None) -> Optional[Progress]:
+    """The stored progress, with the sums over every finished record and the records themselves
+    (only the last ``keep`` of them, if given: a long run's resume stays small); None when
+    nothing is stored yet."""
     data = store.get("program")
     if data is None:
         return None
+    totals, kept = RunTotals(), deque(maxlen=keep)
+    for record in stored_records(store):
+        totals = totals.plus(record)
+        kept.append(record)
     try:
-        records = tuple(record_from_json(r) for r in store.transitions())
         return Progress(str(data["state"]), tuple((str(n), int(c)) for n, c in data["history"]),
-                        data.get("pending") or None, str(data.get("phase", "")), records,
-                        float(data.get("wall", 0.0)))
+                        data.get("pending") or None, str(data.get("phase", "")), tuple(kept),
+                        float(data.get("wall", 0.0)), totals)
     except (KeyError, TypeError, ValueError) as err:
         raise StoreError(f"part 'program' is malformed: {err!r}", str(store.path)) from None
+
+
+def stored_records(store: FarmStore) -> Iterator[TransitionRecord]:
+    """Every finished transition's record, in order, read as it goes (for a run's final report)."""
+    for r in store.iter_transitions():
+        try:
+            yield record_from_json(r)
+        except (KeyError, TypeError, ValueError) as err:
+            raise StoreError(f"a transition record is malformed: {err!r}", str(store.path)) from None
 
 
 class StoredActionInterface(ActionInterface):

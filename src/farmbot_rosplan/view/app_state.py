@@ -12,16 +12,17 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from collections import deque
+from typing import Any, Callable, Deque, Dict, Optional, Sequence
 
 from ..app.controller import RunReport, TransitionRecord
 from ..app.model import Program, Proposition
-from ..app.report import breakdown
+from ..app.totals import RunTotals
 
 LOG = logging.getLogger(__name__)
 
-#: Per-transition records carried in a message: a run of thousands stays a small message
-#: (Table IV's sums still cover every transition).
+#: Per-transition records carried in a message and kept: a run of thousands stays a small
+#: message in bounded memory (Table IV's sums, kept as running totals, cover every transition).
 MAX_RECORDS = 500
 
 
@@ -76,7 +77,8 @@ class AppStateTracker:
         self._seen_history: Dict[str, int] = {t.name: 0 for t in program.transitions}
         self._current: Optional[Dict[str, Any]] = None
         self._state = program.initial_state
-        self._records: List[TransitionRecord] = []
+        self._records: Deque[TransitionRecord] = deque(maxlen=MAX_RECORDS)
+        self._totals = RunTotals()
         self._running = True
         self._stop_reason = ""
         self._total: Optional[float] = None   # the run's own total, once it has ended
@@ -105,6 +107,7 @@ class AppStateTracker:
     def on_transition(self, record: TransitionRecord) -> None:
         with self._lock:
             self._records.append(record)
+            self._totals = self._totals.plus(record)
             if record.succeeded:
                 self._state = record.end
         self._emit()
@@ -120,9 +123,7 @@ class AppStateTracker:
     def message(self) -> Dict[str, Any]:
         with self._lock:
             history = dict(getattr(self.controller, "history", {}) or self._seen_history)
-            records = tuple(self._records)
             total = self._total if self._total is not None else self._clock() - self._start
-            report = RunReport(records, False, self._stop_reason, self._state, total, tuple(history.items()))
             return {
                 "program": self._graph,
                 "state": self._state,
@@ -130,9 +131,9 @@ class AppStateTracker:
                 "current": dict(self._current) if self._current else None,
                 "running": self._running,
                 "stop_reason": self._stop_reason,
-                "transition_count": len(records),
-                "records": [record_figures(r) for r in records[-MAX_RECORDS:]],
-                "breakdown": breakdown(report) if records else None,
+                "transition_count": self._totals.count,
+                "records": [record_figures(r) for r in self._records],
+                "breakdown": self._totals.breakdown(total) if self._totals.count else None,
             }
 
     def _emit(self) -> None:
