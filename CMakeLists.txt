@@ -36,7 +36,7 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs std_srvs diagnostic_msgs 
 # /usr/bin/python3, which cannot see the venv's packages.
 file(GLOB _scripts ${PROJECT_SOURCE_DIR}/scripts/*)
 install(PROGRAMS ${_scripts} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY launch pddl common DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch pddl common config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The live view's page (HTML, CSS, JS) is read next to farmbot_rosplan/view/server.py;
 # setup.py installs Python modules only.
 install(DIRECTORY src/farmbot_rosplan/view/static DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION}/view)

@@ -81,6 +81,12 @@
        only values that exist): one XML-RPC round trip and one master.log line per message, 8 KB of
        master.log per transition. Set, it is read once per node. -->
   <param name="/rosout_disable_topics_generation" value="false" />
+  <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups
+       (config/python_logging.conf; Debian's default is 50 MB with 4), so a run without end keeps at
+       most 3 x log_max_mb per node (README, "Runs without end"). -->
+  <arg name="log_max_mb" default="10" />
+  <env name="FARMBOT_ROSPLAN_LOG_MAX_BYTES" value="$(eval int(float(arg('log_max_mb')) * 1000000))" />
+  <env name="ROS_PYTHON_LOG_CONFIG_FILE" value="$(find farmbot_rosplan)/config/python_logging.conf" />
 
   <group if="$(eval arg('sim') and arg('broker'))">
     <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch">
