@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields, replace
 from typing import Dict, Iterable, Mapping
 
 #: how many of its most recent records a run without end keeps for its report (the store has them all)
-KEPT_RECORDS = 1000
+KEPT_RECORDS = 100
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ LOG = logging.getLogger(__name__)
 
 #: Per-transition records carried in a message and kept: a run of thousands stays a small
 #: message in bounded memory (Table IV's sums, kept as running totals, cover every transition).
-MAX_RECORDS = 500
+MAX_RECORDS = 100
 
 
 def program_graph(program: Program) -> Dict[str, Any]:
