@@ -118,25 +118,30 @@ def _report(work):
 
 def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
     whole_dir, cut_dir = tmp_path / "whole", tmp_path / "cut"
+    # the uninterrupted run goes on beside the interrupted one (its own master and broker): in event
+    # time its transitions do not depend on the machine's load
     whole = Launch(tmp_path, "whole", whole_dir)
-    assert whole.wait() == 0, whole.text()[-3000:]
+
+    try:
+        db = cut_dir / "farm.db"
+        first = Launch(tmp_path, "part1", cut_dir)
+        killed = _kill_when(first, db, "dispatching", after=2)
+        stored, done = _program(db)
+        assert stored["pending"] == killed["pending"] and stored["phase"] == "dispatching", stored
+
+        second = Launch(tmp_path, "part2", cut_dir, "resume:=true")
+        killed = _kill_when(second, db, "planning", after=done + 2)
+        assert "resuming in state" in second.text() and "device sync" in second.text(), second.text()[-3000:]
+        stored, done2 = _program(db)
+        assert stored["phase"] == "planning" and done2 > done, stored
+
+        third = Launch(tmp_path, "part3", cut_dir, "resume:=true")
+        assert third.wait() == 0, third.text()[-3000:]
+        assert whole.wait() == 0, whole.text()[-3000:]
+    finally:
+        whole.stop()
     expected = _report(whole_dir)
     assert expected["completed"] and len(expected["sequence"]) == TRANSITIONS, expected["stop_reason"]
-
-    db = cut_dir / "farm.db"
-    first = Launch(tmp_path, "part1", cut_dir)
-    killed = _kill_when(first, db, "dispatching", after=2)
-    stored, done = _program(db)
-    assert stored["pending"] == killed["pending"] and stored["phase"] == "dispatching", stored
-
-    second = Launch(tmp_path, "part2", cut_dir, "resume:=true")
-    killed = _kill_when(second, db, "planning", after=done + 2)
-    assert "resuming in state" in second.text() and "device sync" in second.text(), second.text()[-3000:]
-    stored, done2 = _program(db)
-    assert stored["phase"] == "planning" and done2 > done, stored
-
-    third = Launch(tmp_path, "part3", cut_dir, "resume:=true")
-    assert third.wait() == 0, third.text()[-3000:]
     report = _report(cut_dir)
     assert report["completed"], report["stop_reason"]
     assert report["sequence"] == expected["sequence"]
@@ -227,7 +232,10 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
         assert abs(point[0] - stopped[0]) < 5 and abs(point[1] - stopped[1]) < 5, (at, point, stopped)
     # unlocked, a resume replans the pending transition from where the KB says the gantry is
     (work / "report.json").unlink()
-    second = Launch(tmp_path, "estop2", work, *args, "resume:=true")
+    # in event time: the rest of the sowing at time scale 5 took four minutes, and the resume does
+    # not depend on the device's speed
+    second = Launch(tmp_path, "estop2", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={port}",
+                    "resume:=true")
     assert second.wait(600) == 0, second.text()[-3000:]
     assert "resuming transition" in second.text() or "to be replanned" in second.text(), second.text()[-3000:]
     report = _report(work)

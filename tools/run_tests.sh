@@ -10,4 +10,4 @@ source tools/env.sh
 ROS_HOME=$(mktemp -d /tmp/farmbot_rosplan_test.XXXXXX)
 export ROS_HOME
 trap 'rm -rf "$ROS_HOME"' EXIT
-python -m pytest "${@:-test}" -ra
+python -m pytest "${@:-test}" -ra --durations=20
