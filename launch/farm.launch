@@ -117,6 +117,7 @@
     <arg name="planner" value="$(arg planner)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
     <arg name="route" value="$(arg route)" />
+    <arg name="route_garden" value="$(arg garden)" />
     <arg name="action_timeout" value="$(arg action_timeout)" />
   </include>
 

@@ -14,6 +14,8 @@
   <arg name="planner_time_limit" default="30" />
   <!-- the route optimiser after the planner (docs/routes.md) -->
   <arg name="route" default="true" />
+  <!-- the garden whose distances the optimiser uses on a classical problem ("" = none) -->
+  <arg name="route_garden" default="" />
   <arg name="action_timeout" default="120" />
   <arg name="sim_actions" default="false" />
   <arg name="sim_fail_on" default="" />
@@ -42,6 +44,7 @@
     <arg name="planner_commands" value="$(arg planner_commands)" />
     <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
     <arg name="route_optimizer" value="$(arg route)" />
+    <arg name="route_garden" value="$(arg route_garden)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch">
     <arg name="data_path" value="$(arg data_path)" />

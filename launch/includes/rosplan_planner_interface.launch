@@ -13,6 +13,8 @@
   <arg name="validate" default="true" />
   <!-- the route optimiser after the planner (docs/routes.md): kept only when valid and cheaper -->
   <arg name="route_optimizer" default="true" />
+  <!-- the garden whose distances it uses on a problem without move-distance values (classical) -->
+  <arg name="route_garden" default="" />
   <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" output="screen">
     <param name="domain_path" value="$(arg domain_path)" />
     <param name="problem_path" value="$(arg problem_path)" />
@@ -25,5 +27,6 @@
     <param name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="validate" value="$(arg validate)" />
     <param name="route_optimizer" value="$(arg route_optimizer)" />
+    <param name="route_garden" value="$(arg route_garden)" />
   </node>
 </launch>

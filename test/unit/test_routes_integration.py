@@ -63,6 +63,26 @@ def test_the_planner_interface_optimises_unless_told_not_to(small_watering, tmp_
     assert plain.plan_found and plain.route is None and plain.cost == routed.route.cost_before
 
 
+@pytest.mark.skipif(not _installed("ff"), reason="FF not installed")
+def test_the_planner_interface_optimises_a_classical_plan_on_the_gardens_distances(tmp_path):
+    """A classical problem has no (move-distance a b) values: with ~route_garden (farm.launch passes
+    its garden) the optimiser orders the visits on the garden's; without it the plan stands."""
+    from farmbot_rosplan.planning import PlannerConfig, run_planner
+
+    domain = load_domain(paths.domain_path("classical"))
+    problem = tmp_path / "w-small-classical.pddl"
+    problem.write_text(format_problem(watering_garden_problem(load_garden("small"), domain), domain))
+    config = PlannerConfig(planner="ff", planner_time_limit=10, domain_path=str(paths.domain_path("classical")),
+                           problem_path=str(problem), data_path=str(tmp_path), use_problem_topic=False,
+                           route_garden="small")
+    routed = run_planner(config, None)
+    assert routed.plan_found and routed.route is not None and routed.route.changed, routed.message
+    assert routed.route.cost_after == 11638 < routed.route.cost_before      # the proven optimum (docs/routes.md)
+    assert routed.move_saved == routed.route.cost_before - 11638
+    plain = run_planner(PlannerConfig(**{**config.__dict__, "route_garden": ""}), None)
+    assert plain.plan_found and not plain.route.changed and "not optimised" in plain.message
+
+
 def test_bench_accepts_route_variants_and_real_gardens():
     from farmbot_rosplan.bench.scaleup import BenchConfig, BenchmarkError, Job, parse_planners
 

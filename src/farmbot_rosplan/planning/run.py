@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Optional, Tuple
 
@@ -21,6 +22,7 @@ from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
 from farmbot_rosplan.pddl.reader import load_domain, load_problem
 from farmbot_rosplan.planners import PLANNER_NAMES, command_planner, make_planner
+from farmbot_rosplan.planners.distances import MOVE_DISTANCE
 from farmbot_rosplan.routes import optimise_result
 
 
@@ -39,6 +41,9 @@ class PlannerConfig:
     validate: bool = True
     planner_commands: Tuple[Tuple[str, str], ...] = ()   # (name, command line), from the launch file only
     route_optimizer: bool = True
+    # the garden (name or JSON file) whose distances the optimiser uses when the problem has no
+    # (move-distance a b) values, as on the classical domain; "" = such a plan is not optimised
+    route_garden: str = ""
 
 
 def named_commands(value) -> Tuple[Tuple[str, str], ...]:
@@ -103,6 +108,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
             try:
                 domain, problem = models.result()
                 result, route = optimise_result(result, config.domain_path, config.problem_path,
+                                                _route_distance(config.route_garden, problem),
                                                 validate=config.validate, domain=domain, problem=problem)
             except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
                 result = replace(result, message="; ".join(
@@ -124,6 +130,20 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     before = route_of(planned) if (route is not None and route.changed and planned is not None) else ()
     return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
                            cost, planner.name, result.best_plan_time, len(result.plans), route, before)
+
+
+def _route_distance(garden: str, problem):
+    """The garden's distances for a problem without (move-distance a b) values (None: the problem's own,
+    or no garden given)."""
+    if not garden or any(term.name == MOVE_DISTANCE for term, _ in problem.functions):
+        return None
+    return _garden(garden).distance
+
+
+@lru_cache(maxsize=4)
+def _garden(name_or_file: str):
+    from farmbot_rosplan.garden import load_garden
+    return load_garden(name_or_file)
 
 
 def _read_models(domain_path: str, problem_path: str):

@@ -15,6 +15,9 @@ Parameters (read once):
   ~route_optimizer     optimise the plan's route after the planner (farmbot_rosplan.routes; default
                        true): the shorter plan is kept only when it replays, VAL accepts it and it
                        moves less; ~planner_status reports the move cost before and after
+  ~route_garden        the garden (small, large or a JSON file) whose distances the optimiser uses
+                       when a problem has no (move-distance a b) values (the classical domain);
+                       default "": such a plan is kept as the planner made it ("not optimised")
 
 Services: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
           ~planning_server_params (PlanningService, with a trailing message). A request's
@@ -59,7 +62,8 @@ def config_from_params() -> PlannerConfig:
                          param("use_problem_topic", d.use_problem_topic),
                          param("problem_topic", d.problem_topic), param("validate", d.validate),
                          planner_commands=named_commands(param("planner_commands", {})),
-                         route_optimizer=bool(param("route_optimizer", d.route_optimizer)))
+                         route_optimizer=bool(param("route_optimizer", d.route_optimizer)),
+                         route_garden=str(param("route_garden", d.route_garden)))
 
 
 def status_msg(o: PlanningOutcome) -> fm.PlannerStatus:
