@@ -390,3 +390,25 @@ def test_a_failing_solver_library_leaves_the_plan_as_it_was(cost_domain, monkeyp
     plan = _water_plan(garden, _shuffled(garden.position_names))
     report = RouteOptimizer().optimise(cost_domain, problem, plan, distances_of(problem))
     assert not report.changed and report.plan == plan and "solver elkai failed: ValueError" in report.message
+
+
+def test_the_move_time_bound_is_the_least_any_order_of_the_forced_visits_takes():
+    """routes.time_bound (issue 10's 40 % target against it): on the large garden's 10 x 5 grid the
+    shortest path through every plant, in move time, is the column-by-column serpentine; the
+    sowing bound counts every tray round trip and its Z moves."""
+    from farmbot_rosplan.garden import load_garden
+    from farmbot_rosplan.routes.time_bound import TRAY, bounds
+    from farmbot_rosplan.sim.motion import MotionModel
+
+    b = bounds("large")
+    motion, garden = MotionModel(), load_garden("large")
+    points = [garden.location(n).point for n in garden.position_names]
+    columns = sorted({p.x for p in points})
+    serpentine = [p for i, x in enumerate(columns)
+                  for p in sorted((p for p in points if p.x == x), key=lambda p: p.y, reverse=bool(i % 2))]
+    t = sum(motion.duration((a.x, a.y, 0), (c.x, c.y, 0)) for a, c in zip(serpentine, serpentine[1:]))
+    assert b["exact"] and t - 0.05 <= b["visit_all"] <= t          # whole milliseconds, rounded down
+    tray = garden.location(TRAY).point
+    legs = [motion.duration((tray.x, tray.y, 0), (p.x, p.y, 0)) for p in points]
+    assert b["d0"] == pytest.approx(2 * sum(legs) - max(legs) + 100 * b["z_tray"])
+    assert b["program_21"] == pytest.approx(b["d0"] + 20 * b["visit_all"])
