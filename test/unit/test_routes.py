@@ -393,11 +393,11 @@ def test_a_failing_solver_library_leaves_the_plan_as_it_was(cost_domain, monkeyp
 
 
 def test_the_move_time_bound_is_the_least_any_order_of_the_forced_visits_takes():
-    """routes.time_bound (issue 10's 40 % target against it): on the large garden's 10 x 5 grid the
+    """bench.time_bound (issue 10's 40 % target against it): on the large garden's 10 x 5 grid the
     shortest path through every plant, in move time, is the column-by-column serpentine; the
     sowing bound counts every tray round trip and its Z moves."""
     from farmbot_rosplan.garden import load_garden
-    from farmbot_rosplan.routes.time_bound import TRAY, bounds
+    from farmbot_rosplan.bench.time_bound import TRAY, bounds
     from farmbot_rosplan.sim.motion import MotionModel
 
     b = bounds("large")

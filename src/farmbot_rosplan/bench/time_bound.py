@@ -1,7 +1,7 @@
 """The least move time any plan can take for the thesis's program on a garden (docs/routes.md,
 "Targets": issue 10's 40 % target measured against it).
 
-    python -m farmbot_rosplan.routes.time_bound [--garden large] [REPORT.json ...]
+    python -m farmbot_rosplan.bench.time_bound [--garden large] [REPORT.json ...]
 
 Move time is the simulated FarmBot's (sim.motion.MotionModel, three axes at once, trapezoidal
 speed), for the commands the action interface sends for a ``move``
@@ -30,7 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Dict, List
+from typing import Dict
 
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.garden import load_garden
