@@ -15,6 +15,7 @@ import math
 import sys
 import tempfile
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -101,8 +102,19 @@ class FarmViewTest(RostestCase):
             if cls.report and cls.final_page["state"] == cls.report["final_state"] and cls.final_page["done"]:
                 break
             time.sleep(0.1)
-        # ... and is compared with the state it was sent.
-        cls.final_api = api_state(cls.url, cls.final_page["version"])
+        # ... and is compared with the state it was sent. The server keeps its last 100 states; on a
+        # loaded machine the page can fall further behind than that for a moment (the device's
+        # status makes many states at time scale 100): then the page's next version is compared.
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                cls.final_api = api_state(cls.url, cls.final_page["version"])
+                break
+            except urllib.error.HTTPError as err:
+                if err.code != 404 or time.monotonic() > deadline:
+                    raise
+            time.sleep(0.2)
+            cls.final_page = cls.driver.execute_script(PAGE_STATE_JS)
         cls.driver.save_screenshot(str(cls.out / "farm_view_end.png"))
         cls.console = cls.driver.get_log("browser")
 
