@@ -341,8 +341,7 @@ def _open_progress(cfg: "NodeConfig", program):
 
 
 def _with_stored_records(store, report: RunReport) -> RunReport:
-    """The report listing every finished transition of the run, all its parts, from the store
-    (a run without end kept only its last ones in memory)."""
+    """The report listing every finished transition of the run, all its parts, from the store."""
     from ..store.parts import stored_records
     try:
         records = tuple(stored_records(store))
@@ -465,8 +464,8 @@ def main() -> None:
         if (stopper.signal_name or rospy.is_shutdown()) and report.stop_reason == "stop requested":
             report = replace(report, stop_reason=f"stopped by a shutdown ({stopper.signal_name or 'SIGINT'}) "
                                                  f"before the run ended")
-        if store_port is not None:
-            report = _with_stored_records(store_port.store, report)
+        if store_port is not None and len(report.transitions) < report.totals.count:
+            report = _with_stored_records(store_port.store, report)   # a run without end kept its last ones
         _write_report(cfg, report_pub, to_json(report, _config_of(cfg)))
     finally:
         running.clear()
