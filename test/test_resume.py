@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.store.db import peek
 
 TRANSITIONS = 9
 # lama-first rather than FF: its planning phase (translation and search, about a second) is long
@@ -86,16 +87,7 @@ class Launch:
 
 
 def _program(db):
-    try:
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
-        try:
-            row = con.execute("SELECT value FROM state WHERE part = 'program'").fetchone()
-            done = con.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
-        finally:
-            con.close()
-    except sqlite3.Error:
-        return None, 0
-    return (json.loads(row[0]) if row else None), done
+    return peek(db)
 
 
 def _kill_when(launch, db, phase, after, timeout=240):

@@ -13,20 +13,14 @@ import time
 from farmbot_rosplan.app.report import from_json
 from farmbot_rosplan.app.totals import KEPT_RECORDS, RunTotals
 from farmbot_rosplan.procs import free_port, stop_process_group
+from farmbot_rosplan.store.db import peek
 
 PAST = KEPT_RECORDS + 15
 LOG_MAX_BYTES = 40_000
 
 
 def _finished(db):
-    try:
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
-        try:
-            return con.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
-        finally:
-            con.close()
-    except sqlite3.Error:
-        return 0
+    return peek(db)[1]
 
 
 def test_a_run_without_end_reports_every_transition_and_rotates_its_logs(tmp_path):

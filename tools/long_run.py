@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.store.db import peek
 
 
 def main():
@@ -55,14 +56,7 @@ def main():
         return sum(f.stat().st_size for p in paths for f in ([p] if p.is_file() else p.rglob("*")) if f.is_file())
 
     def finished():
-        try:
-            con = sqlite3.connect(f"file:{work}/farm.db?mode=ro", uri=True, timeout=5)
-            try:
-                return con.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
-            finally:
-                con.close()
-        except sqlite3.Error:
-            return 0
+        return peek(work / "farm.db")[1]
 
     t0 = time.monotonic()
     try:

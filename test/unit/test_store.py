@@ -357,3 +357,17 @@ def test_a_store_that_goes_bad_under_a_node_raises_a_store_error_with_its_path(t
             store.get("part150")
     finally:
         store.close()
+
+
+def test_peek_reads_a_running_farms_progress_from_outside(tmp_path):
+    """store.db.peek: what tools/long_run.py and the launch-level tests watch (read-only, no identity)."""
+    from farmbot_rosplan.store.db import peek
+    db = tmp_path / "farm.db"
+    assert peek(db) == (None, 0)                       # nothing there yet
+    with fresh_store(db, ID) as store:
+        assert peek(db) == (None, 0)                   # a store, no program part yet
+        store.finish_transition(0, {"index": 0}, {"state": "p1", "pending": None})
+        store.finish_transition(1, {"index": 1}, {"state": "p2", "pending": "d2"})
+        assert peek(db) == ({"state": "p2", "pending": "d2"}, 2)
+    (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
+    assert peek(tmp_path / "junk.db") == (None, 0)

@@ -32,7 +32,7 @@ import sqlite3
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Dict, Iterator, List, Mapping, Optional
+from typing import Dict, Iterator, List, Mapping, Optional, Tuple
 
 from farmbot_rosplan.errors import InputError
 
@@ -187,6 +187,25 @@ class FarmStore:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def peek(path) -> Tuple[Optional[dict], int]:
+    """``(program part, finished transitions)`` of the store at ``path``, read-only and without
+    the identity check, for watching a running farm from outside (tools/long_run.py, the tests);
+    ``(None, 0)`` while there is no readable store there yet."""
+    try:
+        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=5)
+        try:
+            row = db.execute("SELECT value FROM state WHERE part = 'program'").fetchone()
+            done = db.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
+        finally:
+            db.close()
+    except sqlite3.Error:
+        return None, 0
+    try:
+        return (json.loads(row[0]) if row else None), int(done)
+    except ValueError:
+        return None, int(done)
 
 
 def fresh_store(path, identity: StoreIdentity) -> FarmStore:
