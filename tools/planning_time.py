@@ -5,7 +5,9 @@ rosplan_planner_interface node makes it, without ROS (farmbot_rosplan.planning.r
                                   GARDEN_OR_LAYOUT...
 
 GARDEN_OR_LAYOUT: small, large, a garden file, or block:N / row:N (a benchmark layout of N
-positions). The problem is `generate_problem --task watering --domain cost`'s. Prints one line per
+positions): the problem is `generate_problem --task watering --domain cost`'s; or sowing:GARDEN,
+the first transition of the thesis's program on the garden (d0: the initial world, every plant
+sown), which the APP plans first. Prints one line per
 problem: the median and every run's seconds, the optimiser's median and worst seconds (replay and
 VAL included), and what the optimiser did on the last run.
 """
@@ -24,6 +26,18 @@ from farmbot_rosplan.planning.run import PlannerConfig, run_planner
 
 
 def problem_text(spec: str, domain) -> str:
+    if spec.startswith("sowing:"):
+        from dataclasses import replace
+
+        from farmbot_rosplan.cli.generate_app import DEFAULT_TEMPLATE, build
+        from farmbot_rosplan.garden.generator import initial_world_problem
+        from farmbot_rosplan.pddl.model import Atom, Literal
+
+        garden = spec.split(":", 1)[1]
+        d0 = build(garden, DEFAULT_TEMPLATE, "cost")["Transitions"][0]
+        goal = tuple(Literal(Atom(g["predicate"], tuple(g["parameters"].values())), False)
+                     for g in d0["AchievementGoals"])
+        return format_problem(replace(initial_world_problem(load_garden(garden), domain), goal=goal), domain)
     if ":" in spec and spec.split(":")[0] in ("block", "row"):
         layout, size = spec.split(":")
         return format_problem(watering_problem(int(size), layout=layout, domain="cost"), domain)
@@ -54,7 +68,7 @@ def main() -> int:
                 if outcome.route is not None:
                     optimiser.append(outcome.route.seconds)
         route = outcome.route.summary() if outcome and outcome.route else "no route optimiser"
-        print(f"{spec} (watering, {args.planner}{'' if args.no_route else '+route'}): "
+        print(f"{spec} ({'sowing' if spec.startswith('sowing:') else 'watering'}, {args.planner}{'' if args.no_route else '+route'}): "
               f"median {statistics.median(seconds):.3f} s over {len(seconds)} runs "
               f"[{', '.join(f'{s:.2f}' for s in seconds)}]; optimiser median "
               f"{statistics.median(optimiser) if optimiser else float('nan'):.3f} s "
