@@ -32,7 +32,7 @@ import sqlite3
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Dict, Iterator, List, Mapping, Optional, Tuple
+from typing import Dict, Iterator, Mapping, Optional, Tuple
 
 from farmbot_rosplan.errors import InputError
 
@@ -160,9 +160,6 @@ class FarmStore:
                              (index, json.dumps(record, separators=(",", ":"))))
             self._db.execute("INSERT OR REPLACE INTO state (part, value, updated) VALUES (?, ?, ?)",
                              ("program", json.dumps(program, separators=(",", ":")), _now()))
-
-    def transitions(self) -> List[dict]:
-        return list(self.iter_transitions())
 
     def iter_transitions(self) -> Iterator[dict]:
         """The records in order, read a batch at a time (a run of any length, in little memory)."""
