@@ -397,7 +397,7 @@ def test_the_move_time_bound_is_the_least_any_order_of_the_forced_visits_takes()
     shortest path through every plant, in move time, is the column-by-column serpentine; the
     sowing bound counts every tray round trip and its Z moves."""
     from farmbot_rosplan.garden import load_garden
-    from farmbot_rosplan.bench.time_bound import TRAY, bounds
+    from farmbot_rosplan.bench.time_bound import bounds
     from farmbot_rosplan.sim.motion import MotionModel
 
     b = bounds("large")
@@ -408,7 +408,7 @@ def test_the_move_time_bound_is_the_least_any_order_of_the_forced_visits_takes()
                   for p in sorted((p for p in points if p.x == x), key=lambda p: p.y, reverse=bool(i % 2))]
     t = sum(motion.duration((a.x, a.y, 0), (c.x, c.y, 0)) for a, c in zip(serpentine, serpentine[1:]))
     assert b["exact"] and t - 0.05 <= b["visit_all"] <= t          # whole milliseconds, rounded down
-    tray = garden.location(TRAY).point
+    tray = garden.seed_tray.point
     legs = [motion.duration((tray.x, tray.y, 0), (p.x, p.y, 0)) for p in points]
     assert b["d0"] == pytest.approx(2 * sum(legs) - max(legs) + 100 * b["z_tray"])
     assert b["program_21"] == pytest.approx(b["d0"] + 20 * b["visit_all"])

@@ -35,17 +35,16 @@ from typing import Dict
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.routes import tsp
-from farmbot_rosplan.sim.motion import MotionModel
+from farmbot_rosplan.sim.config import SimConfig
 
-TRAY = "posseedtray"
 SOWING, VISIT_ALL = "d0", ("d1", "d2", "d3", "d4")
 
 
 def bounds(garden_name: str) -> Dict[str, float]:
     garden = load_garden(garden_name)
-    motion, safe_z = MotionModel(), FarmbotActionConfig().safe_z
+    motion, safe_z = SimConfig().motion, FarmbotActionConfig().safe_z   # as the simulator and the action interface
     plants = [garden.location(n).point for n in garden.position_names]
-    tray = garden.location(TRAY).point
+    tray = garden.seed_tray.point
 
     def xy(a, b) -> float:
         return motion.duration((a.x, a.y, safe_z), (b.x, b.y, safe_z))
