@@ -106,6 +106,7 @@
   <param name="farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path) --device=$(arg store_device)" />
   <!-- the resume sync: a value left by an earlier launch on the same master (the same /run_id) is not this one's -->
   <param name="farmbot_action_interface/synced" value="" />
+  <param name="rosplan_knowledge_base/work_dir" value="$(arg work_dir)" /><!-- its run lock: one run per work_dir -->
 
   <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
     <arg name="domain_path" value="$(arg domain_path)" />

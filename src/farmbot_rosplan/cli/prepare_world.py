@@ -84,6 +84,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
+        from ..store.lock import check_free   # one run per work_dir: refused before anything is written
+        check_free(Path(args.db).parent if args.what == "store" and args.db else
+                   (args.output.parent if args.output else args.dir))
         if args.what == "store":
             if args.db is None or not args.app_json:
                 parser.error("--what store needs --db and --app-json")

@@ -6,6 +6,8 @@ Parameters (read once):
   ~state_db      the farm store (SQLite, store/): the state is saved there after every accepted
                  update ("" = nowhere)
   ~resume        with state_db: start from the stored state instead of problem_path's
+  ~work_dir      the run's directory: its run lock (store/lock.py) is held for the node's life, and a
+                 second run there is refused ("" = no lock; farm.launch sets it)
 
 Services (all private):
   domain/name, domain/types, domain/predicates, domain/functions, domain/operators,
@@ -249,6 +251,15 @@ def main(argv=None) -> None:
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     config = KnowledgeBaseConfig.from_params()
+    # one run per work_dir (store/lock.py): held, an open file, until this process ends
+    run_lock = None
+    if param("work_dir", ""):
+        from farmbot_rosplan.store.lock import RunLock
+        try:
+            run_lock = RunLock(param("work_dir", ""), what="rosplan_knowledge_base").acquire()
+        except (FarmbotRosplanError, OSError) as err:
+            rospy.logfatal("cannot start the knowledge base: %s", err)
+            raise SystemExit(1)
     try:
         kb = build_knowledge_base(config)
     except FarmbotRosplanError as err:

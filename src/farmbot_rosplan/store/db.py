@@ -207,9 +207,13 @@ def peek(path) -> Tuple[Optional[dict], int]:
 
 def fresh_store(path, identity: StoreIdentity) -> FarmStore:
     """A new, empty store at ``path`` with ``identity`` in its header. An existing file
-    there is kept as ``PATH.old`` (one generation, its WAL with it), never deleted."""
+    there is kept as ``PATH.old`` (one generation, its WAL with it), never deleted. Refused
+    (store.lock.RunLockHeld) while a live run holds the lock of the store's directory: its
+    farm.db is in use and is not moved aside."""
+    from farmbot_rosplan.store.lock import check_free
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    check_free(path.parent)
     old = Path(str(path) + ".old")
     for suffix in ("", "-wal", "-shm"):
         src, dst = Path(str(path) + suffix), Path(str(old) + suffix)
