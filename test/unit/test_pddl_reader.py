@@ -207,3 +207,80 @@ def test_commented_out_values_are_not_read(domains, tmp_path):
     path = tmp_path / "commented.pddl"
     path.write_text(text)
     assert load_problem(path, domains["cost"]) == load_problem(src, domains["cost"])
+
+
+def _thesis_order(text: str) -> str:
+    """``text`` with its :constants moved after :predicates, as the thesis's Appendix A and B have them."""
+    start = text.index("  (:constants")
+    end = text.index("  )\n", start) + len("  )\n")
+    constants, rest = text[start:end], text[:start] + text[end:]
+    after = rest.index("  (:predicates")
+    after = rest.index("  )\n", after) + len("  )\n")
+    return rest[:after] + constants + rest[after:]
+
+
+@pytest.mark.parametrize("kind", ["classical", "cost"])
+def test_constants_after_predicates_read_as_fast_downward_and_val_do(kind, domains, tmp_path):
+    """Fast Downward and VAL take the declarations in any order; so does the reader."""
+    text = _thesis_order(paths.domain_path(kind).read_text())
+    assert text.index("(:constants") > text.index("(:predicates")
+    thesis = tmp_path / "thesis.pddl"
+    thesis.write_text(text)
+    domain = load_domain(thesis)
+    assert domain == domains[kind]
+    # problems read with it as with the committed domain
+    problem = next(p for p in PROBLEMS if p.stem.endswith("-cost") == (kind == "cost"))
+    assert load_problem(problem, domain) == load_problem(problem, domains[kind])
+
+
+def test_declarations_in_any_order_keep_their_lines(tmp_path):
+    text = _thesis_order(paths.domain_path("cost").read_text())
+    # :functions first of all, and an error in the moved :constants and in an action after them
+    start = text.index("  (:functions")
+    end = text.index("  )\n", start) + len("  )\n")
+    text = text[:start] + text[end:]
+    types = text.index("  (:types")
+    text = text[:types] + paths.domain_path("cost").read_text()[start:end] + text[types:]
+    bad = tmp_path / "moved.pddl"
+    bad.write_text(text.replace("seedtray - seedcontainer", "seedtray - seedkontainer", 1))
+    with pytest.raises(PddlError, match="seedkontainer") as err:
+        load_domain(bad)
+    lines = bad.read_text().splitlines()
+    assert err.value.line == next(i for i, l in enumerate(lines, 1) if "seedkontainer" in l)
+    bad.write_text(text.replace("(farmbot-at ?y)\n      (increase", "(farmbot-at ?z)\n      (increase", 1))
+    with pytest.raises(PddlError, match=r"\?z") as err:
+        load_domain(bad)
+    assert err.value.line == next(i for i, l in enumerate(bad.read_text().splitlines(), 1) if "?z" in l)
+    bad.write_text(text.replace("(carry-camera)\n", "(carry-camera\n", 1))
+    with pytest.raises(PddlError, match=r"the bracket that opens \(:predicates at line \d+ is not closed "
+                                        r"before \(:constants") as err:
+        load_domain(bad)
+    lines = bad.read_text().splitlines()
+    assert err.value.line == next(i for i, l in enumerate(lines, 1) if "(:constants" in l)
+    assert f"at line {next(i for i, l in enumerate(lines, 1) if '(:predicates' in l)} " in str(err.value)
+
+
+def test_a_declaration_given_twice_is_refused_naming_both_lines(tmp_path):
+    text = paths.domain_path("classical").read_text()
+    twice = text.replace("  (:predicates", "  (:constants\n    spare - tool\n  )\n  (:predicates", 1)
+    bad = tmp_path / "twice.pddl"
+    bad.write_text(twice)
+    with pytest.raises(PddlError, match=r"two :constants declarations \(lines \d+ and \d+\)") as err:
+        load_domain(bad)
+    lines = twice.splitlines()
+    assert err.value.line == [i for i, l in enumerate(lines, 1) if l.strip() == "(:constants"][1]
+
+
+@pytest.mark.parametrize("kind", ["classical", "cost"])
+def test_writer_emits_the_order_every_planner_takes(kind, domains, tmp_path):
+    """The BNF's order: ENHSP wants :predicates before :functions, tarski all five in order."""
+    thesis = tmp_path / "thesis.pddl"
+    thesis.write_text(_thesis_order(paths.domain_path(kind).read_text()))
+    text = format_domain(load_domain(thesis))
+    keys = [k for k in ("(:requirements", "(:types", "(:constants", "(:predicates", "(:functions", "(:action")
+            if k in text]
+    assert [text.index(k) for k in keys] == sorted(text.index(k) for k in keys)
+    assert (kind == "cost") == ("(:functions" in text)
+    again = tmp_path / "again.pddl"
+    again.write_text(text)
+    assert load_domain(again) == domains[kind]

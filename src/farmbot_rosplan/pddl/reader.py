@@ -6,6 +6,11 @@ requirements and declarations, predicate parameter names (the KB and the APP
 address facts by them), and the ``(increase (total-cost) ...)`` effect that
 tarski moves into ``action.cost`` (restored here as a ``NumericEffect``).
 Errors become ``PddlError("file:line: reason")``.
+
+A domain's declarations (:requirements, :types, :constants, :predicates,
+:functions) are read in any order, as Fast Downward and VAL read them (the
+thesis's domains put :constants after :predicates); tarski's grammar takes only
+the BNF's order, so they are put in it first, keeping each line's number.
 """
 from __future__ import annotations
 
@@ -66,14 +71,17 @@ def _make_reader():
             self.domain_ref: Optional[str] = None
             self._numeric: Optional[list] = None
             self.error_line: Optional[int] = None
+            # the file's line of a line of the text parsed (see _in_grammar_order)
+            self.line_of = _same_line
 
-        # Remember the innermost grammar rule that failed, for "file:line".
+        # Remember the innermost grammar rule that failed, for "file:line"; when the
+        # error quotes a name (tarski's 'Undefined element "x"'), the line of that name.
         def visit(self, tree):
             try:
                 return super().visit(tree)
-            except Exception:
+            except Exception as exc:
                 if self.error_line is None and getattr(tree, "start", None) is not None:
-                    self.error_line = tree.start.line
+                    self.error_line = self.line_of(_token_line(tree, exc) or tree.start.line)
                 raise
 
         def visitRequireDef(self, ctx):
@@ -121,7 +129,7 @@ def _make_reader():
         def visitActionDef(self, ctx):
             name = ctx.actionName().getText().lower()
             self.actions.append({"name": name, "params": self._params(ctx.possibly_typed_variable_list()),
-                                 "line": ctx.start.line})
+                                 "line": self.line_of(ctx.start.line)})
             self._numeric = []
             try:
                 result = super().visitActionDef(ctx)
@@ -160,6 +168,27 @@ def _make_reader():
             self.init_values.append((FunctionTerm(fun.name, tuple(_const(t) for t in subterms)), value))
 
     return FstripsReader, _Recorder, treader
+
+
+_QUOTED = re.compile(r'"([^"\s]+)"')
+
+
+def _token_line(tree, exc: Exception) -> Optional[int]:
+    """The line of the first token in ``tree`` that ``exc``'s message quotes, if any."""
+    match = _QUOTED.search(str(exc))
+    if not match:
+        return None
+    word = match.group(1).lower()
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        symbol = getattr(node, "symbol", None)
+        if symbol is not None:
+            if (symbol.text or "").lower() == word:
+                return symbol.line
+            continue
+        stack.extend(reversed(list(node.getChildren()) if hasattr(node, "getChildren") else []))
+    return None
 
 
 def _var(v) -> str:
@@ -239,6 +268,8 @@ def _where(path: Path, recorder, exc: Exception) -> Tuple[str, Optional[int]]:
     match = re.match(r"line (\d+):(\d+) (.*)", message)
     if match:
         line, message = int(match.group(1)), match.group(3)
+        if recorder is not None:
+            line = recorder.line_of(line)
     elif isinstance(exc, PddlError) and exc.line:
         line, message = exc.line, exc.reason
     elif recorder is not None and recorder.error_line:
@@ -258,8 +289,11 @@ def _parse(path: Path, rule: str, reader, recorder):
         text = path.read_text(encoding="utf-8").lower()
     except (OSError, UnicodeDecodeError) as exc:
         raise PddlError(f"cannot read: {exc}", str(path)) from None
+    recorder.line_of = _same_line
     if rule == "problem":
         text = _take_function_values(text, recorder)
+    else:
+        text, recorder.line_of = _in_grammar_order(text, str(path))
     try:
         tree, _ = recorder.parse_string(text, rule)
         recorder.visit(tree)
@@ -275,6 +309,117 @@ def _parse(path: Path, rule: str, reader, recorder):
         from tarski.io._fstrips.common import uniformize_costs
 
         uniformize_costs(reader.problem)
+
+
+def _same_line(line: int) -> int:
+    return line
+
+
+#: The order of a domain's declarations in the PDDL BNF, and tarski's grammar.
+_DECLARATIONS = (":requirements", ":types", ":constants", ":predicates", ":functions")
+#: What opens a section of a domain (one inside another means a bracket is missing).
+_SECTIONS = frozenset(_DECLARATIONS + (":action", ":derived", ":durative-action", ":process", ":event",
+                                      ":constraints"))
+_SECTION_KEY = re.compile(r"\(\s*([^\s()]+)")
+
+
+def _top_sections(text: str, source: str) -> Optional[List[Tuple[int, int]]]:
+    """(start, end) of each section directly inside ``(define ...)``, comments skipped.
+
+    A section whose bracket never closes is refused here, naming its line: the
+    sections could not be put in order, and tarski would report the order instead.
+    """
+    sections: List[Tuple[int, int]] = []
+    depth, start, i, n = 0, 0, 0, len(text)
+    while i < n:
+        c = text[i]
+        if c == ";":
+            newline = text.find("\n", i)
+            i = n if newline < 0 else newline
+            continue
+        if c == "(":
+            depth += 1
+            if depth == 2:
+                start = i
+            elif depth > 2:
+                match = _SECTION_KEY.match(text, i)
+                if match and match.group(1) in _SECTIONS:
+                    outer = _SECTION_KEY.match(text, start)
+                    raise PddlError(
+                        f"the bracket that opens ({outer.group(1) if outer else '...'} at line "
+                        f"{text.count(chr(10), 0, start) + 1} is not closed before ({match.group(1)}",
+                        source, text.count("\n", 0, i) + 1)
+        elif c == ")":
+            depth -= 1
+            if depth == 1:
+                sections.append((start, i + 1))
+            elif depth <= 0:
+                return sections  # what follows is tarski's to report
+        i += 1
+    if depth >= 2:
+        match = _SECTION_KEY.match(text, start)
+        what = match.group(1) if match else "a section"
+        raise PddlError(f"the bracket that opens ({what} is never closed (brackets do not balance)",
+                        source, text.count("\n", 0, start) + 1)
+    return None
+
+
+def _in_grammar_order(text: str, source: str):
+    """The domain ``text`` with its declarations in the BNF's order, and the map from
+    a line of the new text to the line of the file.
+
+    Fast Downward and VAL read :requirements, :types, :constants, :predicates and
+    :functions in any order (the thesis's domains put :constants after :predicates);
+    tarski's grammar takes only the BNF's. Each declaration appears once (Fast
+    Downward refuses two).
+    """
+    sections = _top_sections(text, source)
+    if not sections:
+        return text, _same_line
+    keyed = []
+    seen = {}
+    for start, end in sections:
+        match = _SECTION_KEY.match(text, start)
+        key = match.group(1) if match else ""
+        if key in _DECLARATIONS:
+            line = text.count("\n", 0, start) + 1
+            if key in seen:
+                raise PddlError(f"two {key} declarations (lines {seen[key]} and {line})", source, line)
+            seen[key] = line
+        keyed.append((key, start, end))
+    rank = {key: i for i, key in enumerate(_DECLARATIONS)}
+    head = [s for s in keyed if s[0] == "domain"]
+    declarations = sorted((s for s in keyed if s[0] in rank), key=lambda s: rank[s[0]])
+    others = [s for s in keyed if s[0] != "domain" and s[0] not in rank]
+    order = head + declarations + others
+    if order == keyed:
+        return text, _same_line
+    # Rebuild: the text before the first section, each section (with the blank
+    # text after it) in the new order, then what follows the last one.
+    gaps = [keyed[i + 1][1] if i + 1 < len(keyed) else keyed[i][2] for i in range(len(keyed))]
+    pieces: List[str] = [text[:keyed[0][1]]]
+    starts: List[Tuple[int, int]] = []  # (first line in the new text, first line in the file)
+    new_line = pieces[0].count("\n") + 1
+    for key, start, end in order:
+        index = keyed.index((key, start, end))
+        piece = text[start:gaps[index]]
+        starts.append((new_line, text.count("\n", 0, start) + 1))
+        if not piece[-1:].isspace():
+            piece += "\n"
+        pieces.append(piece)
+        new_line += piece.count("\n")
+    pieces.append(text[keyed[-1][2]:])
+    tail_new, tail_file = new_line, text.count("\n", 0, keyed[-1][2]) + 1
+
+    def line_of(line: int) -> int:
+        if line < starts[0][0]:
+            return line
+        if line >= tail_new:
+            return tail_file + (line - tail_new)
+        new_start, file_start = max((s for s in starts if s[0] <= line), key=lambda s: s[0])
+        return file_start + (line - new_start)
+
+    return "".join(pieces), line_of
 
 
 _VALUE = re.compile(r"\(\s*=\s*\(\s*([^\s()]+)((?:\s+[^\s()]+)*)\s*\)\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?)\s*\)")
