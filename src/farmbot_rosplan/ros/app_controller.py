@@ -282,12 +282,16 @@ def _config_of(cfg: "NodeConfig") -> Dict:
 
 
 def _write_report(cfg: "NodeConfig", report_pub, text: str) -> None:
+    # whole or not at all: a full disk keeps the last good report (a truncating write left 0 bytes)
+    from ..fileio import FileWriteError, atomic_write_text, describe_os_error
     if cfg.report_path:
         try:
             Path(cfg.report_path).parent.mkdir(parents=True, exist_ok=True)
-            Path(cfg.report_path).write_text(text)
+            atomic_write_text(cfg.report_path, text)
+        except FileWriteError as err:
+            rospy.logerr(f"app_controller: {err}; the last report written there is kept")
         except OSError as err:
-            rospy.logerr(f"app_controller: cannot write the report to {cfg.report_path}: {err}")
+            rospy.logerr(f"app_controller: cannot write the report to {cfg.report_path}: {describe_os_error(err)}")
     try:
         report_pub.publish(text)
     except rospy.ROSException as err:      # shutting down: the written report is what remains

@@ -16,7 +16,6 @@ Uses:     the KB's state/problem when it offers it (looked for at start, 5 s), e
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, clip
+from farmbot_rosplan.fileio import atomic_write_text
 from farmbot_rosplan.paths import confine, request_root
 from farmbot_rosplan.kb.problem import ProblemGenerator
 from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE
@@ -76,9 +76,7 @@ class ProblemInterfaceNode:
         text = self.generator.kb.problem_text(self.config.problem_name) if self.fast else self.generator.generate()
         if path:
             Path(path).parent.mkdir(parents=True, exist_ok=True)
-            tmp = f"{path}.tmp{os.getpid()}"
-            Path(tmp).write_text(text)
-            os.replace(tmp, path)      # a planner never reads half a problem
+            atomic_write_text(path, text)      # a planner never reads half a problem; a full disk is said
         self.pub.publish(String(text))
         rospy.loginfo("problem generated%s (%d bytes)", f" to {path}" if path else "", len(text))
         return text

@@ -100,10 +100,12 @@ class FarmStore:
         self.path = Path(path)
         if not self.path.is_file():
             raise StoreError("no stored state here (start without resume:=true to begin one)", str(self.path))
+        _check_writable(self.path)
         self._db = _connect(self.path)
         try:
             if check:
                 _check_integrity(self._db, self.path)
+                _check_write(self._db, self.path)
             self.identity = _read_header(self._db, self.path)
             _compare(self.identity, expect, self.path)
         except BaseException:
@@ -215,14 +217,19 @@ def fresh_store(path, identity: StoreIdentity) -> FarmStore:
     path.parent.mkdir(parents=True, exist_ok=True)
     check_free(path.parent)
     old = Path(str(path) + ".old")
-    for suffix in ("", "-wal", "-shm"):
-        src, dst = Path(str(path) + suffix), Path(str(old) + suffix)
-        if dst.exists():
-            dst.unlink()
-        if src.exists():
-            os.replace(src, dst)
+    try:
+        for suffix in ("", "-wal", "-shm"):
+            src, dst = Path(str(path) + suffix), Path(str(old) + suffix)
+            if dst.exists():
+                dst.unlink()
+            if src.exists():
+                os.replace(src, dst)
+    except OSError as err:    # a read-only or full file system, said as such (fileio.describe_os_error)
+        from farmbot_rosplan.fileio import describe_os_error
+        raise StoreError(f"cannot keep the previous state as {old.name}: {describe_os_error(err)}", str(path)) from None
     if old.exists():
         log.info("store: the previous state at %s is kept as %s", path, old)
+    _check_writable(path)
     db = _connect(path)
     try:
         with db:
@@ -247,6 +254,32 @@ def _connect(path: Path) -> sqlite3.Connection:
         db.close()
         raise StoreError(f"cannot use WAL mode (journal mode {mode})", str(path))
     return db
+
+
+def _check_writable(path: Path) -> None:
+    """A store that cannot be written is refused at start, not when the first save fails in a
+    running node: the file, and its directory (SQLite writes its WAL and shared memory beside it)."""
+    for target in (path, path.parent):
+        if target.exists() and not os.access(target, os.W_OK):
+            try:
+                read_only = bool(os.statvfs(target).f_flag & os.ST_RDONLY)
+            except OSError:
+                read_only = False
+            what = "a read-only file system" if read_only else "not writable by this user"
+            name = "the store" if target == path else f"its directory {target}"
+            raise StoreError(f"cannot be written: {name} is {what}", str(path))
+
+
+def _check_write(db: sqlite3.Connection, path: Path) -> None:
+    """One real write (rolled back): what os.access cannot see (chattr +i, a file system
+    that went read-only, a full disk that refuses the WAL)."""
+    try:
+        db.execute("BEGIN IMMEDIATE")
+        db.execute("UPDATE header SET created = created WHERE id = 1")
+        db.rollback()
+    except sqlite3.Error as err:
+        db.rollback()
+        raise StoreError(f"cannot be written: {err}", str(path)) from None
 
 
 def _check_integrity(db: sqlite3.Connection, path: Path) -> None:
