@@ -13,8 +13,9 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Uni
 
 from ..errors import AppDefinitionError, clip
 from .model import Program, Proposition, Transition
+from .schedule import Schedule
 
-_TRANSITION_KEYS = ("name", "StartState", "EndState", "Guards", "MaintenanceGoals", "AchievementGoals")
+_TRANSITION_KEYS = ("name", "StartState", "EndState", "Guards", "MaintenanceGoals", "AchievementGoals", "Schedule")
 _LISTS = (("Guards", "guards"), ("MaintenanceGoals", "maintenance"), ("AchievementGoals", "achievement"))
 
 
@@ -129,7 +130,10 @@ def _build(data, vocabulary, errors: List[str], name: str) -> Optional[Program]:
             lists[attr] = tuple(
                 p for p in (_proposition(item, f"{path}.{key}[{j}]", vocabulary, errors) for j, item in enumerate(raw))
                 if p is not None)
-        transitions.append(Transition(tname, ends["StartState"], ends["EndState"], **lists))
+        schedule = None
+        if t.get("Schedule") is not None:   # optional: without one, due whenever applicable
+            schedule = Schedule.from_json(t["Schedule"], f"{path}.Schedule", errors, tname)
+        transitions.append(Transition(tname, ends["StartState"], ends["EndState"], **lists, schedule=schedule))
     if not states:
         return None
     return Program(tuple(states), tuple(transitions), name)

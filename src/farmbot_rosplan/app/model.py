@@ -7,9 +7,10 @@ so a program value never changes while it runs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 from ..errors import AppDefinitionError
+from .schedule import Schedule
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ class Transition:
     guards: Tuple[Proposition, ...] = ()
     maintenance: Tuple[Proposition, ...] = ()
     achievement: Tuple[Proposition, ...] = ()
+    # when it is due (app/calendar.py); None: whenever it is applicable, as the thesis's APP
+    schedule: Optional[Schedule] = None
 
     @property
     def conditions(self) -> Tuple[Proposition, ...]:
@@ -53,7 +56,7 @@ class Transition:
         return self.guards + self.maintenance
 
     def to_json(self) -> dict:
-        return {
+        out = {
             "name": self.name,
             "StartState": self.start,
             "EndState": self.end,
@@ -61,6 +64,9 @@ class Transition:
             "MaintenanceGoals": [p.to_json() for p in self.maintenance],
             "AchievementGoals": [p.to_json() for p in self.achievement],
         }
+        if self.schedule is not None:      # only then: a program without one keeps its store digest
+            out["Schedule"] = self.schedule.to_json()
+        return out
 
 
 @dataclass(frozen=True)
