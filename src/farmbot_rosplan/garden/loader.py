@@ -89,8 +89,11 @@ class _Fields:
             raise GardenError(f"{self.where}: {exc.reason}") from None
 
 
-def garden_from_dict(data: Dict[str, Any]) -> Garden:
-    """Build a ``Garden`` from the JSON structure (errors name the field)."""
+def garden_from_dict(data: Dict[str, Any], crops=None) -> Garden:
+    """Build a ``Garden`` from the JSON structure (errors name the field).
+
+    A position's ``"crop"`` must be in ``crops`` (a ``CropTable``; by default
+    common/crops.json, read only when a position names a crop)."""
     top = _Fields(data, "")
     positions = top.get("positions", list)
     tools = top.get("tools", list)
@@ -101,7 +104,7 @@ def garden_from_dict(data: Dict[str, Any]) -> Garden:
     where.update({_raw_name(t.get("slot") if isinstance(t, dict) else None): f"tools[{i}].slot"
                   for i, t in enumerate(tools)})
     try:
-        return _garden(top, positions, tools)
+        return _garden(top, positions, tools, _crops(positions, crops))
     except GardenError as exc:
         for name, path in where.items():
             if name and exc.reason.startswith(f"location {name} "):
@@ -114,7 +117,32 @@ def _raw_name(obj: Any) -> str:
     return name.lower() if isinstance(name, str) else ""
 
 
-def _garden(top: _Fields, positions: list, tools: list) -> Garden:
+def _crops(positions: list, table) -> tuple:
+    """(position, crop) for each position that names a crop; a crop not in the table is
+    refused naming the position and the crop."""
+    named = []
+    for i, p in enumerate(positions):
+        fields = _Fields(p, f"positions[{i}]")
+        if fields.data.get("crop") is None:
+            continue
+        crop = fields.name("crop")
+        if table is None:
+            from farmbot_rosplan.garden.crops import load_crops
+
+            try:
+                table = load_crops()
+            except GardenError as exc:  # the table's own file and line, not the garden's
+                raise GardenError(f"positions[{i}]: cannot read the crop table: {exc}") from None
+        if crop not in table:
+            known = ", ".join(n for n in table.names if n != "default")
+            source = f" {table.source}" if table.source else ""
+            raise GardenError(f"positions[{i}] ({_raw_name(p) or '?'}): crop {crop!r} is not in the crop "
+                              f"table{source} (known crops: {known})")
+        named.append((_raw_name(p), crop))
+    return tuple(named)
+
+
+def _garden(top: _Fields, positions: list, tools: list, crops: tuple = ()) -> Garden:
     return Garden(
         name=top.name("name"),
         bed=top.sub("bed").point(),
@@ -126,6 +154,7 @@ def _garden(top: _Fields, positions: list, tools: list) -> Garden:
         distance_metric=top.get("distance_metric", str, "euclidean", required=False),
         service_distance=top.get("service_distance", int, None, required=False),
         description=top.get("description", str, "", required=False),
+        crops=crops,
     )
 
 
@@ -165,7 +194,8 @@ def garden_to_dict(garden: Garden) -> Dict[str, Any]:
     ]
     out["seed_tray"] = loc(garden.seed_tray)
     out["seed_bin"] = loc(garden.seed_bin)
-    out["positions"] = [loc(p) for p in garden.positions]
+    out["positions"] = [dict(loc(p), **({"crop": garden.crop_of(p.name)} if garden.crop_of(p.name) else {}))
+                        for p in garden.positions]
     return out
 
 

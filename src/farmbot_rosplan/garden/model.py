@@ -85,6 +85,9 @@ class Garden:
     #: seed bin costs this much (the thesis's benchmark used 1, section VIII-A).
     service_distance: Optional[int] = None
     description: str = field(default="", compare=False)
+    #: (plant position, crop) pairs: the crop (FarmBot's OpenFarm slug, a key of
+    #: common/crops.json) grown there; a position not named grows the default crop.
+    crops: Tuple[Tuple[str, str], ...] = ()
 
     def __post_init__(self):
         _check_name(self.name, "garden name")
@@ -121,6 +124,20 @@ class Garden:
                 )
         object.__setattr__(self, "_locations", locations)
         object.__setattr__(self, "_service", {l.name for l in self.service_locations})
+        crops: Dict[str, str] = {}
+        plant_positions = set(self.position_names)
+        for item in self.crops:
+            if not (isinstance(item, tuple) and len(item) == 2):
+                raise GardenError(f"crops: {clip(item, 80)!r} is not a (position, crop) pair")
+            position, crop = item
+            if position not in plant_positions:
+                raise GardenError(f"crops: {clip(position, 80)!r} is not a plant position of garden {self.name}")
+            if position in crops:
+                raise GardenError(f"crops: position {position} is given two crops")
+            crops[position] = _check_name(crop, f"location {position} crop")
+        order = {name: i for i, name in enumerate(self.position_names)}
+        object.__setattr__(self, "crops", tuple(sorted(crops.items(), key=lambda kv: order[kv[0]])))
+        object.__setattr__(self, "_crops", crops)
 
     @property
     def z_travel(self) -> float:
@@ -168,6 +185,28 @@ class Garden:
             return int(round(abs(pa.x - pb.x) + abs(pa.y - pb.y)))
         # The thesis's d = sqrt((x2-x1)^2 + (y2-y1)^2) (section VIII-A): z is not travel.
         return int(round(math.hypot(pa.x - pb.x, pa.y - pb.y)))
+
+    def distance_matrix(self, names) -> "list":
+        """``[[distance(a, b) for b in names] for a in names]``, by the same rule computed at once
+        (numpy): a 1,000-visit route needs a million values (issue 20)."""
+        import numpy as np
+
+        locs = [self.location(n) for n in names]
+        xy = np.array([(l.point.x, l.point.y) for l in locs], dtype=float).reshape(-1, 2)
+        dx = xy[:, None, 0] - xy[None, :, 0]
+        dy = xy[:, None, 1] - xy[None, :, 1]
+        d = np.abs(dx) + np.abs(dy) if self.distance_metric == "manhattan" else np.hypot(dx, dy)
+        d = np.round(d)
+        if self.service_distance is not None:
+            service = np.array([l.name in self._service for l in locs])
+            d[service[:, None] | service[None, :]] = self.service_distance
+        np.fill_diagonal(d, 0)
+        return d.astype(np.int64)
+
+    def crop_of(self, position: str) -> Optional[str]:
+        """The crop grown at a plant position (None: the default crop, the thesis's)."""
+        self._index(position)
+        return self._crops.get(position.lower())
 
     def plant_name(self, position: str) -> str:
         """The plant grown at a plant position: plantI at positionI."""
