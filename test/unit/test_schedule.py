@@ -157,3 +157,244 @@ def test_a_lookup_far_from_the_start_is_exact():
     m = Schedule(at("2026-01-31T07:00:00+01:00"), "monthly", 5, timezone="Europe/Berlin")
     k = m.index_at_or_before(t)
     assert m.occurrence(k) <= t < m.occurrence(k + 1)
+
+
+# ---------------------------------------------------------------- the calendar
+
+from zoneinfo import ZoneInfo  # noqa: E402
+
+from farmbot_rosplan.app.calendar import BY_HAND, FOLLOW_UP, SCHEDULED, Calendar, CalendarState  # noqa: E402
+from farmbot_rosplan.app.template import instantiate, load_template  # noqa: E402
+from farmbot_rosplan.garden import load_garden  # noqa: E402
+from farmbot_rosplan.paths import APPS_DIR  # noqa: E402
+
+BERLIN = ZoneInfo("Europe/Berlin")
+#: simulated durations of the example's transitions (the fake device)
+DURATION = {"d0": timedelta(minutes=90), "d1": timedelta(minutes=20), "d2": timedelta(minutes=25),
+            "d3": timedelta(minutes=20), "d4": timedelta(minutes=30)}
+
+
+def daily_example():
+    data = instantiate(load_template(APPS_DIR / "thesis_daily.json"), load_garden("small"))
+    return load_program(data)
+
+
+def berlin(day, hour, minute=0):
+    return datetime(2026, 6, day, hour, minute, tzinfo=BERLIN)
+
+
+class Farm:
+    """The controller's side of the calendar, with a fake clock that jumps to the next due time
+    and a toy KB in which a run makes its achievement goals true."""
+
+    def __init__(self, program, now, calendar_state=None, app_state=None, history=None, facts=None):
+        self.program = program
+        self.now = now
+        self.calendar = Calendar(program, now, calendar_state)
+        self.state = app_state or program.initial_state
+        self.history = dict(history or {t.name: 0 for t in program.transitions})
+        self.facts = set(facts) if facts is not None else {str(p) for p in program.transition("d0").guards}
+        self.runs = []         # (name, kind, due, started, ended, missed)
+        self.dropped = []
+
+    def false_of(self, props):
+        return [p for p in props if str(p) not in self.facts]
+
+    def realize(self, transition, kind, due=None, missed=()):
+        started = self.now
+        self.now += DURATION[transition.name]
+        self.facts |= {str(p) for p in transition.achievement}
+        self.state = transition.end
+        self.runs.append((transition.name, kind, due, started, self.now, missed))
+
+    def run_until(self, end, crash_in=None):
+        """Runs to ``end``; with ``crash_in`` (a transition name and a due time) the process dies
+        during that run: returns what the store holds then."""
+        while self.now < end:
+            d = self.calendar.next(self.now, self.state, self.history, self.false_of)
+            self.dropped.extend(d.dropped)
+            if d.run is None:
+                assert d.wait_until is not None, d.why_not
+                self.now = max(self.now, d.wait_until)
+                continue
+            self.history[d.run.name] += 1
+            # what the controller saves before realizing it (Progress.pending + the calendar)
+            saved = (CalendarState.from_json(self.calendar.state.to_json()), self.state, dict(self.history),
+                     set(self.facts), d.run.name)
+            if crash_in == (d.run.name, d.run.due):
+                self.now += DURATION[d.run.name] / 2
+                return saved
+            self.realize(d.run.transition, d.run.kind, d.run.due, d.run.missed)
+        return None
+
+
+def scheduled(runs):
+    return [(name, due, started) for name, kind, due, started, _, _ in runs if kind == SCHEDULED]
+
+
+WEEK_START, WEEK_END = berlin(1, 0), berlin(8, 0)
+
+
+def expected_dues():
+    checks = [("d1", berlin(day, hour)) for day in range(1, 8) for hour in (7, 19)]
+    weeds = [("d3", berlin(day, 9)) for day in (1, 3, 5, 7)]
+    return sorted([("d0", berlin(1, 5))] + checks + weeds, key=lambda x: x[1])
+
+
+def test_a_simulated_week_runs_every_due_run_at_its_time_once_and_never_two_at_once():
+    farm = Farm(daily_example(), WEEK_START)
+    farm.run_until(WEEK_END)
+    runs = farm.runs
+    # every scheduled run, at its due time, in time order, each once
+    assert [(n, due) for n, due, _ in scheduled(runs)] == expected_dues()
+    assert all(started == due for _, due, started in scheduled(runs))
+    # none overlapping
+    for before, after in zip(runs, runs[1:]):
+        assert after[3] >= before[4]
+    # watering follows each check at once, pulling weeds each look for them: the program's only ways on
+    for i, (name, kind, _, started, ended, _) in enumerate(runs):
+        if name in ("d1", "d3"):
+            follow = runs[i + 1]
+            assert (follow[0], follow[1], follow[3]) == ({"d1": "d2", "d3": "d4"}[name], FOLLOW_UP, ended)
+    assert len(runs) == 1 + 2 * (14 + 4)
+    assert farm.dropped == [] and all(not missed for *_, missed in runs)
+
+
+def week_with_a_crash(crash_in, down):
+    program = daily_example()
+    farm = Farm(program, WEEK_START)
+    saved = farm.run_until(WEEK_END, crash_in)
+    assert saved is not None
+    calendar_state, app_state, history, facts, pending = saved
+    before = farm.runs
+    # the resume, ``down`` later: the pending transition is realized again first (the controller's
+    # Progress.pending), then the calendar goes on from what the store saved
+    resumed = Farm(program, farm.now + down, calendar_state, app_state, history, facts)
+    resumed.realize(program.transition(pending), "resumed")
+    resumed.run_until(WEEK_END)
+    return before, resumed
+
+
+def test_a_crash_during_a_run_and_a_resume_six_hours_later():
+    whole = Farm(daily_example(), WEEK_START)
+    whole.run_until(WEEK_END)
+    # the process dies during the 3 June 07:00 check and is back six hours later, at 13:10
+    before, resumed = week_with_a_crash(("d1", berlin(3, 7)), timedelta(hours=6))
+    assert before[-1][:2] == ("d2", FOLLOW_UP)        # after the 2 June 19:00 check
+    # the check it died in is realized again (the controller's pending transition), not taken
+    # again from the calendar; watering follows; the 09:00 look for weeds (no window) runs once, late
+    assert [(r[0], r[1], r[3]) for r in resumed.runs[:4]] == [
+        ("d1", "resumed", berlin(3, 13, 10)), ("d2", FOLLOW_UP, berlin(3, 13, 30)),
+        ("d3", SCHEDULED, berlin(3, 13, 55)), ("d4", FOLLOW_UP, berlin(3, 14, 15))]
+    assert resumed.runs[2][2] == berlin(3, 9) and resumed.dropped == []
+    # the rest of the week as if uninterrupted, and no due time taken twice
+    assert scheduled(resumed.runs)[1:] == [r for r in scheduled(whole.runs) if r[2] > berlin(3, 13)]
+    dues = [(n, due) for n, due, _ in scheduled(before + resumed.runs)]
+    assert len(dues) == len(set(dues))
+    # every one once: the 07:00 check by its realization on resume
+    assert sorted(dues + [("d1", berlin(3, 7))], key=lambda x: x[1]) == expected_dues()
+
+
+def test_a_run_missed_while_down_is_run_once_late_a_windowed_one_is_dropped():
+    whole = Farm(daily_example(), WEEK_START)
+    whole.run_until(WEEK_END)
+    # dies (idle) just before the 3 June 07:00 check and is back six hours later, at 13:00: the
+    # 07:00 check (window 1 h) is dropped, the 09:00 look for weeds (no window) runs once at 13:00
+    program = daily_example()
+    farm = Farm(program, WEEK_START)
+    farm.run_until(berlin(3, 6, 59))
+    state = CalendarState.from_json(farm.calendar.state.to_json())
+    back = Farm(program, berlin(3, 13), state, farm.state, farm.history, farm.facts)
+    back.run_until(WEEK_END)
+    assert [(d.transition, d.due) for d in back.dropped] == [("d1", berlin(3, 7))]
+    assert "window" in back.dropped[0].reason and "2026-06-03T07:00:00+02:00" in back.dropped[0].reason
+    first = back.runs[0]
+    assert (first[0], first[1], first[2], first[3]) == ("d3", SCHEDULED, berlin(3, 9), berlin(3, 13))
+    assert back.runs[1][0] == "d4"
+    # the rest of the week as if uninterrupted; no due time twice over both parts
+    assert scheduled(back.runs)[1:] == [r for r in scheduled(whole.runs) if r[2] > berlin(3, 13)]
+    dues = [(n, due) for n, due, _ in scheduled(farm.runs + back.runs)]
+    assert len(dues) == len(set(dues))
+
+
+def test_several_missed_due_times_are_run_once_and_listed():
+    program = daily_example()
+    farm = Farm(program, WEEK_START)
+    farm.run_until(berlin(1, 12))
+    back = Farm(program, berlin(6, 8, 30), CalendarState.from_json(farm.calendar.state.to_json()),
+                farm.state, farm.history, farm.facts)
+    d = back.calendar.next(back.now, back.state, back.history, back.false_of)
+    # the looks for weeds of 3 and 5 June: one run, for the latest; the 3 June one listed as missed
+    assert (d.run.name, d.run.due, d.run.missed, d.run.missed_count) == ("d3", berlin(5, 9), (berlin(3, 9),), 1)
+    # every check from 1 June 19:00 to 6 June 07:00 was dropped (window 1 h), each with its due time
+    assert [x.due for x in d.dropped] == [berlin(day, h) for day in range(1, 7) for h in (7, 19)
+                                          if berlin(1, 19) <= berlin(day, h) <= berlin(6, 7)]
+
+
+def test_due_times_before_the_calendar_began_are_not_missed_runs():
+    program = daily_example()
+    cal = Calendar(program, berlin(4, 12))
+    assert cal.due(berlin(4, 12)) == ()
+    assert cal.upcoming(berlin(4, 12), 3) == ((berlin(4, 19), "d1"), (berlin(5, 7), "d1"), (berlin(5, 9), "d3"))
+    # sowing (once, 1 June 05:00) is in the past: the program waits in p0 for nothing
+    d = cal.next(berlin(4, 12), "p0", {}, lambda props: ())
+    assert d.run is None and d.wait_until == berlin(4, 19) and "nothing due in state p0" in d.why_not
+
+
+def test_a_guard_that_is_false_says_why_and_the_run_waits():
+    program = daily_example()
+    cal = Calendar(program, berlin(1, 0))
+    d = cal.next(berlin(1, 5), "p0", {}, lambda props: props)        # every guard false
+    assert d.run is None and "no applicable transition from p0: d0:" in d.why_not
+    assert d.wait_until == berlin(1, 7)
+    assert cal.due(berlin(1, 5)) == ((berlin(1, 5), "d0"),)            # still due: not handled
+
+
+def test_a_run_asked_by_hand_goes_after_the_running_one():
+    program = daily_example()
+    farm = Farm(program, WEEK_START)
+    farm.run_until(berlin(2, 7, 1))            # the 07:00 check has been taken and runs now
+    assert farm.runs[-1][0] == "d1" and farm.state == "p2"
+    farm.calendar.ask("d3", farm.now)          # look for weeds now, please
+    with pytest.raises(Exception, match="no transition 'd9'"):
+        farm.calendar.ask("d9", farm.now)
+    farm.run_until(berlin(2, 9))
+    names = [(r[0], r[1]) for r in farm.runs[-3:]]
+    # the check's follow-up (watering) brings the program back to p1, then the one asked by hand
+    assert names == [("d2", FOLLOW_UP), ("d3", BY_HAND), ("d4", FOLLOW_UP)]
+    assert farm.calendar.queued == ()
+
+
+def test_a_run_asked_by_hand_whose_guards_are_false_is_refused_with_the_reason():
+    program = daily_example()
+    cal = Calendar(program, berlin(1, 0))
+    cal.ask("d0", berlin(1, 1))
+    d = cal.next(berlin(1, 1), "p0", {}, lambda props: props)
+    assert [x.transition for x in d.dropped] == ["d0"] and "not taken: no applicable transition" in d.dropped[0].reason
+    assert cal.queued == ()
+
+
+def test_a_program_without_schedules_runs_back_to_back_as_before():
+    p = load_program({"States": ["a", "b"], "Transitions": [
+        {"name": "x", "StartState": "a", "EndState": "b"}, {"name": "y", "StartState": "b", "EndState": "a"},
+        {"name": "z", "StartState": "b", "EndState": "a"}]})
+    cal = Calendar(p, berlin(1, 0))
+    history = {"x": 0, "y": 1, "z": 0}
+    d = cal.next(berlin(1, 0), "b", history, lambda props: ())
+    assert (d.run.name, d.run.kind) == ("z", FOLLOW_UP)                # the APP's rule: fewest runs
+    d = cal.next(berlin(1, 0), "b", {"x": 0, "y": 0, "z": 0}, lambda props: ())
+    assert d.run.name == "y"                                          # ties: definition order
+    d = cal.next(berlin(1, 0), "c", history, lambda props: ())
+    assert d.run is None and d.wait_until is None and "no transition starts in state c" in d.why_not
+
+
+def test_the_calendar_state_round_trips_and_is_refused_when_unreadable():
+    program = daily_example()
+    farm = Farm(program, WEEK_START)
+    farm.run_until(berlin(2, 12))
+    farm.calendar.ask("d3", farm.now)
+    state = farm.calendar.state
+    assert CalendarState.from_json(state.to_json()) == state
+    assert dict(state.last) == {"d0": berlin(1, 5), "d1": berlin(2, 7), "d3": berlin(1, 9)}
+    with pytest.raises(Exception, match="calendar state: unreadable"):
+        CalendarState.from_json({"since": "yesterday"})

@@ -8,7 +8,8 @@ Parameters (read once):
   ~mqtt_host     default 127.0.0.1
   ~mqtt_port     default 0 = the port the mqtt_broker node published (~broker_port_param)
   ~broker_port_param  default /mqtt_broker/port
-  ~mqtt_username optional; the password comes from env FARMBOT_SIM_MQTT_PASSWORD
+  ~mqtt_username optional; the password comes from env FARMBOT_SIM_MQTT_PASSWORD; without it the
+                 device's per-run login on the mqtt_broker node (its ~credentials socket)
   ~time_scale    1 = real time, 100 = 100x faster, "inf" = event time
   ~seed          random seed (weeds)
   ~moisture_initial, ~moisture_loss_per_second, ~moisture_per_watering
@@ -26,7 +27,8 @@ import rospy
 
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import attach_sim_store
-from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.farmbot.constants import DEVICE_ROLE
+from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
 from farmbot_rosplan.sim.config import build_config, parse_time_scale
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
@@ -54,9 +56,13 @@ def main(argv=None) -> None:
     try:
         config = config_from_params()
         host = param("mqtt_host", "127.0.0.1")
-        port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
+        port_param = param("broker_port_param", DEFAULT_PORT_PARAM)
+        port = broker_port(param("mqtt_port", 0), port_param)
         username = param("mqtt_username", "") or None
-        sim = SimulatedFarmbot(config, host, port, username, os.environ.get("FARMBOT_SIM_MQTT_PASSWORD"))
+        password = os.environ.get("FARMBOT_SIM_MQTT_PASSWORD")
+        if not username:        # the device's per-run login on the farm's broker (None: anonymous)
+            username, password = broker_login(DEVICE_ROLE, port_param)
+        sim = SimulatedFarmbot(config, host, port, username, password)
         attach_sim_store(sim, param("garden", ""))   # ~state_db, ~resume: the same garden after a restart
         sim.start(timeout=60)
     except Exception as err:

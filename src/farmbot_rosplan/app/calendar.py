@@ -1,0 +1,326 @@
+"""The APP on a clock: which transition runs next, and when (docs/calendar.md).
+
+``Calendar.next(now, state, history, false_of)`` is asked between runs, never during one, so
+runs never overlap. It answers one ``Decision``: a ``Run`` to take now, or the time to wait for.
+Its order:
+
+1. runs asked by hand (``ask``), first in first out, each as soon as the program is in its start
+   state (the running one finishes first; unscheduled follow-ups may bring the program there);
+   one whose guards are false then is refused with the guard's reason, not kept;
+2. otherwise the due runs (a scheduled transition with a due time not yet handled) and the
+   transitions without a schedule (due whenever applicable, as in the thesis's APP), picked by
+   the APP's own rule (``AppController.select``: start state, guards, smallest history count,
+   definition order);
+3. nothing applicable: wait for the next due time (None: nothing is ever due again).
+
+Missed runs, one policy: a scheduled transition whose due times passed while the controller was
+stopped, crashed or busy is run **once**, for the latest of them (``Run.missed`` lists the earlier
+ones, each logged with its due time); with a ``window`` a due time older than the window is
+**dropped** instead (logged, and in ``Decision.dropped``). Due times before the calendar began
+(``CalendarState.since``, kept across resumes) are not runs of this farm and are not missed.
+
+What a resume needs is ``CalendarState``: per scheduled transition the due time of its last run
+taken or dropped (so none is run twice), and the runs asked by hand not yet taken; it is a frozen
+value with a JSON form for the store. ``next`` marks a run as taken when it returns it: the
+controller saves ``state`` with the run's pending progress before realizing it, and a resume
+realizes that pending transition again rather than asking for it twice.
+"""
+from __future__ import annotations
+
+import heapq
+import itertools
+import logging
+from dataclasses import dataclass
+from datetime import datetime, timedelta
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from ..errors import InputError, clip
+from .controller import AppController, ApplicabilityFailure
+from .model import Program, Proposition, Transition
+from .schedule import utc
+
+log = logging.getLogger(__name__)
+
+#: how a run came about (``Run.kind``, and the records' and the view's wording)
+SCHEDULED, FOLLOW_UP, BY_HAND = "scheduled", "follow-up", "by hand"
+
+#: at most this many missed due times of one transition are listed one by one (then counted)
+MISSED_LISTED = 100
+
+FalseOf = Callable[[Sequence[Proposition]], Sequence[Proposition]]
+
+
+@dataclass(frozen=True)
+class CalendarState:
+    """What a resume restores: when the calendar began, the due time of each scheduled
+    transition's last run taken or dropped, and the runs asked by hand (name, asked at)."""
+
+    since: datetime
+    last: Tuple[Tuple[str, datetime], ...] = ()
+    queued: Tuple[Tuple[str, datetime], ...] = ()
+
+    def __post_init__(self):
+        for value in (self.since,) + tuple(t for _, t in self.last + self.queued):
+            if not isinstance(value, datetime) or value.utcoffset() is None:
+                raise InputError(f"calendar state: {value!r} is not a time with a timezone offset")
+
+    def to_json(self) -> dict:
+        return {"since": self.since.isoformat(),
+                "last": {name: due.isoformat() for name, due in self.last},
+                "queued": [[name, asked.isoformat()] for name, asked in self.queued]}
+
+    @classmethod
+    def from_json(cls, data) -> "CalendarState":
+        try:
+            return cls(datetime.fromisoformat(data["since"]),
+                       tuple((str(n), datetime.fromisoformat(t)) for n, t in data.get("last", {}).items()),
+                       tuple((str(n), datetime.fromisoformat(t)) for n, t in data.get("queued", [])))
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise InputError(f"calendar state: unreadable ({type(err).__name__}: {clip(err, 120)})") from None
+
+
+@dataclass(frozen=True)
+class Run:
+    """A transition to take now. ``due`` (UTC): the scheduled due time, or when it was asked by
+    hand; None for a follow-up. ``missed``: earlier due times of it that this one run stands for;
+    ``missed_count`` counts them all when there were more than MISSED_LISTED."""
+
+    transition: Transition
+    kind: str
+    due: Optional[datetime] = None
+    missed: Tuple[datetime, ...] = ()
+    missed_count: int = 0
+
+    @property
+    def name(self) -> str:
+        return self.transition.name
+
+
+@dataclass(frozen=True)
+class Dropped:
+    """A due run not taken, and why (its window passed; a request whose guards were false)."""
+
+    transition: str
+    due: datetime
+    reason: str
+
+
+@dataclass(frozen=True)
+class Decision:
+    """``run``: take it now. Otherwise wait until ``wait_until`` (None: nothing is due ever again,
+    a run should stop); ``why_not`` says why nothing runs now."""
+
+    run: Optional[Run]
+    wait_until: Optional[datetime] = None
+    dropped: Tuple[Dropped, ...] = ()
+    why_not: str = ""
+
+
+class _Guards:
+    """A KnowledgePort of just the guard check: what AppController.select asks."""
+
+    def __init__(self, false_of: FalseOf):
+        self.false_of = false_of
+
+    def set_goals(self, props) -> None:       # never called by select
+        raise AssertionError("the calendar sets no goals")
+
+
+def pick(program: Program, candidates: Sequence[Transition], state: str, history: Mapping[str, int],
+         false_of: FalseOf) -> Transition:
+    """The APP's choice among ``candidates`` (Algorithm 3: start state, guards, smallest history
+    count, definition order): ``AppController.select`` itself, over a program of only those
+    transitions. Raises ApplicabilityFailure naming the false guards."""
+    allowed = {t.name for t in candidates}
+    view = AppController(Program(program.states, tuple(t for t in program.transitions if t.name in allowed),
+                                 program.source), _Guards(false_of), None, None)
+    view.state = state
+    view.history.update({name: count for name, count in history.items() if name in view.history})
+    return view.select()
+
+
+class Calendar:
+    """The due runs of a program on a clock; see the module docstring. Not thread-safe: one
+    controller asks it, between runs."""
+
+    def __init__(self, program: Program, now: datetime, state: Optional[CalendarState] = None):
+        self.program = program
+        self.scheduled = tuple(t for t in program.transitions if t.schedule is not None)
+        names = {t.name for t in program.transitions}
+        self._since = utc(state.since) if state else utc(now)
+        self._last: Dict[str, datetime] = {}
+        self._queued: List[Tuple[str, datetime]] = []
+        if state is not None:
+            for name, due in state.last:
+                if name in names:
+                    self._last[name] = utc(due)
+                else:
+                    log.warning("calendar state: %s is not in the program; its last run is forgotten", name)
+            self._queued = [(n, utc(t)) for n, t in state.queued if n in names]
+
+    @property
+    def state(self) -> CalendarState:
+        return CalendarState(self._since, tuple(sorted(self._last.items())), tuple(self._queued))
+
+    def last_due(self, name: str) -> Optional[datetime]:
+        return self._last.get(name)
+
+    # ------------------------------------------------------------ asking by hand
+
+    def ask(self, name: str, now: datetime) -> None:
+        """Queues a run of ``name`` by hand: it goes after the running one (module docstring)."""
+        try:
+            self.program.transition(name)
+        except KeyError:
+            raise InputError(f"no transition {clip(repr(name), 80)} in the program; it has "
+                             f"{clip(', '.join(t.name for t in self.program.transitions), 300)}") from None
+        self._queued.append((name, utc(now)))
+        log.info("%s asked by hand at %s; queued (%d waiting)", name, self._show(name, now), len(self._queued))
+
+    @property
+    def queued(self) -> Tuple[Tuple[str, datetime], ...]:
+        return tuple(self._queued)
+
+    # ------------------------------------------------------------ what is due
+
+    def _pending(self, t: Transition, now: datetime) -> Tuple[Optional[int], int]:
+        """(index of the latest due time not yet handled, or None; how many are pending)."""
+        s = t.schedule
+        k = s.index_at_or_before(now)
+        if k is None:
+            return None, 0
+        done = self._last.get(t.name)
+        # due times before the calendar began are not this farm's runs: the lower bound is
+        # the last handled one (exclusive) or ``since`` (inclusive)
+        floor = s.index_at_or_before(done) if done is not None else s.index_at_or_before(self._since - timedelta(microseconds=1))
+        first = 0 if floor is None else floor + 1
+        if k < first:
+            return None, 0
+        return k, k - first + 1
+
+    def _listed(self, t: Transition, first: int, stop: int) -> Tuple[datetime, ...]:
+        """The due times of indexes first..stop-1, at most MISSED_LISTED of them."""
+        return tuple(t.schedule.occurrence(i) for i in range(first, min(stop, first + MISSED_LISTED)))
+
+    def due(self, now: datetime) -> Tuple[Tuple[datetime, str], ...]:
+        """The due runs not yet handled (latest due time of each), in time order."""
+        out = []
+        for t in self.scheduled:
+            k, _ = self._pending(t, now)
+            if k is not None:
+                out.append((t.schedule.occurrence(k), t.name))
+        return tuple(sorted(out))
+
+    def upcoming(self, now: datetime, limit: int = 10) -> Tuple[Tuple[datetime, str], ...]:
+        """The next due times after ``now`` over every scheduled transition, in time order
+        (ties by definition order): what the live view lists as coming."""
+        now = utc(now)
+        def stream(i: int, t: Transition):
+            return ((at, i, t.name) for at in t.schedule.from_(now))
+
+        streams = [stream(i, t) for i, t in enumerate(self.scheduled)]
+        return tuple((at, name) for at, _, name in itertools.islice(heapq.merge(*streams), limit))
+
+    def next_due(self, now: datetime) -> Optional[datetime]:
+        """The first due time after ``now`` (None: none ever again)."""
+        nxt = self.upcoming(now, 1)
+        return nxt[0][0] if nxt else None
+
+    # ------------------------------------------------------------ the choice
+
+    def next(self, now: datetime, state: str, history: Mapping[str, int], false_of: FalseOf) -> Decision:
+        """What to do at ``now`` with the program in ``state`` (see the module docstring). A run
+        returned is marked taken (its due time handled): ``next`` never returns it again."""
+        now = utc(now)
+        dropped: List[Dropped] = []
+        # 1. by hand
+        for name, asked in list(self._queued):
+            t = self.program.transition(name)
+            if t.start != state:
+                continue          # waits until the program reaches its start state
+            self._queued.remove((name, asked))
+            try:
+                pick(self.program, [t], state, history, false_of)
+            except ApplicabilityFailure as err:
+                reason = f"asked by hand at {self._show(name, asked)}, not taken: {err}"
+                log.warning("%s: %s", name, reason)
+                dropped.append(Dropped(name, asked, reason))
+                continue
+            missed: Tuple[datetime, ...] = ()
+            count = 0
+            if t.schedule is not None:     # it stands for its due runs too: none of them runs again
+                k, count = self._pending(t, now)
+                if k is not None:
+                    missed = self._listed(t, k - count + 1, k + 1)
+                    self._last[name] = t.schedule.occurrence(k)
+            return Decision(Run(t, BY_HAND, asked, missed, count), None, tuple(dropped))
+        # 2. due runs and the unscheduled transitions, by the APP's rule
+        due: Dict[str, Tuple[int, int]] = {}
+        for t in self.scheduled:
+            k, count = self._pending(t, now)
+            if k is None:
+                continue
+            s = t.schedule
+            latest = s.occurrence(k)
+            if s.window is not None and now - latest > s.window:
+                dropped.extend(self._drop(t, k - count + 1, k + 1, now))
+                self._last[t.name] = latest
+                continue
+            if s.window is not None and count > 1:
+                # the earlier ones are older than the latest, so past their window too
+                dropped.extend(self._drop(t, k - count + 1, k, now))
+                count = 1
+            due[t.name] = (k, count)
+        candidates = [t for t in self.program.transitions if t.schedule is None or t.name in due]
+        try:
+            chosen = pick(self.program, candidates, state, history, false_of)
+        except ApplicabilityFailure as err:
+            wake = self.next_due(now)
+            return Decision(None, wake, tuple(dropped), self._why_not(err, due, state, now, wake))
+        if chosen.schedule is None:
+            return Decision(Run(chosen, FOLLOW_UP), None, tuple(dropped))
+        k, count = due[chosen.name]
+        latest = chosen.schedule.occurrence(k)
+        missed, extra = self._listed(chosen, k - count + 1, k), count - 1
+        for at in missed:
+            log.warning("%s: due %s was missed; run once, for due %s, at %s", chosen.name,
+                        self._show(chosen.name, at), self._show(chosen.name, latest), self._show(chosen.name, now))
+        if extra > len(missed):
+            log.warning("%s: and %d more missed due times, run once with them", chosen.name, extra - len(missed))
+        self._last[chosen.name] = latest
+        return Decision(Run(chosen, SCHEDULED, latest, missed, extra), None, tuple(dropped))
+
+    def _drop(self, t: Transition, first: int, stop: int, now: datetime) -> List[Dropped]:
+        """Drops the due times of indexes first..stop-1 (their window passed), each logged."""
+        out = []
+        for at in self._listed(t, first, stop):
+            reason = (f"due {self._show(t.name, at)}, not started within its window "
+                      f"({t.schedule.window}); dropped at {self._show(t.name, now)}")
+            log.warning("%s: %s", t.name, reason)
+            out.append(Dropped(t.name, at, reason))
+        if stop - first > MISSED_LISTED:
+            log.warning("%s: and %d more due times dropped", t.name, stop - first - MISSED_LISTED)
+        return out
+
+    def _why_not(self, err: ApplicabilityFailure, due: Mapping[str, Tuple[int, int]], state: str,
+                 now: datetime, wake: Optional[datetime]) -> str:
+        parts = []
+        elsewhere = [n for n in due if self.program.transition(n).start != state]
+        if err.failed or not self.scheduled or any(self.program.transition(n).start == state for n in due):
+            parts.append(str(err))
+        for name in elsewhere:
+            t = self.program.transition(name)
+            at = t.schedule.occurrence(due[name][0])
+            parts.append(f"{name} is due since {self._show(name, at)} but starts in {t.start}, "
+                         f"the program is in {state}")
+        if not parts:
+            parts.append(f"nothing due in state {state}")
+        if wake is not None:
+            parts.append(f"next due {self._show(self.upcoming(now, 1)[0][1], wake)}")
+        return "; ".join(parts)
+
+    def _show(self, name: str, at: datetime) -> str:
+        """``at`` as ISO 8601 in the transition's timezone (its schedule's; else the first one's, else UTC)."""
+        t = self.program.transition(name)
+        s = t.schedule or (self.scheduled[0].schedule if self.scheduled else None)
+        return (s.local(at) if s else utc(at)).isoformat()
