@@ -180,7 +180,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
     """Issue 12 item 11: at time_scale 5, emergency_lock during a dispatch ends the run with that
     reason (no replan against the locked device), the KB records where the gantry stopped, and
     after emergency_unlock a resume realizes the pending transition and finishes the run."""
-    from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+    from farmbot_rosplan.farmbot.client import FarmbotClient
     from farmbot_rosplan.garden import load_garden
     work, port = tmp_path / "estop", free_port()
     db = work / "farm.db"
@@ -194,7 +194,8 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
         if program and program.get("phase") == "dispatching":
             break
         time.sleep(0.05)
-    with FarmbotClient(BrokerConfig(port=port), request_timeout=30).connect(timeout=30) as client:
+    from farm_broker import client_config     # the farm's broker admits only its parties
+    with FarmbotClient(client_config(first.master, port), request_timeout=30).connect(timeout=30) as client:
         while not (client.status() or {}).get("informational_settings", {}).get("busy"):
             assert time.monotonic() < deadline, "the device never moved"
             time.sleep(0.02)

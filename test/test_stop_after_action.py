@@ -37,7 +37,7 @@ def _phase(db):
 
 
 def test_sigint_during_a_move_stops_after_it(tmp_path):
-    from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+    from farmbot_rosplan.farmbot.client import FarmbotClient
     from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
     from farmbot_rosplan.garden import load_garden
     from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
@@ -56,7 +56,8 @@ def test_sigint_during_a_move_stops_after_it(tmp_path):
             assert proc.poll() is None, f"roslaunch ended early:\n{out.read_text()[-3000:]}"
             assert time.monotonic() < deadline, f"no dispatch began:\n{out.read_text()[-3000:]}"
             time.sleep(0.05)
-        with FarmbotClient(BrokerConfig(port=port), request_timeout=30).connect(timeout=30) as client:
+        from farm_broker import client_config     # the farm's broker admits only its parties
+        with FarmbotClient(client_config(env["ROS_MASTER_URI"], port), request_timeout=30).connect(timeout=30) as client:
             while not (client.status() or {}).get("informational_settings", {}).get("busy"):
                 assert time.monotonic() < deadline, "the device never moved"
                 time.sleep(0.02)

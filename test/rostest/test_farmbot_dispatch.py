@@ -20,6 +20,8 @@ import rostest
 
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
+from farmbot_rosplan.ros.mqtt_broker import broker_login
 from rostest_base import RostestCase, plan_text, wait_for_param
 from test_planning_helpers import propositions
 
@@ -41,7 +43,9 @@ class FarmbotDispatchTest(RostestCase):
         super().setUpClass()
         port = wait_for_param("/mqtt_broker/port", TIMEOUT)
         assert port, "the mqtt_broker node never published its port"
-        cls.client = FarmbotClient(BrokerConfig(port=int(port)), request_timeout=60).connect(timeout=60)
+        username, password = broker_login(CLIENT_ROLE)       # the farm's broker admits only its parties
+        cls.client = FarmbotClient(BrokerConfig(port=int(port), username=username, password=password),
+                                   request_timeout=60).connect(timeout=60)
         cls.parse = rospy.ServiceProxy("/rosplan_parsing_interface/parse_plan_from_file", fs.ParsingService)
         cls.dispatch = rospy.ServiceProxy("/rosplan_plan_dispatcher/dispatch_plan", fs.DispatchService)
 

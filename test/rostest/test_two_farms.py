@@ -22,6 +22,8 @@ from rostest_base import RostestCase, app_report, wait_for_param
 
 from farmbot_rosplan import paths
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
+from farmbot_rosplan.ros.mqtt_broker import broker_login
 from farmbot_rosplan.farmbot.device_sync import read_device, sync_updates
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
@@ -80,7 +82,9 @@ class TwoFarmsTest(RostestCase):
             facts = KnowledgeServiceClient(f"/{ns}/rosplan_knowledge_base").propositions()
             planted = {f.values[0][1] for f in facts if f.name == "plant-at"}
             self.assertEqual(planted, {p.name for p in garden.positions}, ns)
-            client = FarmbotClient(BrokerConfig(host="127.0.0.1", port=port, device=device)).connect(timeout=30)
+            username, password = broker_login(CLIENT_ROLE)     # the farm's broker admits only its parties
+            client = FarmbotClient(BrokerConfig(host="127.0.0.1", port=port, device=device, username=username,
+                                                password=password)).connect(timeout=30)
             try:
                 view = read_device(client, timeout=30)
             finally:

@@ -30,7 +30,7 @@ import tempfile
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Tuple
 
 from farmbot_rosplan.errors import DeviceError
 
@@ -144,8 +144,7 @@ class CredentialPipe:
 
     def __init__(self, environ: Mapping[str, str]):
         self._environ = dict(environ)
-        self._dir: Optional[str] = None
-        self._server: Optional[socket.socket] = None
+        self._socket: Optional["SecretSocket"] = None
 
     def __enter__(self) -> Dict[str, str]:
         env = {k: v for k, v in self._environ.items() if k not in SECRET_VARIABLES}
@@ -160,23 +159,48 @@ class CredentialPipe:
             return env
         if self._environ.get("FARMBOT_SERVER"):
             secrets["server"] = self._environ["FARMBOT_SERVER"]
-        self._dir = tempfile.mkdtemp(prefix="farmbot_credentials_")      # 0700
-        path = os.path.join(self._dir, "credentials.sock")
-        self._server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self._server.bind(path)
-        os.chmod(path, 0o600)
-        self._server.listen(8)
-        threading.Thread(target=self._serve, args=(self._server, json.dumps(secrets).encode()),
-                         name="farmbot-credentials", daemon=True).start()
-        env["FARMBOT_CREDENTIALS"] = path
+        self._socket = SecretSocket(json.dumps(secrets).encode(), "farmbot_credentials_").open()
+        env["FARMBOT_CREDENTIALS"] = self._socket.path
         return env
+
+    def __exit__(self, *exc) -> None:
+        if self._socket is not None:
+            self._socket.close()
+            self._socket = None
+
+
+class SecretSocket:
+    """A secret served, from memory, to every process that connects to a Unix socket in a
+    private (0700) temp dir, socket 0600: only this user (and root) can read it, and nothing
+    of it reaches a disk, a command line, a parameter or a log. ``path`` names it (what
+    FARMBOT_CREDENTIALS or the broker's ``~credentials`` parameter carry); ``_read_credentials`` reads it."""
+
+    def __init__(self, payload: bytes, prefix: str = "farmbot_secret_"):
+        self._payload, self._prefix = payload, prefix
+        self._dir: Optional[str] = None
+        self._server: Optional[socket.socket] = None
+        self.path = ""
+
+    def __repr__(self) -> str:
+        return f"SecretSocket({self.path!r})"
+
+    def open(self) -> "SecretSocket":
+        self._dir = tempfile.mkdtemp(prefix=self._prefix)      # 0700
+        self.path = os.path.join(self._dir, "credentials.sock")
+        self._server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._server.bind(self.path)
+        os.chmod(self.path, 0o600)
+        self._server.listen(8)
+        threading.Thread(target=self._serve, args=(self._server, self._payload),
+                         name="farmbot-credentials", daemon=True).start()
+        return self
 
     @staticmethod
     def _serve(server: socket.socket, payload: bytes) -> None:
         while True:
             try:
                 conn, _ = server.accept()
-            except OSError:          # closed by __exit__
+            except OSError:          # closed by close()
                 return
             try:
                 with conn:
@@ -184,7 +208,7 @@ class CredentialPipe:
             except OSError:
                 pass                 # that reader went away; the next one is served
 
-    def __exit__(self, *exc) -> None:
+    def close(self) -> None:
         if self._server is not None:
             try:
                 self._server.shutdown(socket.SHUT_RDWR)
@@ -195,6 +219,26 @@ class CredentialPipe:
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = None
+
+    def __enter__(self) -> "SecretSocket":
+        return self.open()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def broker_login(path: str, role: str) -> Tuple[str, str]:
+    """``(username, password)`` of ``role`` (constants.BROKER_ROLES) from the private broker's
+    per-run credentials at ``path`` (the mqtt_broker node's SecretSocket); AccountError
+    without the role's secret (never the secret itself in the message)."""
+    try:
+        data = json.loads(_read_credentials(path))
+    except (OSError, ValueError) as err:
+        raise AccountError(f"{path}: cannot read the broker's credentials ({type(err).__name__})") from None
+    password = data.get(role) if isinstance(data, dict) else None
+    if not isinstance(password, str) or not password:
+        raise AccountError(f"{path}: the broker's credentials have no password for {role!r}")
+    return role, password
 
 
 def _read_credentials(path: str) -> str:

@@ -38,3 +38,10 @@ def moisture_to_analog(moisture: float) -> int:
 def analog_to_moisture(value: float) -> float:
     """A soil sensor reading back in % (the inverse of ``moisture_to_analog``)."""
     return float(value) * 100.0 / ANALOG_MAX
+
+
+#: The private broker's parties (sim/broker.py farm_acl): the simulated FarmBot alone publishes
+#: from_device, status and logs; the action interface (and a test acting as the user) alone
+#: publishes from_clients; the farm view only reads.
+DEVICE_ROLE, CLIENT_ROLE, VIEW_ROLE = "farmbot_device", "farmbot_client", "farmbot_view"
+BROKER_ROLES = (DEVICE_ROLE, CLIENT_ROLE, VIEW_ROLE)

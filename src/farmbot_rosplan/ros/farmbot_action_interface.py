@@ -6,7 +6,8 @@ Parameters (read once):
   ~device        default device_1
   ~sim           true (default): a local broker at ~mqtt_host:~mqtt_port, optional
                  ~mqtt_username with the password from env FARMBOT_MQTT_PASSWORD
-                 (or farm_launch's FARMBOT_CREDENTIALS socket);
+                 (or farm_launch's FARMBOT_CREDENTIALS socket); without it the client's
+                 per-run login on the mqtt_broker node (its ~credentials socket);
                  false: a real FarmBot account, credentials from the environment
                  (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS)
   ~mqtt_host     default 127.0.0.1; ~mqtt_port default 0 = the mqtt_broker node's port
@@ -25,22 +26,30 @@ import rospy
 
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
+from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
-from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_port
+from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
 
-def broker_config() -> BrokerConfig:
+def broker_config(role: str = CLIENT_ROLE) -> BrokerConfig:
+    """The device's broker: ``~mqtt_username`` (password from the environment), else ``role``'s
+    per-run login on the farm's mqtt_broker (``broker_login``), else anonymous."""
     device = param("device", "device_1")
     if param("sim", True):
-        port = broker_port(param("mqtt_port", 0), param("broker_port_param", DEFAULT_PORT_PARAM))
+        port_param = param("broker_port_param", DEFAULT_PORT_PARAM)
+        port = broker_port(param("mqtt_port", 0), port_param)
         username = param("mqtt_username", "") or None
-        from farmbot_rosplan.farmbot.account import mqtt_password_from_env
+        if username:
+            from farmbot_rosplan.farmbot.account import mqtt_password_from_env
+            password = mqtt_password_from_env()
+        else:
+            username, password = broker_login(role, port_param)
         return BrokerConfig(host=param("mqtt_host", "127.0.0.1"), port=port, device=device, username=username,
-                            password=mqtt_password_from_env() if username else None)
+                            password=password)
     from farmbot_rosplan.farmbot.account import credentials_from_env, login
     return BrokerConfig.from_token(login(credentials_from_env()))
 

@@ -4,16 +4,22 @@ Parameters (read once):
   ~host   default 127.0.0.1
   ~port   default 0 = a free port, chosen when the broker starts
   ~users_file  optional JSON file {"user": "password"} (outside the repository):
-          anonymous logins are then refused
-Sets ~port (private, e.g. /mqtt_broker/port) to the port actually used, so
-nodes started with mqtt_port 0 find it (see ``broker_port``). The generated
-config lives in a temp dir; mosquitto is stopped by its PID on shutdown.
+          anonymous logins are then refused, and no ACL applies
+  ~per_run_credentials  default true (without ~users_file): anonymous logins refused; one
+          generated password per party (constants.BROKER_ROLES) and an ACL (sim/broker.py
+          farm_acl: the device alone publishes from_device/status/logs, the client alone
+          from_clients, the view reads), served from memory on a private Unix socket whose
+          path is ~credentials (the secrets are in no parameter, file of the repository or log)
+Sets ~credentials (before ~port) and ~port (private, e.g. /mqtt_broker/port) to the port actually
+used, so nodes started with mqtt_port 0 find it (see ``broker_port``) and log in as their party
+(``broker_login``). The generated config lives in a temp dir; mosquitto is stopped by its PID on shutdown.
 """
 from __future__ import annotations
 
 import json
 import time
 from dataclasses import dataclass
+from typing import Optional, Tuple
 
 import rospy
 
@@ -28,11 +34,13 @@ class BrokerNodeConfig:
     host: str = "127.0.0.1"
     port: int = 0
     users_file: str = ""
+    per_run_credentials: bool = True
 
     @staticmethod
     def from_params() -> "BrokerNodeConfig":
         d = BrokerNodeConfig()
-        return BrokerNodeConfig(param("host", d.host), param("port", d.port), param("users_file", d.users_file))
+        return BrokerNodeConfig(param("host", d.host), param("port", d.port), param("users_file", d.users_file),
+                                bool(param("per_run_credentials", d.per_run_credentials)))
 
 
 def broker_port(port: int, port_param: str = DEFAULT_PORT_PARAM, timeout: float = 60.0) -> int:
@@ -48,23 +56,45 @@ def broker_port(port: int, port_param: str = DEFAULT_PORT_PARAM, timeout: float 
     raise RuntimeError(f"no MQTT broker port: {port_param} was not set within {timeout:g} s")
 
 
+def broker_login(role: str, port_param: str = DEFAULT_PORT_PARAM) -> Tuple[Optional[str], Optional[str]]:
+    """``(username, password)`` of ``role`` on the mqtt_broker node whose port is ``port_param``
+    (its sibling ~credentials), or ``(None, None)`` when that broker admits anonymous clients.
+    Call it after broker_port: the node sets ~credentials before ~port."""
+    path = rospy.get_param(port_param.rsplit("/", 1)[0] + "/credentials", "")
+    if not path:
+        return None, None
+    from farmbot_rosplan.farmbot.account import broker_login as login
+    return login(path, role)
+
+
 def main(argv=None) -> None:
     rospy.init_node("mqtt_broker", argv=argv, disable_signals=True)
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     cfg = BrokerNodeConfig.from_params()
-    users = None
+    users, acl, secret = None, "", None
     if cfg.users_file:
         with open(cfg.users_file) as f:
             users = json.load(f)
-    broker = MosquittoBroker(port=cfg.port, host=cfg.host, users=users)
+    elif cfg.per_run_credentials:
+        from farmbot_rosplan.farmbot.account import SecretSocket
+        from farmbot_rosplan.sim.broker import farm_acl, farm_users
+        users, acl = farm_users(), farm_acl()
+        secret = SecretSocket(json.dumps(users).encode(), "farmbot_broker_").open()
+        rospy.on_shutdown(secret.close)
+    broker = MosquittoBroker(port=cfg.port, host=cfg.host, users=users, acl=acl)
     try:
         broker.start()
     except Exception as err:
         rospy.logfatal("mqtt_broker: %s", err)
         raise SystemExit(1)
     rospy.on_shutdown(broker.stop)
+    rospy.set_param("~credentials", secret.path if secret is not None else "")
     rospy.set_param("~port", broker.port)
-    rospy.loginfo("mqtt_broker: mosquitto pid %s on %s:%d", broker.pid, broker.host, broker.port)
+    rospy.loginfo("mqtt_broker: mosquitto pid %s on %s:%d (%s)", broker.pid, broker.host, broker.port,
+                  "per-run credentials and ACL" if secret else "users from ~users_file" if users else
+                  "anonymous clients admitted")
     rospy.spin()
     broker.stop()
+    if secret is not None:
+        secret.close()

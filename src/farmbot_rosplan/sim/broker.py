@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import os
 import pwd
+import secrets
 import shutil
 import signal
 import socket
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Optional, Tuple
 
 from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.farmbot.constants import CLIENT_ROLE, DEVICE_ROLE, VIEW_ROLE
 from farmbot_rosplan.procs import free_port, stop_process_group
 
 LOG = logging.getLogger(__name__)
@@ -36,14 +38,18 @@ class MosquittoBroker:
     plain-text file: no password is ever in a command line, which ``ps``
     shows to every user). Started as root, mosquitto drops to ``run_as``
     (its own user): the temp dir is handed to that user, not run as root.
+    ``acl``: the text of a mosquitto ACL file (with ``users``; ``farm_acl()``).
     """
 
     def __init__(self, port: int = 0, host: str = "127.0.0.1", users: Optional[dict] = None,
-                 executable: str = MOSQUITTO, run_as: str = "mosquitto"):
+                 executable: str = MOSQUITTO, run_as: str = "mosquitto", acl: str = ""):
         self.host = host
         self._run_as = run_as
         self.port = port
         self._users = dict(users or {})
+        self._acl = acl
+        if acl and not self._users:
+            raise DeviceError("a broker ACL needs users (anonymous clients would bypass it)")
         self._executable = executable
         self._proc: Optional[subprocess.Popen] = None
         self._tmp: Optional[tempfile.TemporaryDirectory] = None
@@ -82,6 +88,10 @@ class MosquittoBroker:
                     raise DeviceError(f"mosquitto_passwd -U failed: {done.stderr.strip()[-300:]}")
                 os.chmod(pw, 0o600)
                 lines += ["allow_anonymous false", f"password_file {pw}"]
+                if self._acl:
+                    acl = tmp / "acl"
+                    _write_private(acl, self._acl)
+                    lines.append(f"acl_file {acl}")
             else:
                 lines.append("allow_anonymous true")
             conf.write_text("\n".join(lines) + "\n")
@@ -127,6 +137,28 @@ class MosquittoBroker:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def farm_users() -> dict:
+    """Per-run passwords for the farm's three parties (constants.BROKER_ROLES), 32 random bytes each."""
+    return {role: secrets.token_urlsafe(32) for role in (DEVICE_ROLE, CLIENT_ROLE, VIEW_ROLE)}
+
+
+def farm_acl() -> str:
+    """Topic rights in the spirit of FarmBot's broker: the device alone answers and reports
+    (from_device, status, logs, pong), the client alone commands (from_clients, ping), the view
+    reads. Any device id (``+``): several FarmBots may share one broker (docs/multi_farmbot.md)."""
+    device = ["from_device", "status", "logs", "pong/#", "sim_clock"]
+    client = ["from_clients", "ping/#"]
+    rules = {DEVICE_ROLE: [("write", t) for t in device] + [("read", t) for t in client],
+             CLIENT_ROLE: [("write", t) for t in client] + [("read", t) for t in device],
+             VIEW_ROLE: [("read", t) for t in ("status", "logs", "from_device", "sim_clock")]}
+    lines = []
+    for user, rights in rules.items():
+        lines.append(f"user {user}")
+        lines += [f"topic {how} bot/+/{topic}" for how, topic in rights]
+        lines.append("")
+    return "\n".join(lines)
 
 
 def _unprivileged(user: str) -> Optional[Tuple[int, int]]:
