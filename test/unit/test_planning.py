@@ -13,8 +13,8 @@ from farmbot_rosplan.errors import PlannerError
 from farmbot_rosplan.paths import PDDL_DIR
 from farmbot_rosplan.planners.parsers import PlanParseError
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus
-from farmbot_rosplan.planning import (PlannerConfig, PlanningOutcome, check_planners, named_commands,
-                                      newer_than, plan_from_output, run_planner)
+from farmbot_rosplan.planning import (PlannerConfig, PlanningOutcome, RouteSummary, check_planners,
+                                      named_commands, newer_than, plan_from_output, run_planner)
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
 
 
@@ -66,9 +66,9 @@ def test_an_outcome_names_its_times_as_the_planner_result_does(tmp_path):
 def test_the_move_saved_by_the_route_optimiser():
     from farmbot_rosplan.routes import RouteReport
     report = RouteReport(_plan(("a", "b")), True, 30.0, 20.0, 0.1, "fast-tsp", 2, 1, "")
-    assert PlanningOutcome(True, "solved", "", route=report).move_saved == 10.0
+    assert PlanningOutcome(True, "solved", "", route=RouteSummary.of(report)).move_saved == 10.0
     unmeasured = RouteReport(_plan(("a", "b")), False, math.nan, math.nan, 0.0, "fast-tsp", 0, 0, "not optimised")
-    assert PlanningOutcome(True, "solved", "", route=unmeasured).move_saved is None
+    assert PlanningOutcome(True, "solved", "", route=RouteSummary.of(unmeasured)).move_saved is None
 
 
 def test_planner_commands_and_the_start_check():

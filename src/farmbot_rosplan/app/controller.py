@@ -28,6 +28,8 @@ log = logging.getLogger(__name__)
 
 #: the planner of a transition whose achievement goals held before planning
 NO_PLANNER = "none"
+#: the stop reason of a run stopped by request_stop (app.assembly.after_signal says more)
+STOP_REQUESTED = "stop requested"
 
 
 # ---------------------------------------------------------------- ports
@@ -48,6 +50,7 @@ class PlanOutcome:
     length: int = 0
     cost: Optional[float] = None
     move_saved: Optional[float] = None      # move cost the route optimiser saved (None: it did not run)
+    time_limit: Optional[float] = None      # the limit the planner ran under (None: it never ran)
 
 
 @dataclass(frozen=True)
@@ -117,7 +120,7 @@ class KbKnowledge:
 
 class PlanningPort(Protocol):
     def plan(self, planner: str, time_limit: float) -> PlanOutcome:
-        """Generates the problem from the KB, plans and parses the plan."""
+        """Generates the problem from the KB, plans under ``time_limit`` and hands the plan to the dispatcher."""
 
 
 class DispatchPort(Protocol):
@@ -377,7 +380,7 @@ class AppController:
                 break
         completed = not stop_reason and (limit == 0 or totals.count == limit)
         if self._stop_requested and not stop_reason:
-            stop_reason = "stop requested"
+            stop_reason = STOP_REQUESTED
             completed = limit == 0
         if stop_reason:
             log.warning("APP stopped in state %s after %d transition(s): %s", self.state, totals.count, stop_reason)
@@ -443,7 +446,7 @@ class AppController:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
             planner_used = cfg.planner
             planning_time += outcome.wall_time
-            planner_limit += cfg.time_limit
+            planner_limit += _limit(outcome, cfg.time_limit)
             if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner \
                     and not self._stop_requested:
                 log.warning("%s: %s found no plan (%s); retrying with %s",
@@ -452,7 +455,7 @@ class AppController:
                 outcome = self.planning.plan(cfg.fallback_planner, cfg.time_limit)
                 planner_used = cfg.fallback_planner
                 planning_time += outcome.wall_time
-                planner_limit += cfg.time_limit
+                planner_limit += _limit(outcome, cfg.time_limit)
                 if not outcome.found:
                     outcome = PlanOutcome(False, planner_used, outcome.wall_time,
                                           f"{cfg.planner}: {first_reason}; {planner_used}: {outcome.reason}")
@@ -515,6 +518,11 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None)
+
+
+def _limit(outcome: PlanOutcome, asked: float) -> float:
+    """The limit the planner ran under, as its outcome says (the one asked when it never ran)."""
+    return outcome.time_limit if outcome.time_limit is not None else asked
 
 
 def _said(err: Exception) -> str:

@@ -28,6 +28,18 @@ _PLANNERS: Tuple[Tuple[str, type], ...] = (
 )
 PLANNER_NAMES: Tuple[str, ...] = tuple(name for name, _ in _PLANNERS)
 
+#: The suffix that names a planner with the route optimiser after it: "lama-first+route"
+#: (routes.planning.RoutePlanner; parsed here only, by split_route_suffix).
+ROUTE_SUFFIX = "+route"
+
+
+def split_route_suffix(name: str) -> Tuple[str, bool]:
+    """``"ff+route"`` -> ``("ff", True)``; ``"ff"`` -> ``("ff", False)`` (folded to lower case)."""
+    name = name.strip().lower()
+    if name.endswith(ROUTE_SUFFIX):
+        return name[: -len(ROUTE_SUFFIX)], True
+    return name, False
+
 
 def make_planner(name: str) -> Planner:
     """The planner called ``name`` (one of PLANNER_NAMES); PlannerError for any other name."""
@@ -45,6 +57,6 @@ def command_planner(command: str) -> Planner:
 __all__ = [
     "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "ExternalPlanner", "FFPlanner", "FoundPlan",
     "LamaFd26Planner", "LamaFirstPlanner", "LamaPlanner", "PLANNER_NAMES", "PlanParseError", "PlanResult",
-    "PlanStatus", "Planner", "Validation", "command_planner", "make_planner", "parse_plan_file",
-    "problem_has_metric", "split_plans", "validate",
+    "PlanStatus", "Planner", "ROUTE_SUFFIX", "Validation", "command_planner", "make_planner", "parse_plan_file",
+    "problem_has_metric", "split_plans", "split_route_suffix", "validate",
 ]

@@ -1,29 +1,27 @@
 """One planning run, as the planner interface serves it: the planner, then the route
-optimiser, then plan.pddl (no ROS; ros/rosplan_planner_interface.py wires it to services).
+optimiser (routes.RoutePlanner), then plan.pddl (no ROS; ros/rosplan_planner_interface.py
+wires it to services). ``InProcessPlanning`` is the core ``PlanningInterface`` over it.
 
-``PlanningOutcome`` is what one run gives: ``wall_time`` and ``best_plan_time``
-name what ``PlanResult.wall_time`` and ``PlanResult.best_plan_time`` name (the
-planner's wall seconds, the optimiser's added; the seconds from the start to the
-plan returned). The PlannerStatus message carries the same fields.
+``PlanningOutcome`` (planning.interface) is what one run gives; the PlannerStatus
+message and the ``~plan`` service's reply carry the same fields (ros/convert.py).
 """
 from __future__ import annotations
 
-import math
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Optional, Tuple
 
-from farmbot_rosplan.dispatch.actions import plan_text
+from farmbot_rosplan.dispatch.actions import parse_plan, plan_text
 from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
+from farmbot_rosplan.fileio import atomic_write_text
 from farmbot_rosplan.names import PROBLEM_INSTANCE
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
-from farmbot_rosplan.pddl.reader import load_domain, load_problem
-from farmbot_rosplan.planners import PLANNER_NAMES, command_planner, make_planner
-from farmbot_rosplan.planners.distances import MOVE_DISTANCE
-from farmbot_rosplan.routes import optimise_result
+from farmbot_rosplan.pddl.reader import load_domain
+from farmbot_rosplan.planners import PLANNER_NAMES, ROUTE_SUFFIX, command_planner, make_planner
+from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
+from farmbot_rosplan.routes.planning import RoutePlanner
 
 
 @dataclass(frozen=True)
@@ -55,33 +53,9 @@ def named_commands(value) -> Tuple[Tuple[str, str], ...]:
     return tuple(sorted(value.items()))
 
 
-@dataclass(frozen=True)
-class PlanningOutcome:
-    """One planning run: the plan written to plan.pddl, or why there is none."""
-
-    plan_found: bool
-    status: str                      # a PlanStatus value: solved, unsolvable, timeout, error, not-installed
-    message: str
-    plan_text: str = ""              # ROSPlan's planner output lines (dispatch.actions.plan_text)
-    exit_code: Optional[int] = None  # the planner process's (None: it never ran)
-    wall_time: float = 0.0           # PlanResult.wall_time: the planner's wall seconds, the optimiser's added
-    cost: Optional[float] = None     # the returned plan's (FoundPlan.cost)
-    planner: str = ""
-    best_plan_time: Optional[float] = None   # PlanResult.best_plan_time: seconds to the plan returned
-    plans_found: int = 0
-    route: Optional[object] = None   # routes.RouteReport when the route optimiser ran
-    route_before: Tuple[str, ...] = ()   # the planner's route (positions), when the optimiser changed it
-
-    @property
-    def move_saved(self) -> Optional[float]:
-        """The move cost the route optimiser saved (0 when it kept the plan; None when it did not run)."""
-        if self.route is None or math.isnan(self.route.cost_before):
-            return None
-        return self.route.cost_before - self.route.cost_after
-
-
 def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningOutcome:
-    """One planning run: write the problem if given, solve, optimise the route, write plan.pddl."""
+    """One planning run: write the problem if given, solve (then optimise the route: routes.RoutePlanner),
+    check the plan against the domain, write plan.pddl."""
     try:
         planner = command_planner(config.planner_command) if config.planner_command.strip() \
             else make_planner(config.planner)
@@ -93,51 +67,62 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         return PlanningOutcome(False, "error", "no problem_path is set", planner=planner.name)
     if problem_text is not None:
         Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
-        Path(config.problem_path).write_text(problem_text)
-    reader = ThreadPoolExecutor(max_workers=1)
-    try:
-        # The optimiser needs the problem as a model: read it (tarski; 0.2 s at 50 positions, 0.7 s at
-        # 100) while the planner runs in its own process, not after it.
-        models = reader.submit(_read_models, config.domain_path, config.problem_path) \
-            if config.route_optimizer else None
-        result = planner.solve(config.domain_path, config.problem_path, config.planner_time_limit,
-                               validate=config.validate)
-        route = None
-        planned = result.best.plan if result.best is not None else None
-        if models is not None and planned is not None:
-            try:
-                domain, problem = models.result()
-                result, route = optimise_result(result, config.domain_path, config.problem_path,
-                                                _route_distance(config.route_garden, problem),
-                                                validate=config.validate, domain=domain, problem=problem)
-            except FarmbotRosplanError as err:  # the planner's plan stands; the status says why it was not optimised
-                result = replace(result, message="; ".join(
-                    m for m in (result.message, f"route not optimised: {err}") if m))
-    finally:
-        reader.shutdown(wait=False)   # no plan: the read is not waited for
+        atomic_write_text(config.problem_path, problem_text)   # a planner never reads half a problem
+    limit = config.planner_time_limit
+    route = None
+    if config.route_optimizer:
+        routed = RoutePlanner(planner, fallback_distance=_garden_distance(config.route_garden))
+        result, report = routed.solve_with_report(config.domain_path, config.problem_path, limit,
+                                                  validate=config.validate)
+        route = RouteSummary.of(report) if report is not None else None
+    else:
+        report = None
+        result = planner.solve(config.domain_path, config.problem_path, limit, validate=config.validate)
     best = result.best
     if best is None:
         message = result.message or f"{planner.name}: {result.status.value}"
         if result.exit_code is not None and "exit" not in message:
             message += f" (exit status {result.exit_code})"
-        return PlanningOutcome(False, result.status.value, message, exit_code=result.exit_code,
-                               wall_time=result.wall_time, planner=planner.name)
-    text = plan_text(best.plan.actions)
+        return PlanningOutcome(False, result.status.value, message, planner.name, limit, exit_code=result.exit_code,
+                               wall_time=result.wall_time)
+    try:
+        actions = parse_plan(best.plan, _domain(config.domain_path))
+    except (FarmbotRosplanError, OSError) as err:   # PlanDomainError: the plan does not fit the domain
+        return PlanningOutcome(False, "error", f"the plan of {planner.name} does not fit the domain: {err}",
+                               planner.name, limit, exit_code=result.exit_code, wall_time=result.wall_time)
     if config.data_path:
         Path(config.data_path).mkdir(parents=True, exist_ok=True)
-        (Path(config.data_path) / "plan.pddl").write_text(text)
-    cost = best.cost
-    before = route_of(planned) if (route is not None and route.changed and planned is not None) else ()
-    return PlanningOutcome(True, "solved", result.message or "", text, result.exit_code, result.wall_time,
-                           cost, planner.name, result.best_plan_time, len(result.plans), route, before)
+        atomic_write_text(Path(config.data_path) / "plan.pddl", plan_text(best.plan.actions))
+    # a changed route is the plan the optimiser appended: the planner's own is the best before it
+    planned = replace(result, plans=result.plans[:-1]).best if (report is not None and report.changed) else None
+    before = route_of(planned.plan) if planned is not None else ()
+    return PlanningOutcome(True, "solved", result.message or "", planner.name, limit, best.plan, actions,
+                           result.exit_code, result.wall_time, best.cost, result.best_plan_time, len(result.plans),
+                           route, before)
 
 
-def _route_distance(garden: str, problem):
-    """The garden's distances for a problem without (move-distance a b) values (None: the problem's own,
-    or no garden given)."""
-    if not garden or any(term.name == MOVE_DISTANCE for term, _ in problem.functions):
+class InProcessPlanning:
+    """``PlanningInterface`` in this process (no ROS): ``config`` holds the defaults a request may
+    leave out (the planner, its limit, the route optimiser, the domain and problem files), as the
+    planner interface node's parameters do. Request paths are used as given (the node confines them)."""
+
+    def __init__(self, config: PlannerConfig):
+        self.config = config
+
+    def plan(self, request: PlanningRequest) -> PlanningOutcome:
+        try:
+            config = with_request(self.config, request)
+        except FarmbotRosplanError as err:
+            return PlanningOutcome(False, "error", str(err))
+        return run_planner(config, None)
+
+
+def _garden_distance(garden: str):
+    """The garden's distances, for a problem without (move-distance a b) values; loaded at the first
+    distance asked (None: no garden given, such a plan is not optimised)."""
+    if not garden:
         return None
-    return _garden(garden).distance
+    return lambda a, b: _garden(garden).distance(a, b)
 
 
 @lru_cache(maxsize=4)
@@ -146,38 +131,76 @@ def _garden(name_or_file: str):
     return load_garden(name_or_file)
 
 
-def _read_models(domain_path: str, problem_path: str):
-    domain = load_domain(domain_path)
-    return domain, load_problem(problem_path, domain)
+def _domain(path: str):
+    """The domain model, read again only when the file has changed."""
+    stat = Path(path).stat()
+    return _domain_at(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=4)
+def _domain_at(path: str, _mtime_ns: int, _size: int):
+    return load_domain(path)
+
+
+def _planner_of(c: PlannerConfig, name: str) -> Tuple[str, str, Optional[bool]]:
+    """(planner, command, route) for a requested planner name: an adapter, a key of
+    ``c.planner_commands`` or ``c.planner_command`` repeated, each optionally NAME+route;
+    "" = the node's own. RequestError for anything else (never a new command line)."""
+    name = name.strip()
+    named = dict(c.planner_commands)
+    route: Optional[bool] = None
+    base = name
+    if name and name not in named and name.lower().endswith(ROUTE_SUFFIX):
+        base, route = name[: -len(ROUTE_SUFFIX)].strip(), True
+    if not base:
+        if route:
+            return c.planner, c.planner_command, route
+        return c.planner, c.planner_command, None
+    if base.lower() in PLANNER_NAMES:
+        return base.lower(), "", route
+    if base in named:
+        return base, named[base], route
+    if base == c.planner_command.strip():
+        return c.planner, c.planner_command, route
+    known = ", ".join(list(PLANNER_NAMES) + sorted(named))
+    raise RequestError(f"{clip(name, 80)!r} is not a planner of this node: a request may name one of "
+                       f"{known} (each optionally with {ROUTE_SUFFIX}); command lines come only from the node's "
+                       f"~planner_command and ~planner_commands parameters", "planning request planner_command")
+
+
+def with_request(c: PlannerConfig, request: PlanningRequest) -> PlannerConfig:
+    """``c`` for one ``PlanningRequest``: its planner, time limit and route flag where given, its
+    paths as given ("" = ``c``'s); the problem file is planned (not a topic)."""
+    planner, command, routed = _planner_of(c, request.planner)
+    route = request.route if request.route is not None else routed
+    return replace(c, planner=planner, planner_command=command,
+                   planner_time_limit=request.time_limit if request.time_limit is not None else c.planner_time_limit,
+                   route_optimizer=route if route is not None else c.route_optimizer,
+                   domain_path=request.domain_path or c.domain_path, problem_path=request.problem_path or c.problem_path,
+                   use_problem_topic=False)
 
 
 def request_config(c: PlannerConfig, domain_path: str, problem_path: str, data_path: str,
-                   planner_command: str, use_problem_topic: bool) -> PlannerConfig:
-    """``c`` for one request (no ROS). planner_command may name an adapter (the APP
+                   planner_command: str, use_problem_topic: bool, time_limit: Optional[float] = None,
+                   route: Optional[bool] = None) -> PlannerConfig:
+    """``c`` for one service request (no ROS). planner_command may name an adapter (the APP
     controller's fallback planner), a key of ``c.planner_commands``, or repeat
-    ``c.planner_command``; never a new command line. Paths: "" = the node's own;
-    else under ``c.data_path`` or one of the node's own files."""
-    name = planner_command.strip()
-    planner, command = c.planner, c.planner_command
-    named = dict(c.planner_commands)
-    if name in PLANNER_NAMES:
-        planner, command = name, ""
-    elif name in named:
-        planner, command = name, named[name]
-    elif name and name != c.planner_command.strip():
-        known = ", ".join(list(PLANNER_NAMES) + sorted(named))
-        raise RequestError(f"{clip(name, 80)!r} is not a planner of this node: a request may name one of "
-                           f"{known}; command lines come only from the node's ~planner_command and "
-                           f"~planner_commands parameters", "planning request planner_command")
+    ``c.planner_command``, each optionally NAME+route; never a new command line.
+    ``time_limit``/``route``: None = the node's own. Paths: "" = the node's own; else
+    under ``c.data_path`` or one of the node's own files."""
+    planner, command, routed = _planner_of(c, planner_command)
     own = (c.domain_path, c.problem_path)
 
     def path(value: str, default: str, field: str) -> str:
         return str(confine(value, c.data_path, f"planning request {field}", also=own)) if value else default
 
+    route = route if route is not None else routed
     return replace(c, domain_path=path(domain_path, c.domain_path, "domain_path"),
                    problem_path=path(problem_path, c.problem_path, "problem_path"),
                    data_path=path(data_path, c.data_path, "data_path"), planner=planner,
-                   planner_command=command, use_problem_topic=use_problem_topic)
+                   planner_command=command, use_problem_topic=use_problem_topic,
+                   planner_time_limit=time_limit if time_limit is not None else c.planner_time_limit,
+                   route_optimizer=route if route is not None else c.route_optimizer)
 
 
 def check_planners(config: PlannerConfig) -> None:

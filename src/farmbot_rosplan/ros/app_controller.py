@@ -10,6 +10,7 @@ Parameters (read once at start, ``~``):
   max_replans (int, 2)          replans after an action failure
   wait_for_applicable (float, 0)  seconds to keep retrying when nothing is applicable
   time_scale (float, 1)         the simulated device's time scale, for actions that do not report device time
+                                (inf or event = event time; params.TIME_SCALE, the simulator's parser)
   service_timeout (float, 60)   seconds to wait at start for the planning system, the dispatcher and ~sync_param
   report_path (str, "")         where to write the JSON run report
   shutdown_on_finish (bool, true) shut the whole launch down when the run ends
@@ -23,8 +24,9 @@ stopped and its report is written: after a SIGINT/SIGTERM the nodes the run need
 
 Uses, in its own namespace (names.py; ROSPlan's /rosplan_... in the root namespace):
 rosplan_knowledge_base through ros.knowledge_client (query_state, update_array, state/goals, state/functions),
-rosplan_problem_interface/problem_generation_server, rosplan_planner_interface/planning_server_params
-(+ ~planner_status topic), rosplan_parsing_interface/parse_plan (+ complete_plan),
+rosplan_problem_interface/problem_generation_server, rosplan_planner_interface/plan (the planning contract,
+ros.planning_client: the request carries the planner and its limit, the reply the whole outcome; no topic is
+read back), rosplan_parsing_interface/parse_plan (which hands the plan to the dispatcher),
 rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
 Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end;
 ~state (std_msgs/String JSON, latched): the program graph, the current state, the history counts, the
@@ -33,10 +35,9 @@ current transition and its goals, the figures so far (view/app_state.py), at eac
 from __future__ import annotations
 
 import json
-import math
 import threading
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, Optional, Sequence
 
@@ -45,10 +46,9 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
-from farmbot_rosplan.msg import (ActionDispatch, ActionFeedback, CompletePlan, NonBlockingDispatchAction,
-                                 NonBlockingDispatchGoal, PlannerStatus)
-from farmbot_rosplan.srv import PlanningService, PlanningServiceRequest
+from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, NonBlockingDispatchAction, NonBlockingDispatchGoal
 
+from ..app.assembly import TOTAL_COST, after_signal, plan_outcome, total_cost, with_records
 from ..app.controller import AppController, ControllerConfig, DispatchOutcome, KbKnowledge, PlanOutcome, RunReport
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
@@ -58,9 +58,13 @@ from ..app.totals import KEPT_RECORDS
 from ..errors import FarmbotRosplanError, InputError, KnowledgeError, clip
 from ..kb.interface import KnowledgeInterface, KnowledgeUnreachable
 from ..planners import PLANNER_NAMES
+from ..planning.interface import PlanningInterface, PlanningRequest, PlanningUnreachable
 from ..view.app_state import AppStateTracker, KnowledgeWatch
 from .common import RUN_PARAM, STOP_MARGIN, PersistentService, StopAfterRun, route_logging_to_rosout
 from .knowledge_client import KnowledgeServiceClient
+from .params import read_private
+from ..app.node_params import APP_CONTROLLER
+from .planning_client import PlanningServiceClient
 
 from ..names import ACTION_DISPATCH, ACTION_FEEDBACK
 from ..names import KNOWLEDGE_BASE_NODE as KB, PARSING_INTERFACE as PA, PLAN_DISPATCHER as DI
@@ -84,55 +88,32 @@ class NodeConfig:
 
     @classmethod
     def from_params(cls) -> "NodeConfig":
-        transitions = int(rospy.get_param("~transitions", 21))
+        v = read_private(APP_CONTROLLER)   # app/node_params.py: defaults and parsers (farm.launch's check's too)
         return cls(
-            app_path=str(rospy.get_param("~app_path")),
-            domain_path=str(rospy.get_param("~domain_path")),
-            problem_path=str(rospy.get_param("~problem_path", "")),
+            app_path=v["app_path"], domain_path=v["domain_path"], problem_path=v["problem_path"],
             controller=ControllerConfig(
-                transitions=transitions,
-                planner=str(rospy.get_param("~planner", "lama")),
-                time_limit=float(rospy.get_param("~planner_time_limit", 5.0)),
-                fallback_planner=str(rospy.get_param("~fallback_planner", "lama-first")) or None,
-                max_replans=int(rospy.get_param("~max_replans", 2)),
-                wait_for_applicable=float(rospy.get_param("~wait_for_applicable", 0.0)),
+                transitions=v["transitions"], planner=v["planner"], time_limit=v["planner_time_limit"],
+                fallback_planner=v["fallback_planner"] or None, max_replans=v["max_replans"],
+                wait_for_applicable=v["wait_for_applicable"],
             ),
-            time_scale=float(str(rospy.get_param("~time_scale", 1.0))),
-            report_path=str(rospy.get_param("~report_path", "")),
-            shutdown_on_finish=bool(rospy.get_param("~shutdown_on_finish", True)),
-            service_timeout=float(rospy.get_param("~service_timeout", 60.0)),
-            state_db=str(rospy.get_param("~state_db", "")),
-            resume=bool(rospy.get_param("~resume", False)),
-            sync_param=str(rospy.get_param("~sync_param", "")),
-            stop_grace=max(0.0, float(rospy.get_param("~stop_grace", 8.0))),
+            time_scale=v["time_scale"], report_path=v["report_path"], shutdown_on_finish=v["shutdown_on_finish"],
+            service_timeout=v["service_timeout"], state_db=v["state_db"], resume=v["resume"],
+            sync_param=v["sync_param"], stop_grace=v["stop_grace"],
         )
 
 
 class RosPlanning:
-    """PlanningPort: problem generation, planning and parsing through the ROSPlan nodes."""
+    """PlanningPort over the planning system: problem generation (ROSPlan's service), one planning
+    call through the planning contract (ros.planning_client: the request carries the planner and
+    its limit, the reply the outcome), then parse_plan, which hands the plan to the dispatcher."""
 
-    def __init__(self, kb: KnowledgeInterface):
+    def __init__(self, kb: KnowledgeInterface, planner: Optional[PlanningInterface] = None):
         # not repeated after a lost connection: the call may have taken effect
         self._problem = PersistentService(f"{PI}/problem_generation_server", Empty, repeat=False)
-        self._plan = PersistentService(f"{PL}/planning_server_params", PlanningService, repeat=False)
+        self._planner = planner if planner is not None else PlanningServiceClient(PL)
         self._parse = PersistentService(f"{PA}/parse_plan", Empty, repeat=False)
         self._kb = kb
-        self._status: Optional[PlannerStatus] = None
-        self._plan_msg: Optional[CompletePlan] = None
-        self._cond = threading.Condition()
         self.stopping = threading.Event()      # set by a SIGINT/SIGTERM: no new planning call
-        rospy.Subscriber(f"{PL}/planner_status", PlannerStatus, self._on_status)
-        rospy.Subscriber(f"{PA}/complete_plan", CompletePlan, self._on_plan)
-
-    def _on_status(self, msg):
-        with self._cond:
-            self._status = msg
-            self._cond.notify_all()
-
-    def _on_plan(self, msg):
-        with self._cond:
-            self._plan_msg = msg
-            self._cond.notify_all()
 
     #: set by main(): asks the controller to stop (rospy's flag is set before its shutdown hooks run)
     on_stop: Optional[Callable[[], None]] = None
@@ -149,55 +130,25 @@ class RosPlanning:
             return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
         marks = [time.monotonic()]
         try:
-            base_cost = self._total_cost()
+            base_cost = total_cost(self._kb.functions(TOTAL_COST))
             self._problem()
             marks.append(time.monotonic())
-            with self._cond:
-                self._status = None
-                self._plan_msg = None
-            # The planner reads the problem file the problem interface has just written
-            # (use_problem_topic false): the topic could still carry the previous problem.
-            # planner_command names an adapter (no DOMAIN/PROBLEM placeholders).
-            start = time.monotonic()
-            resp = self._plan(PlanningServiceRequest(planner_command=planner, use_problem_topic=False))
-            wall_time = time.monotonic() - start
-            status = self._wait(lambda: self._status, 5.0)
+            # The planner plans the problem file the problem interface has just written (~plan never
+            # reads the topic, which could still carry the previous problem); the limit is this one.
+            outcome = self._planner.plan(PlanningRequest(planner, time_limit))
             marks.append(time.monotonic())
-            if not resp.plan_found:
-                return PlanOutcome(False, planner, wall_time, reason=resp.message or "no plan")
-            self._parse()
-            plan = self._wait(lambda: self._plan_msg, 10.0)
+            if outcome.plan_found:
+                self._parse()      # the dispatcher's plan (complete_plan), as ROSPlan's parsing interface gives it
             marks.append(time.monotonic())
-        except (rospy.ServiceException, rospy.ROSInterruptException,   # the latter: a call cut by shutdown
-                KnowledgeError, KnowledgeUnreachable) as err:
+        except (rospy.ROSException, OSError,        # a service call failed, or was cut by shutdown
+                KnowledgeError, KnowledgeUnreachable, PlanningUnreachable) as err:
             if self._stopping():
                 return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")
             return PlanOutcome(False, planner, 0.0, reason=f"service call failed: {err}")
-        rospy.logdebug("app_controller: problem %.1f ms, plan+status %.1f ms (planner %.1f ms), parse %.1f ms",
-                       *(1000 * (b - a) for a, b in zip(marks, marks[1:2])),
-                       1000 * (marks[2] - marks[1]), 1000 * wall_time, 1000 * (marks[3] - marks[2]))
-        cost = best = saved = None
-        if status is not None and status.plan_found:
-            # VAL's value counts from the KB's current total-cost, which grows plan after plan.
-            cost = None if math.isnan(status.plan_cost) else status.plan_cost - base_cost
-            best = status.best_plan_time if not math.isnan(status.best_plan_time) else None
-            if status.route_optimized and not math.isnan(status.move_cost_before):
-                saved = status.move_cost_before - status.move_cost_after
-        return PlanOutcome(True, planner, wall_time, length=len(plan.plan) if plan else 0,
-                           cost=cost, best_plan_time=best, move_saved=saved)
-
-    def _total_cost(self) -> float:
-        for item in self._kb.functions("total-cost"):
-            if not item.values:
-                return item.function_value
-        return 0.0
-
-    def _wait(self, get, timeout):
-        deadline = time.monotonic() + timeout
-        with self._cond:
-            while get() is None and time.monotonic() < deadline and not rospy.is_shutdown():
-                self._cond.wait(0.05)
-            return get()
+        rospy.logdebug("app_controller: problem %.1f ms, plan %.1f ms (planner %.1f ms), parse %.1f ms",
+                       1000 * (marks[1] - marks[0]), 1000 * (marks[2] - marks[1]), 1000 * outcome.wall_time,
+                       1000 * (marks[3] - marks[2]))
+        return plan_outcome(outcome, planner, marks[2] - marks[1], base_cost)
 
 
 class RosDispatch:
@@ -348,15 +299,13 @@ def _with_stored_records(store, report: RunReport) -> RunReport:
     """The report listing every finished transition of the run, all its parts, from the store."""
     from ..store.parts import stored_records
     try:
-        records = tuple(stored_records(store))
+        report, why_not = with_records(report, stored_records(store))
     except FarmbotRosplanError as err:
         rospy.logerr(f"app_controller: the report lists the transitions kept in memory only: {clip(err)}")
         return report
-    if len(records) != report.totals.count:
-        rospy.logwarn(f"app_controller: the store has {len(records)} transition records, the run "
-                      f"{report.totals.count}; the report lists the ones kept in memory")
-        return report
-    return replace(report, transitions=records)
+    if why_not:
+        rospy.logwarn(f"app_controller: {why_not}")
+    return report
 
 
 def _wait_for_sync(cfg: "NodeConfig") -> None:
@@ -409,7 +358,7 @@ def main() -> None:
         _refuse_start(cfg, report_pub, f"invalid APP: {clip(err, 4000)}")
         return
     missing = _missing_services((f"{KB}/query_state", f"{PI}/problem_generation_server",
-                                 f"{PL}/planning_server_params", f"{PA}/parse_plan", f"{DI}/cancel_dispatch"),
+                                 f"{PL}/plan", f"{PA}/parse_plan", f"{DI}/cancel_dispatch"),
                                 cfg.service_timeout)
     if missing:
         _refuse_start(cfg, report_pub, f"the planning system did not come up within {cfg.service_timeout:g} s: "
@@ -421,17 +370,14 @@ def main() -> None:
                                        f"did not come up within {cfg.service_timeout:g} s")
         return
 
-    def on_transition(rec):
-        line = progress_line(rec)
-        rospy.loginfo(line)
-        progress.publish(line)
-
     # For watchers (the live view): latched, so one that connects late still gets the state.
     state_pub = rospy.Publisher("~state", String, queue_size=1, latch=True)
     tracker = AppStateTracker(program, lambda msg: state_pub.publish(json.dumps(msg)))
 
-    def on_transition(rec, _progress=on_transition):
-        _progress(rec)
+    def on_transition(rec):
+        line = progress_line(rec)
+        rospy.loginfo(line)
+        progress.publish(line)
         tracker.on_transition(rec)
 
     if cfg.sync_param:
@@ -465,9 +411,7 @@ def main() -> None:
     try:
         report = controller.run()
         tracker.finished(report)
-        if (stopper.signal_name or rospy.is_shutdown()) and report.stop_reason == "stop requested":
-            report = replace(report, stop_reason=f"stopped by a shutdown ({stopper.signal_name or 'SIGINT'}) "
-                                                 f"before the run ended")
+        report = after_signal(report, stopper.signal_name, rospy.is_shutdown())
         if store_port is not None and len(report.transitions) < report.totals.count:
             report = _with_stored_records(store_port.store, report)   # a run without end kept its last ones
         _write_report(cfg, report_pub, to_json(report, _config_of(cfg)))

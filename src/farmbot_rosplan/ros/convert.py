@@ -1,15 +1,19 @@
 """Conversion between farmbot_rosplan messages and the core values. Nothing else."""
 from __future__ import annotations
 
-from typing import Iterable, List, Sequence
+import math
+from typing import Iterable, List, Optional, Sequence
 
 from diagnostic_msgs.msg import KeyValue
 
 from farmbot_rosplan import msg as fm
+from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, FeedbackStatus
-from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.errors import KnowledgeError, RequestError
 from farmbot_rosplan.kb.items import Comparison, Expression, ExprToken, Inequality, ItemKind, KnowledgeItem
 from farmbot_rosplan.pddl.model import Atom, FunctionTerm, Literal, NumericEffect, Operator, TypedName
+from farmbot_rosplan.pddl.plan import Plan, PlanAction
+from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
 
 _OPS = {fm.ExprBase.ADD: "+", fm.ExprBase.SUB: "-", fm.ExprBase.MUL: "*", fm.ExprBase.DIV: "/",
         fm.ExprBase.UMINUS: "uminus"}
@@ -197,3 +201,71 @@ def feedback_from_msg(msg: fm.ActionFeedback):
     except ValueError:
         return None
     return ActionFeedback(msg.action_id, msg.plan_id, status, pairs(msg.information))
+
+
+# ---------------------------------------------------------------- planning
+# PlannerStatus's convention, decoded here only: NaN for a value that is none (no cost, no
+# plan time, no move cost measured), has_exit_code for an exit status, route_optimized for a route.
+
+def _nan(value: Optional[float]) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _none(value: float) -> Optional[float]:
+    return None if math.isnan(value) else float(value)
+
+
+def status_to_msg(o: PlanningOutcome) -> fm.PlannerStatus:
+    """The latched ~planner_status message of one run."""
+    route = o.route
+    return fm.PlannerStatus(
+        planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
+        exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
+        plan_cost=_nan(o.cost), message=o.message, best_plan_time=_nan(o.best_plan_time),
+        plans_found=o.plans_found, route_optimized=route is not None, route_changed=bool(route and route.changed),
+        move_cost_before=_nan(route.cost_before) if route else math.nan,
+        move_cost_after=_nan(route.cost_after) if route else math.nan,
+        route_time=route.seconds if route else 0.0)
+
+
+def outcome_from_status(msg: fm.PlannerStatus, actions: Sequence[DispatchAction] = (), time_limit: float = 0.0,
+                        route_before: Sequence[str] = ()) -> PlanningOutcome:
+    """A PlannerStatus (and the ~plan reply's other fields) as the outcome; the plan is its actions."""
+    route = RouteSummary(bool(msg.route_changed), _none(msg.move_cost_before), _none(msg.move_cost_after),
+                         float(msg.route_time)) if msg.route_optimized else None
+    plan = Plan(tuple(PlanAction(a.name, a.args, a.dispatch_time, a.duration) for a in actions))
+    return PlanningOutcome(
+        bool(msg.plan_found), msg.status, msg.message, msg.planner, time_limit if time_limit > 0 else None,
+        plan, tuple(actions), int(msg.exit_code) if msg.has_exit_code else None, float(msg.wall_time),
+        _none(msg.plan_cost), _none(msg.best_plan_time), int(msg.plans_found), route, tuple(route_before))
+
+
+def outcome_to_response(o: PlanningOutcome) -> "fs.PlanningOutcomeServiceResponse":
+    return fs.PlanningOutcomeServiceResponse(
+        status=status_to_msg(o), time_limit=o.time_limit or 0.0,
+        actions=[dispatch_to_msg(a) for a in o.actions], route_before=list(o.route_before))
+
+
+def outcome_from_response(resp) -> PlanningOutcome:
+    return outcome_from_status(resp.status, tuple(dispatch_from_msg(a) for a in resp.actions), resp.time_limit,
+                               resp.route_before)
+
+
+_ROUTE = {None: fs.PlanningOutcomeServiceRequest.ROUTE_DEFAULT, True: fs.PlanningOutcomeServiceRequest.ROUTE_ON,
+          False: fs.PlanningOutcomeServiceRequest.ROUTE_OFF}
+
+
+def request_to_msg(r: PlanningRequest) -> "fs.PlanningOutcomeServiceRequest":
+    return fs.PlanningOutcomeServiceRequest(planner=r.planner, time_limit=r.time_limit or 0.0,
+                                            route=_ROUTE[r.route], domain_path=r.domain_path,
+                                            problem_path=r.problem_path)
+
+
+def request_from_msg(req) -> PlanningRequest:
+    """RequestError for a time limit that is negative or not a number, or an unknown route value."""
+    route = {v: k for k, v in _ROUTE.items()}.get(req.route, "?")
+    if route == "?":
+        raise RequestError(f"route {req.route} is not ROUTE_DEFAULT (0), ROUTE_ON (1) or ROUTE_OFF (2)",
+                           "planning request route")
+    return PlanningRequest(req.planner, req.time_limit if req.time_limit != 0 else None, route,
+                           req.domain_path, req.problem_path)

@@ -19,7 +19,13 @@ Parameters (read once):
                        when a problem has no (move-distance a b) values (the classical domain);
                        default "": such a plan is kept as the planner made it ("not optimised")
 
-Services: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
+Services: ~plan (PlanningOutcomeService): the one planning contract (planning.PlanningInterface;
+          ros.planning_client is its client): the request names the planner (NAME+route for
+          the route optimiser), the time limit it runs under and the route flag ("" / 0 /
+          ROUTE_DEFAULT: this node's parameter); the reply is the whole outcome (the status
+          fields, the limit used, the plan's actions, the route before). It plans the problem
+          file, never the topic. The topics below are published after it as after the others.
+          ROSPlan's: ~planning_server (std_srvs/Empty; fails with the reason when no plan),
           ~planning_server_params (PlanningService, with a trailing message). A request's
           planner_command may only name a planner: an adapter (PLANNER_NAMES), a key of
           ~planner_commands, or repeat ~planner_command; command lines come only from
@@ -36,7 +42,6 @@ Topics:   ~planner_output (std_msgs/String, latched, only when a plan is found: 
 from __future__ import annotations
 
 import json
-import math
 import threading
 import time
 from typing import Optional
@@ -51,6 +56,7 @@ from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError
 from farmbot_rosplan.planning import (NoProblem, PlannerConfig, PlanningOutcome, check_planners, named_commands,
                                       problem_from_topic, request_config, run_planner)
+from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
 
 
@@ -64,20 +70,6 @@ def config_from_params() -> PlannerConfig:
                          planner_commands=named_commands(param("planner_commands", {})),
                          route_optimizer=bool(param("route_optimizer", d.route_optimizer)),
                          route_garden=str(param("route_garden", d.route_garden)))
-
-
-def status_msg(o: PlanningOutcome) -> fm.PlannerStatus:
-    """The latched ~planner_status message of one run (NaN where the outcome has None)."""
-    nan = math.nan
-    return fm.PlannerStatus(
-        planner=o.planner, status=o.status, plan_found=o.plan_found, has_exit_code=o.exit_code is not None,
-        exit_code=o.exit_code if o.exit_code is not None else 0, wall_time=o.wall_time,
-        plan_cost=o.cost if o.cost is not None else nan, message=o.message,
-        best_plan_time=o.best_plan_time if o.best_plan_time is not None else nan, plans_found=o.plans_found,
-        route_optimized=o.route is not None, route_changed=bool(o.route is not None and o.route.changed),
-        move_cost_before=o.route.cost_before if o.route is not None else nan,
-        move_cost_after=o.route.cost_after if o.route is not None else nan,
-        route_time=o.route.seconds if o.route is not None else 0.0)
 
 
 class PlannerInterfaceNode:
@@ -95,6 +87,7 @@ class PlannerInterfaceNode:
         # the planner's own route (JSON list of positions) when the route optimiser replaced it, else null
         self.route_before_pub = rospy.Publisher("~route_before", String, queue_size=1, latch=True)
         rospy.Subscriber(self.config.problem_topic, String, self._on_problem, queue_size=1)
+        rospy.Service("~plan", fs.PlanningOutcomeService, self.plan_outcome)
         rospy.Service("~planning_server", Empty, self.plan_default)
         rospy.Service("~planning_server_params", fs.PlanningService, self.plan_params)
         self.action_server = actionlib.SimpleActionServer("~start_planning", fm.PlanAction,
@@ -124,8 +117,8 @@ class PlannerInterfaceNode:
             if outcome.plan_found:
                 self.route_before_pub.publish(String(json.dumps(list(outcome.route_before) or None)))
                 self.output_pub.publish(String(outcome.plan_text))
-                rospy.loginfo("plan found by %s in %.2f s (%d actions)", outcome.planner,
-                              time.monotonic() - start, outcome.plan_text.count("\n"))
+                rospy.loginfo("plan found by %s in %.2f s (%d actions, limit %g s)", outcome.planner,
+                              time.monotonic() - start, len(outcome.actions), config.planner_time_limit)
                 if outcome.route is not None:
                     rospy.loginfo("%s", outcome.route.summary())
             else:
@@ -134,13 +127,21 @@ class PlannerInterfaceNode:
             return outcome
 
     def _publish_status(self, o: PlanningOutcome) -> None:
-        self.status_pub.publish(status_msg(o))
+        self.status_pub.publish(convert.status_to_msg(o))
 
     def _request_config(self, req) -> PlannerConfig:
         """The config for one request; RequestError when it names a command line
         or a path outside data_path (any ROS client can call this service)."""
         return request_config(self.config, req.domain_path, req.problem_path, req.data_path,
                               req.planner_command, bool(req.use_problem_topic))
+
+    @guarded(lambda reason: convert.outcome_to_response(PlanningOutcome(False, "error", reason)))
+    def plan_outcome(self, req):
+        """~plan: the request's planner, limit and route flag win over this node's parameters."""
+        request = convert.request_from_msg(req)
+        config = request_config(self.config, request.domain_path, request.problem_path, "", request.planner,
+                                False, request.time_limit, request.route)
+        return convert.outcome_to_response(self.plan(config))
 
     @guarded(None)
     def plan_default(self, req):

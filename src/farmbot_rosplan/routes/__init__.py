@@ -4,13 +4,14 @@
 >>> report.changed, report.cost_before, report.cost_after, report.seconds
 """
 from farmbot_rosplan.routes.optimizer import RouteOptimizer, RouteReport
-from farmbot_rosplan.routes.planning import ROUTE_SUFFIX, optimise_result, split_route_suffix
+from farmbot_rosplan.routes.planning import (ROUTE_SUFFIX, RoutePlanner, optimise_result, routed_planner,
+                                             split_route_suffix)
 from farmbot_rosplan.routes.tsp import (DEFAULT_SOLVER, SOLVERS, Optimum, PathSolution, RouteError, optimal_path,
                                         path_cost, solve_path)
 from farmbot_rosplan.routes.visits import blocks, cut_plan, replay
 
 __all__ = [
-    "DEFAULT_SOLVER", "Optimum", "PathSolution", "ROUTE_SUFFIX", "RouteError", "RouteOptimizer", "RouteReport",
-    "SOLVERS", "blocks", "cut_plan", "optimal_path", "optimise_result", "path_cost", "replay", "solve_path",
-    "split_route_suffix",
+    "DEFAULT_SOLVER", "Optimum", "PathSolution", "ROUTE_SUFFIX", "RouteError", "RouteOptimizer", "RoutePlanner",
+    "RouteReport", "SOLVERS", "blocks", "cut_plan", "optimal_path", "optimise_result", "path_cost", "replay",
+    "routed_planner", "solve_path", "split_route_suffix",
 ]
