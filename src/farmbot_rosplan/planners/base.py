@@ -89,18 +89,31 @@ class Snapshot:
     time: float
 
 
+#: The requirements of a plain STRIPS domain with types (domain-classical.pddl's).
+STRIPS_REQUIREMENTS = frozenset({":strips", ":typing", ":negative-preconditions", ":equality"})
+#: ... and of the action-cost domain (domain-cost.pddl's).
+COST_REQUIREMENTS = STRIPS_REQUIREMENTS | {":action-costs"}
+
+
 class Planner(abc.ABC):
     """A planner: ``solve(domain, problem, time_limit)`` returns a PlanResult.
 
     ``anytime``: keeps improving after its first plan until the limit.
     ``needs_costs``: only useful on the action-cost domain.
     ``accepts_costs``: accepts a domain with ``:action-costs`` (FF does not).
+    ``requirements``: the PDDL requirements it reads; a domain that declares another
+    is refused before a run starts (``unread_requirements``, farm.launch's check).
     """
 
     name: str = ""
     anytime: bool = False
     needs_costs: bool = False
     accepts_costs: bool = True
+    requirements: frozenset = COST_REQUIREMENTS
+
+    def unread_requirements(self, declared) -> Tuple[str, ...]:
+        """The requirements of ``declared`` (a domain's ``:requirements``) this planner does not read."""
+        return tuple(r for r in declared if r.lower() not in self.requirements)
 
     @abc.abstractmethod
     def solve(self, domain: PathLike, problem: PathLike, time_limit: float, *,

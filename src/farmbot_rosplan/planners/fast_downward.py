@@ -9,7 +9,7 @@ from types import MappingProxyType
 from typing import List, Sequence, Tuple
 
 from farmbot_rosplan.planners import tools
-from farmbot_rosplan.planners.base import ExternalPlanner, Run
+from farmbot_rosplan.planners.base import COST_REQUIREMENTS, ExternalPlanner, Run
 from farmbot_rosplan.planners.results import PlanStatus
 
 #: Fast Downward's exit codes (driver/returncodes.py) when no plan was written.
@@ -39,6 +39,7 @@ class FastDownwardPlanner(ExternalPlanner):
     """Fast Downward 20.06.4 through its driver with one alias."""
 
     alias = ""
+    requirements = COST_REQUIREMENTS   # the translator reads action costs (and more ADL than the domains use)
     plan_name = "plan"  # --plan-file; an anytime alias writes plan.1, plan.2, ...
 
     def launcher(self) -> Path:

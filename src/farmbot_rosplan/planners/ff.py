@@ -6,13 +6,15 @@ from typing import List, Sequence, Tuple
 
 from farmbot_rosplan.pddl.plan import Plan
 from farmbot_rosplan.planners import parsers, tools
-from farmbot_rosplan.planners.base import ExternalPlanner, Run, Snapshot
+from farmbot_rosplan.planners.base import STRIPS_REQUIREMENTS, ExternalPlanner, Run, Snapshot
 from farmbot_rosplan.planners.results import PlanStatus
 
 
 class FFPlanner(ExternalPlanner):
     name = "ff"
     accepts_costs = False
+    # FF 2.3 stops at ':action-costs' ("domain definition expected")
+    requirements = STRIPS_REQUIREMENTS
 
     def check_installed(self) -> None:
         tools.ff_binary()

@@ -1,11 +1,11 @@
 """Configuration of the simulated FarmBot (a frozen value, validated when built)."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Iterable, Optional, Tuple
 
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
+from farmbot_rosplan.params import parse_time_scale as _parse_time_scale
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 from farmbot_rosplan.sim.motion import MotionModel
 
@@ -125,10 +125,8 @@ class SimConfig:
         return cls(**values)
 
 
-def parse_time_scale(text: str) -> float:
-    if str(text).strip().lower() in ("inf", "infinite", "event"):
-        return math.inf
-    return float(text)
+# the one parser of a time scale (the node, the CLI and farm.launch's check use it): params
+parse_time_scale = _parse_time_scale
 
 
 def build_config(garden: str = "", plants: str = "none", **settings) -> SimConfig:

@@ -1,0 +1,34 @@
+"""The farmbot_sim node's ``~`` parameters: name, default, parser (read with
+``ros.params.read_private``; farm.launch's check parses its arguments with the same
+parsers, ``launchcheck.FARM_ARGS``). The garden model's defaults are its models'."""
+from __future__ import annotations
+
+from typing import Tuple
+
+from farmbot_rosplan.params import POSITIVE_SECONDS, TEXT, TIME_SCALE, Float, Int, Param
+from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
+
+PORT = Int(minimum=0)            # 0 = the port the mqtt_broker node published
+PERCENT = Float(minimum=0.0, maximum=100.0)
+NON_NEGATIVE = Float(minimum=0.0)
+PROBABILITY = Float(minimum=0.0, maximum=1.0)
+
+FARMBOT_SIM: Tuple[Param, ...] = (
+    Param("garden", "small", TEXT, "small, large, scenarios or a garden file (\"\" = Genesis defaults)"),
+    Param("plants", "none", TEXT, "pre-planted positions: all, none or \"posa,posb\""),
+    Param("mounted_tool", "", TEXT, "a tool mounted at start (\"\" = none), e.g. \"Weeder\""),
+    Param("device", "device_1", TEXT, "the device id on MQTT"),
+    Param("mqtt_host", "127.0.0.1", TEXT, ""),
+    Param("mqtt_port", 0, PORT, "0 = the port the mqtt_broker node published (~broker_port_param)"),
+    Param("mqtt_username", "", TEXT, "optional; the password comes from env FARMBOT_SIM_MQTT_PASSWORD"),
+    Param("time_scale", 1.0, TIME_SCALE, "1 = real time, 100 = 100x faster, inf = event time"),
+    Param("seed", 0, Int(), "random seed (weeds)"),
+    Param("moisture_initial", MoistureModel.initial, PERCENT, "% when a plant appears"),
+    Param("moisture_loss_per_second", MoistureModel.loss_per_second, NON_NEGATIVE, "% lost per simulated second"),
+    Param("moisture_per_watering", MoistureModel.per_watering, NON_NEGATIVE, "% added by one watering"),
+    Param("weed_period", WeedModel.period, POSITIVE_SECONDS, "simulated seconds between spawn rounds"),
+    Param("weed_spawn_probability", WeedModel.spawn_probability, PROBABILITY, "per plant per round"),
+    Param("weed_spawn_radius", WeedModel.spawn_radius, NON_NEGATIVE, "mm around the plant"),
+)
+
+__all__ = ["FARMBOT_SIM"]
