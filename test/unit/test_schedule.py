@@ -398,3 +398,20 @@ def test_the_calendar_state_round_trips_and_is_refused_when_unreadable():
     assert dict(state.last) == {"d0": berlin(1, 5), "d1": berlin(2, 7), "d3": berlin(1, 9)}
     with pytest.raises(Exception, match="calendar state: unreadable"):
         CalendarState.from_json({"since": "yesterday"})
+
+
+def test_the_garden_clock_goes_from_start_time_by_the_clock_it_is_given():
+    from farmbot_rosplan.app.calendar import GardenClock
+    sim = {"t": 500.0}                 # a simulator's clock, seconds; in event time ``wait`` jumps it
+
+    def wait(seconds):
+        sim["t"] += seconds
+
+    clock = GardenClock(berlin(1, 0), lambda: sim["t"], wait)
+    assert clock.now() == berlin(1, 0)
+    sim["t"] += 90 * 60                # the device worked 90 min
+    assert clock.now() == berlin(1, 1, 30)
+    clock.wait_until(berlin(1, 7))
+    assert clock.now() == berlin(1, 7)
+    clock.wait_until(berlin(1, 6))     # in the past: no wait
+    assert clock.now() == berlin(1, 7)

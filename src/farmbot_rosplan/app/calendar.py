@@ -37,7 +37,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 from ..errors import InputError, clip
 from .controller import AppController, ApplicabilityFailure
 from .model import Program, Proposition, Transition
-from .schedule import utc
+from .schedule import format_duration, utc
 
 log = logging.getLogger(__name__)
 
@@ -114,6 +114,29 @@ class Decision:
     wait_until: Optional[datetime] = None
     dropped: Tuple[Dropped, ...] = ()
     why_not: str = ""
+
+
+class GardenClock:
+    """The garden's date and time: ``start`` (farm.launch ``start_time:=``, default now) plus the
+    seconds ``elapsed`` counted since the clock was made: the simulator's clock (``sim_time``) in
+    event time or at a time scale, ``time.monotonic`` with a real FarmBot. ``wait(seconds)`` lets
+    time pass: in event time a CeleryScript ``wait`` to the simulator (its clock jumps, the garden
+    ages over it); on the wall clock a sleep that returns early when the run is stopped."""
+
+    def __init__(self, start: datetime, elapsed: Callable[[], float], wait: Callable[[float], None]):
+        self.start = utc(start)
+        self._elapsed = elapsed
+        self._origin = elapsed()
+        self._wait = wait
+
+    def now(self) -> datetime:
+        return self.start + timedelta(seconds=self._elapsed() - self._origin)
+
+    def wait_until(self, at: datetime) -> None:
+        """Lets time pass until ``at`` (at once if it has come; ``wait`` may return early on a stop)."""
+        left = (utc(at) - self.now()).total_seconds()
+        if left > 0:
+            self._wait(left)
 
 
 class _Guards:
@@ -295,7 +318,7 @@ class Calendar:
         out = []
         for at in self._listed(t, first, stop):
             reason = (f"due {self._show(t.name, at)}, not started within its window "
-                      f"({t.schedule.window}); dropped at {self._show(t.name, now)}")
+                      f"({format_duration(t.schedule.window)}); dropped at {self._show(t.name, now)}")
             log.warning("%s: %s", t.name, reason)
             out.append(Dropped(t.name, at, reason))
         if stop - first > MISSED_LISTED:
