@@ -215,7 +215,10 @@ class Calendar:
         done = self._last.get(t.name)
         # due times before the calendar began are not this farm's runs: the lower bound is
         # the last handled one (exclusive) or ``since`` (inclusive)
-        floor = s.index_at_or_before(done) if done is not None else s.index_at_or_before(self._since - timedelta(microseconds=1))
+        if done is not None:
+            floor = s.index_at_or_before(done)
+        else:
+            floor = s.index_at_or_before(self._since - timedelta(microseconds=1))
         first = 0 if floor is None else floor + 1
         if k < first:
             return None, 0
@@ -238,6 +241,7 @@ class Calendar:
         """The next due times after ``now`` over every scheduled transition, in time order
         (ties by definition order): what the live view lists as coming."""
         now = utc(now)
+
         def stream(i: int, t: Transition):
             return ((at, i, t.name) for at in t.schedule.from_(now))
 
@@ -338,6 +342,9 @@ class Calendar:
                          f"the program is in {state}")
         if not parts:
             parts.append(f"nothing due in state {state}")
+        waiting = [f"{n} (starts in {self.program.transition(n).start})" for n, _ in self._queued]
+        if waiting:
+            parts.append(f"asked by hand, waiting for their start state: {clip(', '.join(waiting), 300)}")
         if wake is not None:
             parts.append(f"next due {self._show(self.upcoming(now, 1)[0][1], wake)}")
         return "; ".join(parts)

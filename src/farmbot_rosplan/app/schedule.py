@@ -215,7 +215,8 @@ class Schedule:
             at = utc(self.start_time) + n * _ELAPSED.get(unit, timedelta(0))
         else:
             wall = self.local(self.start_time).replace(tzinfo=None)
-            wall = wall + timedelta(days=n * _DAYS[unit]) if unit in _DAYS else wall + relativedelta(months=n * _MONTHS[unit])
+            step = timedelta(days=n * _DAYS[unit]) if unit in _DAYS else relativedelta(months=n * _MONTHS[unit])
+            wall = wall + step
             # fold=0: a skipped wall time maps to the offset before the change (an hour later)
             at = utc(wall.replace(tzinfo=self.zone, fold=0))
         if self.end_time is not None and at > utc(self.end_time):
