@@ -415,3 +415,18 @@ def test_the_garden_clock_goes_from_start_time_by_the_clock_it_is_given():
     assert clock.now() == berlin(1, 7)
     clock.wait_until(berlin(1, 6))     # in the past: no wait
     assert clock.now() == berlin(1, 7)
+
+
+@pytest.mark.parametrize("garden, domain", [("small", "classical"), ("small", "cost"), ("large", "cost")])
+def test_the_example_passes_farm_launch_s_check_with_its_schedules(garden, domain, tmp_path, capsys):
+    """app:=common/apps/thesis_daily.json: prepare_world checks it against the domain and the
+    garden before any node starts, and the program it writes keeps the schedules."""
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.cli.prepare_world import main as prepare_world
+    out = tmp_path / "app.json"
+    assert prepare_world(["--what", "app", "--garden", garden, "--domain", domain,
+                          f"--app={APPS_DIR / 'thesis_daily.json'}", "-o", str(out)]) == 0
+    written = load_program(str(out))
+    assert {t.name: t.schedule for t in written.transitions} == \
+        {t.name: t.schedule for t in daily_example().transitions}
+    assert [t.name for t in written.transitions if t.schedule] == ["d0", "d1", "d3"]
