@@ -91,6 +91,8 @@ def test_the_dataclass_checks_itself_when_built_in_code():
         Schedule(datetime(2026, 6, 1, 7))
     with pytest.raises(AppDefinitionError, match="timezone"):
         Schedule(at("2026-06-01T07:00:00+02:00"), timezone="Nowhere/Else")
+    with pytest.raises(AppDefinitionError, match="start_time"):
+        Schedule(None)
 
 
 def test_durations():
@@ -430,3 +432,15 @@ def test_the_example_passes_farm_launch_s_check_with_its_schedules(garden, domai
     assert {t.name: t.schedule for t in written.transitions} == \
         {t.name: t.schedule for t in daily_example().transitions}
     assert [t.name for t in written.transitions if t.schedule] == ["d0", "d1", "d3"]
+
+
+def test_a_month_down_under_a_minutely_schedule_is_one_run_its_misses_listed_in_part_and_counted():
+    p = load_program({"States": ["a"], "Transitions": [{"name": "tick", "StartState": "a", "EndState": "a",
+                      "Schedule": {"start_time": "2026-06-01T00:00:00Z", "time_unit": "minutely"}}]})
+    cal = Calendar(p, at("2026-06-01T00:00:00Z"))
+    back = at("2026-07-01T00:00:30Z")
+    d = cal.next(back, "a", {}, lambda props: ())
+    assert (d.run.kind, d.run.due, d.run.missed_count) == (SCHEDULED, at("2026-07-01T00:00:00Z"), 30 * 24 * 60)
+    assert len(d.run.missed) == 100 and d.run.missed[0] == at("2026-06-01T00:00:00Z")
+    d = cal.next(back, "a", {"tick": 1}, lambda props: ())
+    assert d.run is None and d.wait_until == at("2026-07-01T00:01:00Z")

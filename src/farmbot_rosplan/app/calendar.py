@@ -198,7 +198,7 @@ class Calendar:
             raise InputError(f"no transition {clip(repr(name), 80)} in the program; it has "
                              f"{clip(', '.join(t.name for t in self.program.transitions), 300)}") from None
         self._queued.append((name, utc(now)))
-        log.info("%s asked by hand at %s; queued (%d waiting)", name, self._show(name, now), len(self._queued))
+        log.info("%s asked by hand at %s; queued (%d waiting)", name, self.show(name, now), len(self._queued))
 
     @property
     def queued(self) -> Tuple[Tuple[str, datetime], ...]:
@@ -269,7 +269,7 @@ class Calendar:
             try:
                 pick(self.program, [t], state, history, false_of)
             except ApplicabilityFailure as err:
-                reason = f"asked by hand at {self._show(name, asked)}, not taken: {err}"
+                reason = f"asked by hand at {self.show(name, asked)}, not taken: {err}"
                 log.warning("%s: %s", name, reason)
                 dropped.append(Dropped(name, asked, reason))
                 continue
@@ -311,7 +311,7 @@ class Calendar:
         missed, extra = self._listed(chosen, k - count + 1, k), count - 1
         for at in missed:
             log.warning("%s: due %s was missed; run once, for due %s, at %s", chosen.name,
-                        self._show(chosen.name, at), self._show(chosen.name, latest), self._show(chosen.name, now))
+                        self.show(chosen.name, at), self.show(chosen.name, latest), self.show(chosen.name, now))
         if extra > len(missed):
             log.warning("%s: and %d more missed due times, run once with them", chosen.name, extra - len(missed))
         self._last[chosen.name] = latest
@@ -321,8 +321,8 @@ class Calendar:
         """Drops the due times of indexes first..stop-1 (their window passed), each logged."""
         out = []
         for at in self._listed(t, first, stop):
-            reason = (f"due {self._show(t.name, at)}, not started within its window "
-                      f"({format_duration(t.schedule.window)}); dropped at {self._show(t.name, now)}")
+            reason = (f"due {self.show(t.name, at)}, not started within its window "
+                      f"({format_duration(t.schedule.window)}); dropped at {self.show(t.name, now)}")
             log.warning("%s: %s", t.name, reason)
             out.append(Dropped(t.name, at, reason))
         if stop - first > MISSED_LISTED:
@@ -338,7 +338,7 @@ class Calendar:
         for name in elsewhere:
             t = self.program.transition(name)
             at = t.schedule.occurrence(due[name][0])
-            parts.append(f"{name} is due since {self._show(name, at)} but starts in {t.start}, "
+            parts.append(f"{name} is due since {self.show(name, at)} but starts in {t.start}, "
                          f"the program is in {state}")
         if not parts:
             parts.append(f"nothing due in state {state}")
@@ -346,11 +346,12 @@ class Calendar:
         if waiting:
             parts.append(f"asked by hand, waiting for their start state: {clip(', '.join(waiting), 300)}")
         if wake is not None:
-            parts.append(f"next due {self._show(self.upcoming(now, 1)[0][1], wake)}")
+            parts.append(f"next due {self.show(self.upcoming(now, 1)[0][1], wake)}")
         return "; ".join(parts)
 
-    def _show(self, name: str, at: datetime) -> str:
-        """``at`` as ISO 8601 in the transition's timezone (its schedule's; else the first one's, else UTC)."""
+    def show(self, name: str, at: datetime) -> str:
+        """``at`` as ISO 8601 in the garden's timezone: the transition's schedule's, else the first
+        schedule's, else UTC (the records' ``due`` and ``started``, the logs, the view)."""
         t = self.program.transition(name)
         s = t.schedule or (self.scheduled[0].schedule if self.scheduled else None)
         return (s.local(at) if s else utc(at)).isoformat()

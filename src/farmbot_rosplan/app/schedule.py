@@ -31,7 +31,7 @@ from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 
 from dateutil.relativedelta import relativedelta
 
-from ..errors import AppDefinitionError, clip
+from ..errors import AppDefinitionError, InputError, clip
 
 #: FarmBot's units (Farmbot-Web-App FarmEvent::UNITS_OF_TIME), in its order
 TIME_UNITS = ("never", "minutely", "hourly", "daily", "weekly", "monthly", "yearly")
@@ -49,8 +49,8 @@ _DURATION = re.compile(r"P(?:(?P<w>\d+)W)?(?:(?P<d>\d+)D)?"
 
 def utc(dt: datetime) -> datetime:
     """An aware datetime in UTC (the one frame occurrences are compared in)."""
-    if dt.tzinfo is None or dt.utcoffset() is None:
-        raise AppDefinitionError(f"a time without a timezone offset: {dt.isoformat()}")
+    if not isinstance(dt, datetime) or dt.utcoffset() is None:
+        raise InputError(f"not a time with a timezone offset: {clip(repr(dt), 80)}")
     return dt.astimezone(_tz.utc)
 
 
@@ -108,7 +108,8 @@ class Schedule:
             raise AppDefinitionError(f"repeat: must be a whole number >= 1, not {clip(repr(self.repeat), 40)}")
         for field in ("start_time", "end_time"):
             value = getattr(self, field)
-            if value is not None and (not isinstance(value, datetime) or value.utcoffset() is None):
+            if (value is not None or field == "start_time") and \
+                    (not isinstance(value, datetime) or value.utcoffset() is None):
                 raise AppDefinitionError(f"{field}: needs a timezone offset or a timezone name")
         if self.end_time is not None and utc(self.end_time) < utc(self.start_time):
             raise AppDefinitionError(f"end_time: {self.end_time.isoformat()} is before start_time "
