@@ -234,13 +234,13 @@ def scheduled(runs):
     return [(name, due, started) for name, kind, due, started, _, _ in runs if kind == SCHEDULED]
 
 
-WEEK_START, WEEK_END = berlin(1, 0), berlin(8, 0)
+WEEK_START, WEEK_END = berlin(1, 5), berlin(8, 5)      # farm.launch start_time:=2026-06-01T05:00:00+02:00
 
 
 def expected_dues():
     checks = [("d1", berlin(day, hour)) for day in range(1, 8) for hour in (7, 19)]
     weeds = [("d3", berlin(day, 9)) for day in (1, 3, 5, 7)]
-    return sorted([("d0", berlin(1, 5))] + checks + weeds, key=lambda x: x[1])
+    return sorted(checks + weeds, key=lambda x: x[1])
 
 
 def test_a_simulated_week_runs_every_due_run_at_its_time_once_and_never_two_at_once():
@@ -258,6 +258,8 @@ def test_a_simulated_week_runs_every_due_run_at_its_time_once_and_never_two_at_o
         if name in ("d1", "d3"):
             follow = runs[i + 1]
             assert (follow[0], follow[1], follow[3]) == ({"d1": "d2", "d3": "d4"}[name], FOLLOW_UP, ended)
+    # sowing (no schedule) went first, at once
+    assert (runs[0][0], runs[0][1], runs[0][3]) == ("d0", FOLLOW_UP, WEEK_START)
     assert len(runs) == 1 + 2 * (14 + 4)
     assert farm.dropped == [] and all(not missed for *_, missed in runs)
 
@@ -338,18 +340,38 @@ def test_due_times_before_the_calendar_began_are_not_missed_runs():
     cal = Calendar(program, berlin(4, 12))
     assert cal.due(berlin(4, 12)) == ()
     assert cal.upcoming(berlin(4, 12), 3) == ((berlin(4, 19), "d1"), (berlin(5, 7), "d1"), (berlin(5, 9), "d3"))
-    # sowing (once, 1 June 05:00) is in the past: the program waits in p0 for nothing
-    d = cal.next(berlin(4, 12), "p0", {}, lambda props: ())
-    assert d.run is None and d.wait_until == berlin(4, 19) and "nothing due in state p0" in d.why_not
+    d = cal.next(berlin(4, 12), "p1", {}, lambda props: ())
+    assert d.run is None and d.wait_until == berlin(4, 19)
+    assert "nothing due in state p1" in d.why_not and "next due: d1 at 2026-06-04T19:00:00+02:00" in d.why_not
+
+
+def guarded(**schedule):
+    """One scheduled transition with a guard, out of p0 and back."""
+    return load_program({"States": ["p0"], "Transitions": [{
+        "name": "water", "StartState": "p0", "EndState": "p0",
+        "Guards": [{"predicate": "dry", "parameters": {"x": "position1"}}], "Schedule": schedule}]})
 
 
 def test_a_guard_that_is_false_says_why_and_the_run_waits():
-    program = daily_example()
-    cal = Calendar(program, berlin(1, 0))
-    d = cal.next(berlin(1, 5), "p0", {}, lambda props: props)        # every guard false
-    assert d.run is None and "no applicable transition from p0: d0:" in d.why_not
-    assert d.wait_until == berlin(1, 7)
-    assert cal.due(berlin(1, 5)) == ((berlin(1, 5), "d0"),)            # still due: not handled
+    cal = Calendar(guarded(start_time="2026-06-01T07:00:00+02:00", time_unit="daily"), berlin(1, 0))
+    d = cal.next(berlin(1, 7), "p0", {}, lambda props: props)        # the guard is false
+    assert d.run is None and "no applicable transition from p0: water: (dry position1)" in d.why_not
+    assert d.wait_until == berlin(2, 7)
+    assert cal.due(berlin(1, 8)) == ((berlin(1, 7), "water"),)        # still due: not handled
+    d = cal.next(berlin(1, 8), "p0", {}, lambda props: ())             # it holds now: the run goes, late
+    assert (d.run.name, d.run.due) == ("water", berlin(1, 7))
+
+
+def test_a_state_from_which_nothing_is_ever_due_again_stops_the_run():
+    cal = Calendar(guarded(start_time="2026-06-01T07:00:00+02:00", time_unit="daily",
+                           end_time="2026-06-02T07:00:00+02:00"), berlin(1, 0))
+    d = cal.next(berlin(3, 0), "p0", {}, lambda props: ())
+    assert (d.run.name, d.run.due) == ("water", berlin(2, 7))         # the last one, missed, run once
+    d = cal.next(berlin(3, 1), "p0", {"water": 1}, lambda props: ())
+    assert d.run is None and d.wait_until is None and "no transition from p0 is ever due again" in d.why_not
+    # the program's other states do not wake a program waiting in this one
+    d = Calendar(daily_example(), berlin(1, 0)).next(berlin(1, 5), "p0", {}, lambda props: props)
+    assert d.run is None and d.wait_until is None and "no applicable transition from p0: d0:" in d.why_not
 
 
 def test_a_run_asked_by_hand_goes_after_the_running_one():
@@ -397,7 +419,8 @@ def test_the_calendar_state_round_trips_and_is_refused_when_unreadable():
     farm.calendar.ask("d3", farm.now)
     state = farm.calendar.state
     assert CalendarState.from_json(state.to_json()) == state
-    assert dict(state.last) == {"d0": berlin(1, 5), "d1": berlin(2, 7), "d3": berlin(1, 9)}
+    assert dict(state.last) == {"d1": berlin(2, 7), "d3": berlin(1, 9)}
+    assert state.queued == (("d3", farm.now),)
     with pytest.raises(Exception, match="calendar state: unreadable"):
         CalendarState.from_json({"since": "yesterday"})
 
@@ -431,7 +454,7 @@ def test_the_example_passes_farm_launch_s_check_with_its_schedules(garden, domai
     written = load_program(str(out))
     assert {t.name: t.schedule for t in written.transitions} == \
         {t.name: t.schedule for t in daily_example().transitions}
-    assert [t.name for t in written.transitions if t.schedule] == ["d0", "d1", "d3"]
+    assert [t.name for t in written.transitions if t.schedule] == ["d1", "d3"]
 
 
 def test_a_month_down_under_a_minutely_schedule_is_one_run_its_misses_listed_in_part_and_counted():

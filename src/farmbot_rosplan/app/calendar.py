@@ -248,10 +248,18 @@ class Calendar:
         streams = [stream(i, t) for i, t in enumerate(self.scheduled)]
         return tuple((at, name) for at, _, name in itertools.islice(heapq.merge(*streams), limit))
 
-    def next_due(self, now: datetime) -> Optional[datetime]:
-        """The first due time after ``now`` (None: none ever again)."""
-        nxt = self.upcoming(now, 1)
-        return nxt[0][0] if nxt else None
+    def next_due(self, now: datetime, state: Optional[str] = None) -> Optional[Tuple[datetime, str]]:
+        """The first due time after ``now`` and its transition (None: none ever again); with
+        ``state``, of the transitions that start in it: while the program waits in a state, only
+        they can run (the others come due and wait, or are dropped), so they are what to wake for."""
+        now = utc(now)
+        best = None
+        for t in self.scheduled:
+            if state is None or t.start == state:
+                at = t.schedule.after(now)
+                if at is not None and (best is None or at < best[0]):
+                    best = (at, t.name)
+        return best
 
     # ------------------------------------------------------------ the choice
 
@@ -302,8 +310,8 @@ class Calendar:
         try:
             chosen = pick(self.program, candidates, state, history, false_of)
         except ApplicabilityFailure as err:
-            wake = self.next_due(now)
-            return Decision(None, wake, tuple(dropped), self._why_not(err, due, state, now, wake))
+            wake = self.next_due(now, state)
+            return Decision(None, wake[0] if wake else None, tuple(dropped), self._why_not(err, due, state, wake))
         if chosen.schedule is None:
             return Decision(Run(chosen, FOLLOW_UP), None, tuple(dropped))
         k, count = due[chosen.name]
@@ -330,7 +338,7 @@ class Calendar:
         return out
 
     def _why_not(self, err: ApplicabilityFailure, due: Mapping[str, Tuple[int, int]], state: str,
-                 now: datetime, wake: Optional[datetime]) -> str:
+                 wake: Optional[Tuple[datetime, str]]) -> str:
         parts = []
         elsewhere = [n for n in due if self.program.transition(n).start != state]
         if err.failed or not self.scheduled or any(self.program.transition(n).start == state for n in due):
@@ -346,7 +354,9 @@ class Calendar:
         if waiting:
             parts.append(f"asked by hand, waiting for their start state: {clip(', '.join(waiting), 300)}")
         if wake is not None:
-            parts.append(f"next due {self.show(self.upcoming(now, 1)[0][1], wake)}")
+            parts.append(f"next due: {wake[1]} at {self.show(wake[1], wake[0])}")
+        elif self.scheduled:
+            parts.append(f"no transition from {state} is ever due again")
         return "; ".join(parts)
 
     def show(self, name: str, at: datetime) -> str:
