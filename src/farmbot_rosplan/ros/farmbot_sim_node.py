@@ -1,7 +1,7 @@
 """The farmbot_sim node: a SimulatedFarmbot on the MQTT broker while the node runs.
 
 Parameters (read once):
-  ~garden        small, large, scenarios or a garden file ("" = Genesis defaults)
+  ~garden        small (default), large, scenarios or a garden file ("" = Genesis defaults)
   ~plants        pre-planted positions: all, none (default) or "posa,posb"
   ~mounted_tool  a tool mounted at start ("" = none), e.g. "Weeder"
   ~device        default device_1
@@ -29,24 +29,24 @@ from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_ros
 from farmbot_rosplan.ros.farm_store import attach_sim_store
 from farmbot_rosplan.farmbot.constants import DEVICE_ROLE
 from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
-from farmbot_rosplan.sim.config import build_config, parse_time_scale
+from farmbot_rosplan.ros.params import read_private
+from farmbot_rosplan.sim.config import build_config
+from farmbot_rosplan.sim.node_params import FARMBOT_SIM
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 
 
 def config_from_params():
-    m, w = MoistureModel(), WeedModel()
-    mounted = param("mounted_tool", "")
-    return build_config(
-        param("garden", ""), param("plants", "none"), device=param("device", "device_1"),
-        mounted_tool=mounted or None, time_scale=parse_time_scale(str(rospy.get_param("~time_scale", 1.0))),
-        seed=param("seed", 0),
-        moisture=MoistureModel(initial=param("moisture_initial", m.initial),
-                               loss_per_second=param("moisture_loss_per_second", m.loss_per_second),
-                               per_watering=param("moisture_per_watering", m.per_watering)),
-        weeds=WeedModel(period=param("weed_period", w.period),
-                        spawn_probability=param("weed_spawn_probability", w.spawn_probability),
-                        spawn_radius=param("weed_spawn_radius", w.spawn_radius)))
+    """The device's SimConfig and garden name from the node's parameters (sim/node_params.py:
+    defaults and parsers)."""
+    v = read_private(FARMBOT_SIM)
+    return v["garden"], build_config(
+        v["garden"], v["plants"], device=v["device"], mounted_tool=v["mounted_tool"] or None,
+        time_scale=v["time_scale"], seed=v["seed"],
+        moisture=MoistureModel(initial=v["moisture_initial"], loss_per_second=v["moisture_loss_per_second"],
+                               per_watering=v["moisture_per_watering"]),
+        weeds=WeedModel(period=v["weed_period"], spawn_probability=v["weed_spawn_probability"],
+                        spawn_radius=v["weed_spawn_radius"]))
 
 
 def main(argv=None) -> None:
@@ -54,7 +54,7 @@ def main(argv=None) -> None:
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     try:
-        config = config_from_params()
+        garden, config = config_from_params()
         host = param("mqtt_host", "127.0.0.1")
         port_param = param("broker_port_param", DEFAULT_PORT_PARAM)
         port = broker_port(param("mqtt_port", 0), port_param)
@@ -63,7 +63,7 @@ def main(argv=None) -> None:
         if not username:        # the device's per-run login on the farm's broker (None: anonymous)
             username, password = broker_login(DEVICE_ROLE, port_param)
         sim = SimulatedFarmbot(config, host, port, username, password)
-        attach_sim_store(sim, param("garden", ""))   # ~state_db, ~resume: the same garden after a restart
+        attach_sim_store(sim, garden)   # ~state_db, ~resume: the same garden after a restart
         sim.start(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_sim: %s", err)
