@@ -92,6 +92,24 @@ def test_usage_errors_are_one_line(capsys):
     assert code == EXIT_CODES["bad input"] and "--time-limit must be positive" in one_line(err)
 
 
+def test_a_problem_without_its_domain_says_both_are_needed(capsys):
+    """Issue 25 item 5: ``plan pddl/problems/scenario2.pddl``, the domain forgotten."""
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(REPO / "pddl" / "problems" / "scenario2.pddl")])
+    assert exit_info.value.code == EXIT_CODES["bad input"]
+    line = one_line(capsys.readouterr().err)
+    assert "needs a DOMAIN and a PROBLEM file" in line and "scenario2.pddl" in line
+
+
+def test_help_names_the_default_route_solver(capsys):
+    """Issue 25 item 6: the default is routes.tsp.DEFAULT_SOLVER (fast-tsp), not elkai."""
+    from farmbot_rosplan.routes.tsp import DEFAULT_SOLVER
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert f"(default {DEFAULT_SOLVER};" in out and "elkai" not in out
+
+
 @pytest.mark.planners
 def test_the_script_shim_runs_main():
     env = dict(os.environ, PYTHONPATH=str(REPO / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))

@@ -305,26 +305,26 @@ def _worker_address() -> str:
 def run_job(job: Job) -> JobOutcome:
     """Generate the problem in a temporary directory, solve it, return the rows (runs on a worker)."""
     from farmbot_rosplan.garden.generator import watering_garden_problem
-    from farmbot_rosplan.planners import make_planner
     from farmbot_rosplan.pddl.reader import load_domain
     from farmbot_rosplan.pddl.writer import format_problem
-    from farmbot_rosplan.routes import optimise_result, split_route_suffix
+    from farmbot_rosplan.routes import RoutePlanner, routed_planner
     from farmbot_rosplan.routes.yardstick import watering_optimum
 
     domain_file = domain_path(job.domain)
     domain = load_domain(domain_file)
     garden = bench_garden(job.layout, job.size)  # the same garden gives the problem and the move costs
     problem = watering_garden_problem(garden, domain, name=f"watering-{job.layout}-{job.size}")
-    name, route = split_route_suffix(job.planner)
-    planner = make_planner(name)
+    planner = routed_planner(job.planner)      # NAME+route: the route optimiser after the planner
     report = None
     with tempfile.TemporaryDirectory(prefix="farmbot_rosplan-bench-") as tmp:
         problem_file = Path(tmp) / f"watering-{job.layout}-{job.size}-{job.domain}.pddl"
         problem_file.write_text(format_problem(problem, domain))
-        result = planner.solve(domain_file, problem_file, job.time_limit, validate=True, distance=garden.distance)
-        if route:
-            result, report = optimise_result(result, domain_file, problem_file, garden.distance,
-                                             domain=domain, problem=problem)
+        if isinstance(planner, RoutePlanner):
+            result, report = planner.solve_with_report(domain_file, problem_file, job.time_limit, validate=True,
+                                                       distance=garden.distance)
+        else:
+            result = planner.solve(domain_file, problem_file, job.time_limit, validate=True,
+                                   distance=garden.distance)
     optimum = watering_optimum(garden, OPTIMUM_TIME_LIMIT)
     return outcome_from_result(job, result, _worker_address(), optimum, report)
 
@@ -351,8 +351,7 @@ def parse_sizes(text: str) -> Tuple[int, ...]:
 def parse_planners(text: str) -> Tuple[Tuple[str, str], ...]:
     """'ff,bfws,lama', 'lama-first:classical' or 'ff+route' (the planner, then the route optimiser)
     -> ((planner, domain), ...); the domain defaults per planner."""
-    from farmbot_rosplan.planners import PLANNER_NAMES
-    from farmbot_rosplan.routes import split_route_suffix
+    from farmbot_rosplan.planners import PLANNER_NAMES, split_route_suffix
 
     pairs = []
     for part in text.split(","):
@@ -376,8 +375,7 @@ def parse_planners(text: str) -> Tuple[Tuple[str, str], ...]:
 
 
 def is_anytime(planner: str) -> bool:
-    from farmbot_rosplan.planners import make_planner
-    from farmbot_rosplan.routes import split_route_suffix
+    from farmbot_rosplan.planners import make_planner, split_route_suffix
 
     try:
         return make_planner(split_route_suffix(planner)[0]).anytime

@@ -4,6 +4,7 @@
     plan --planner ff --distances pddl/problems/scenario2-cost.pddl pddl/domain-classical.pddl pddl/problems/scenario2.pddl
     plan --planner-command "ff -o DOMAIN -f PROBLEM" DOMAIN PROBLEM
     plan --planner lama-first --route DOMAIN PROBLEM     # then the route optimiser (docs/routes.md)
+    plan --planner lama-first+route DOMAIN PROBLEM       # the same: NAME+route, as everywhere
     plan --json ...
 
 Bad input (a missing file, a PDDL syntax error, an unknown planner, a planner
@@ -21,7 +22,9 @@ from types import MappingProxyType
 from typing import List, Optional, Sequence
 
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
-from farmbot_rosplan.planners import PLANNER_NAMES, PlanResult, PlanStatus, command_planner, make_planner
+from farmbot_rosplan.planners import (PLANNER_NAMES, ROUTE_SUFFIX, PlanResult, PlanStatus, command_planner,
+                                      make_planner, split_route_suffix)
+from farmbot_rosplan.routes.tsp import DEFAULT_SOLVER
 
 PROG = "plan"
 EXIT_CODES = MappingProxyType({
@@ -49,9 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Solve a PDDL problem with a planner; print the plan, its length, cost, VAL verdict and timings.",
         epilog=f"Exit status: {codes}.",
     )
-    parser.add_argument("domain", metavar="DOMAIN", type=Path)
-    parser.add_argument("problem", metavar="PROBLEM", type=Path)
-    parser.add_argument("--planner", "-p", default="lama", help=f"one of {', '.join(PLANNER_NAMES)} (default lama)")
+    parser.add_argument("domain", metavar="DOMAIN", type=Path, help="the PDDL domain file")
+    # optional here so that one file alone gets the message that both are needed (see run)
+    parser.add_argument("problem", metavar="PROBLEM", type=Path, nargs="?", help="the PDDL problem file")
+    parser.add_argument("--planner", "-p", default="lama",
+                        help=f"one of {', '.join(PLANNER_NAMES)} (default lama); NAME{ROUTE_SUFFIX} adds the "
+                             f"route optimiser, as --route does")
     parser.add_argument("--planner-command", metavar="CMD",
                         help="a ROSPlan planner_command with DOMAIN and PROBLEM placeholders (instead of --planner)")
     parser.add_argument("--time-limit", "-t", type=float, default=10.0, metavar="S",
@@ -62,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="optimise the route of the plan found (farmbot_rosplan.routes); kept only when "
                              "valid and cheaper; --json reports the move cost before and after")
     parser.add_argument("--route-solver", default=None, metavar="NAME",
-                        help="the optimiser's solver (default elkai, LKH-3; see docs/routes.md)")
+                        help=f"the optimiser's solver (default {DEFAULT_SOLVER}; see docs/routes.md); implies --route")
     parser.add_argument("--no-validate", action="store_true", help="do not run VAL")
     parser.add_argument("--no-check", action="store_true",
                         help="do not read the PDDL first (the check gives file:line for syntax errors)")
@@ -195,21 +201,27 @@ def _exit_code(result: PlanResult) -> int:
 
 
 def run(argv: Optional[Sequence[str]] = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.problem is None:
+        parser.error(f"the following arguments are required: PROBLEM: {PROG} needs a DOMAIN and a PROBLEM file, "
+                     f"in that order; got only {args.domain}")
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format=f"{PROG}: %(levelname)s: %(message)s")
-    planner = command_planner(args.planner_command) if args.planner_command else make_planner(args.planner)
+    name, suffixed = split_route_suffix(args.planner)
+    planner = command_planner(args.planner_command) if args.planner_command else make_planner(name)
     problem = _check_inputs(args)
     distance = _distance(args, problem)
-    result = planner.solve(args.domain, args.problem, args.time_limit, validate=not args.no_validate,
-                           distance=distance)
     route = None
-    if args.route or args.route_solver:
-        from farmbot_rosplan.routes import DEFAULT_SOLVER, RouteOptimizer, optimise_result
+    if args.route or args.route_solver or suffixed:
+        from farmbot_rosplan.routes import RouteOptimizer, RoutePlanner
 
-        result, route = optimise_result(result, args.domain, args.problem, distance,
-                                        RouteOptimizer(args.route_solver or DEFAULT_SOLVER),
-                                        validate=not args.no_validate, problem=problem)
+        routed = RoutePlanner(planner, RouteOptimizer(args.route_solver or DEFAULT_SOLVER))
+        result, route = routed.solve_with_report(args.domain, args.problem, args.time_limit,
+                                                 validate=not args.no_validate, distance=distance)
+    else:
+        result = planner.solve(args.domain, args.problem, args.time_limit, validate=not args.no_validate,
+                               distance=distance)
     if args.json:
         print(json.dumps(result_to_json(result, route), indent=2))
     elif result.plans:
