@@ -3,6 +3,7 @@ from datetime import datetime, timedelta
 
 import pytest
 
+from farmbot_rosplan.app.calendar import BY_HAND, FOLLOW_UP, SCHEDULED, Calendar, CalendarState
 from farmbot_rosplan.app.loader import load_program
 from farmbot_rosplan.app.schedule import Schedule, parse_duration
 from farmbot_rosplan.errors import AppDefinitionError
@@ -29,14 +30,14 @@ def error_of(**schedule) -> str:
 
 def test_a_transition_without_a_schedule_loads_as_before():
     p = load_program(program())
-    assert p.transitions[1].schedule is None
+    assert p.transitions[1].schedules == ()
     assert "Schedule" not in p.transitions[1].to_json()      # the store's program digest is unchanged
 
 
 def test_farmbot_fields_load_and_round_trip():
     p = load_program(program(start_time="2026-06-01T07:00:00+02:00", repeat=12, time_unit="hourly",
                              end_time="2026-06-08T07:00:00+02:00", window="PT1H", timezone="Europe/Berlin"))
-    s = p.transitions[1].schedule
+    (s,) = p.transitions[1].schedules
     assert (s.repeat, s.time_unit, s.window, s.timezone) == (12, "hourly", timedelta(hours=1), "Europe/Berlin")
     assert s.start_time == at("2026-06-01T05:00:00+00:00")
     assert load_program(p.to_json()) == p
@@ -71,6 +72,31 @@ def test_every_wrong_field_is_reported_at_once():
     assert "4 error(s)" in msg
     for field in ("time_unit", "repeat", "end_time", "timezone"):
         assert f"$.Transitions[1].Schedule.{field} (transition 'check')" in msg
+
+
+def test_several_schedules_like_several_farm_events_of_one_sequence():
+    data = program()
+    data["Transitions"][1]["Schedule"] = [
+        {"start_time": "2026-03-28T07:00:00", "time_unit": "daily", "timezone": "Europe/Berlin"},
+        {"start_time": "2026-03-28T19:00:00", "time_unit": "daily", "timezone": "Europe/Berlin"}]
+    p = load_program(data)
+    assert len(p.transitions[1].schedules) == 2 and load_program(p.to_json()) == p
+    # 07:00 and 19:00 on both sides of the change to summer time (every 12 hours would shift)
+    cal = Calendar(p, at("2026-03-28T00:00:00+01:00"))
+    assert [cal.show("check", t) for t, _ in cal.upcoming(at("2026-03-28T00:00:00+01:00"), 4)] == [
+        "2026-03-28T07:00:00+01:00", "2026-03-28T19:00:00+01:00", "2026-03-29T07:00:00+02:00",
+        "2026-03-29T19:00:00+02:00"]
+    data["Transitions"][1]["Schedule"][1]["time_unit"] = "nightly"
+    assert "$.Transitions[1].Schedule[1].time_unit (transition 'check'): unknown 'nightly'" in \
+        error_of_data(data)
+    data["Transitions"][1]["Schedule"] = []
+    assert "$.Transitions[1].Schedule (transition 'check'): an empty list" in error_of_data(data)
+
+
+def error_of_data(data) -> str:
+    with pytest.raises(AppDefinitionError) as info:
+        load_program(data)
+    return str(info.value)
 
 
 def test_a_schedule_that_is_not_an_object():
@@ -165,7 +191,6 @@ def test_a_lookup_far_from_the_start_is_exact():
 
 from zoneinfo import ZoneInfo  # noqa: E402
 
-from farmbot_rosplan.app.calendar import BY_HAND, FOLLOW_UP, SCHEDULED, Calendar, CalendarState  # noqa: E402
 from farmbot_rosplan.app.template import instantiate, load_template  # noqa: E402
 from farmbot_rosplan.garden import load_garden  # noqa: E402
 from farmbot_rosplan.paths import APPS_DIR  # noqa: E402
@@ -452,9 +477,9 @@ def test_the_example_passes_farm_launch_s_check_with_its_schedules(garden, domai
     assert prepare_world(["--what", "app", "--garden", garden, "--domain", domain,
                           f"--app={APPS_DIR / 'thesis_daily.json'}", "-o", str(out)]) == 0
     written = load_program(str(out))
-    assert {t.name: t.schedule for t in written.transitions} == \
-        {t.name: t.schedule for t in daily_example().transitions}
-    assert [t.name for t in written.transitions if t.schedule] == ["d1", "d3"]
+    assert {t.name: t.schedules for t in written.transitions} == \
+        {t.name: t.schedules for t in daily_example().transitions}
+    assert [t.name for t in written.transitions if t.schedules] == ["d1", "d3"]
 
 
 def test_a_month_down_under_a_minutely_schedule_is_one_run_its_misses_listed_in_part_and_counted():
@@ -467,3 +492,25 @@ def test_a_month_down_under_a_minutely_schedule_is_one_run_its_misses_listed_in_
     assert len(d.run.missed) == 100 and d.run.missed[0] == at("2026-06-01T00:00:00Z")
     d = cal.next(back, "a", {"tick": 1}, lambda props: ())
     assert d.run is None and d.wait_until == at("2026-07-01T00:01:00Z")
+
+
+def test_windows_per_schedule_decide_each_due_time_and_a_drop_is_reported_once():
+    data = program()
+    data["Transitions"][1]["Schedule"] = [
+        {"start_time": "2026-06-01T06:00:00+02:00", "time_unit": "daily"},                  # no window
+        {"start_time": "2026-06-01T07:00:00+02:00", "time_unit": "daily", "window": "PT5M"}]
+    cal = Calendar(load_program(data), berlin(1, 0))
+    never = lambda props: props            # noqa: E731  every guard false: "check" has none, "other" neither
+    d = cal.next(berlin(1, 8), "elsewhere", {}, never)     # the program is not in p0: it waits
+    assert d.run is None and [x.due for x in d.dropped] == [berlin(1, 7)]
+    d = cal.next(berlin(1, 8, 30), "elsewhere", {}, never)
+    assert d.dropped == ()                                  # not twice
+    d = cal.next(berlin(1, 9), "p0", {"other": 5}, lambda props: ())
+    assert (d.run.name, d.run.due, d.run.missed) == ("check", berlin(1, 6), ())
+    assert cal.last_due("check") == berlin(1, 7)            # both handled
+    data["Transitions"][1]["Schedule"][0]["window"] = "PT3H"
+    data["Transitions"][1]["Schedule"][1]["window"] = "PT3H"
+    cal = Calendar(load_program(data), berlin(1, 0))
+    d = cal.next(berlin(1, 8), "p0", {"other": 5}, lambda props: ())
+    # both within their windows: one run, for the latest, standing for the other
+    assert (d.run.due, d.run.missed, d.run.missed_count, d.dropped) == (berlin(1, 7), (berlin(1, 6),), 1, ())

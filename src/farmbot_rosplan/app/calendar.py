@@ -37,7 +37,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 from ..errors import InputError, clip
 from .controller import AppController, ApplicabilityFailure
 from .model import Program, Proposition, Transition
-from .schedule import format_duration, utc
+from .schedule import Schedule, format_duration, utc
 
 log = logging.getLogger(__name__)
 
@@ -168,11 +168,14 @@ class Calendar:
 
     def __init__(self, program: Program, now: datetime, state: Optional[CalendarState] = None):
         self.program = program
-        self.scheduled = tuple(t for t in program.transitions if t.schedule is not None)
+        self.scheduled = tuple(t for t in program.transitions if t.schedules)
         names = {t.name for t in program.transitions}
         self._since = utc(state.since) if state else utc(now)
         self._last: Dict[str, datetime] = {}
         self._queued: List[Tuple[str, datetime]] = []
+        # the latest due time dropped and logged, per transition (a due run that waits is asked
+        # about again: its earlier drops are not logged twice)
+        self._reported: Dict[str, datetime] = {}
         if state is not None:
             for name, due in state.last:
                 if name in names:
@@ -206,47 +209,62 @@ class Calendar:
 
     # ------------------------------------------------------------ what is due
 
-    def _pending(self, t: Transition, now: datetime) -> Tuple[Optional[int], int]:
-        """(index of the latest due time not yet handled, or None; how many are pending)."""
-        s = t.schedule
-        k = s.index_at_or_before(now)
-        if k is None:
-            return None, 0
+    def _pending(self, t: Transition, now: datetime) -> Optional["_Pending"]:
+        """The due times of ``t`` not yet handled at ``now``, sorted by the policy; None if none."""
         done = self._last.get(t.name)
         # due times before the calendar began are not this farm's runs: the lower bound is
         # the last handled one (exclusive) or ``since`` (inclusive)
-        if done is not None:
-            floor = s.index_at_or_before(done)
-        else:
-            floor = s.index_at_or_before(self._since - timedelta(microseconds=1))
-        first = 0 if floor is None else floor + 1
-        if k < first:
-            return None, 0
-        return k, k - first + 1
-
-    def _listed(self, t: Transition, first: int, stop: int) -> Tuple[datetime, ...]:
-        """The due times of indexes first..stop-1, at most MISSED_LISTED of them."""
-        return tuple(t.schedule.occurrence(i) for i in range(first, min(stop, first + MISSED_LISTED)))
+        bound = done if done is not None else self._since - timedelta(microseconds=1)
+        parts = []
+        for s in t.schedules:
+            k = s.index_at_or_before(now)
+            floor = s.index_at_or_before(bound)
+            first = 0 if floor is None else floor + 1
+            if k is not None and k >= first:
+                parts.append((s, first, k))
+        if not parts:
+            return None
+        newest = max(s.occurrence(k) for s, _, k in parts)
+        alive = [s.occurrence(k) for s, _, k in parts if s.window is None or now - s.occurrence(k) <= s.window]
+        due = max(alive) if alive else None
+        missed: List[datetime] = []
+        drops: List[Tuple[datetime, Schedule]] = []
+        missed_count = drop_count = 0
+        for s, first, k in parts:
+            # indexes first..cut are past the window (dropped), cut+1..k are not (run once, with due)
+            cut = first - 1
+            if s.window is not None:
+                late = s.index_at_or_before(now - s.window - timedelta(microseconds=1))
+                cut = min(k, late) if late is not None and late >= first else first - 1
+            drops += [(at, s) for at in _listed(s, first, cut + 1)]
+            drop_count += cut - first + 1
+            missed += [at for at in _listed(s, cut + 1, k + 1) if at != due]
+            missed_count += k - cut - (1 if due is not None and s.occurrence(k) == due else 0)
+        return _Pending(due, newest, tuple(sorted(set(missed))[:MISSED_LISTED]), missed_count,
+                        tuple(sorted(drops, key=lambda d: d[0])[:MISSED_LISTED]), drop_count)
 
     def due(self, now: datetime) -> Tuple[Tuple[datetime, str], ...]:
-        """The due runs not yet handled (latest due time of each), in time order."""
+        """The due runs not yet handled (the due time each would run for), in time order."""
+        now = utc(now)
         out = []
         for t in self.scheduled:
-            k, _ = self._pending(t, now)
-            if k is not None:
-                out.append((t.schedule.occurrence(k), t.name))
+            p = self._pending(t, now)
+            if p is not None and p.due is not None:
+                out.append((p.due, t.name))
         return tuple(sorted(out))
 
     def upcoming(self, now: datetime, limit: int = 10) -> Tuple[Tuple[datetime, str], ...]:
         """The next due times after ``now`` over every scheduled transition, in time order
-        (ties by definition order): what the live view lists as coming."""
+        (ties by definition order; two schedules of one transition at once count once): what
+        the live view lists as coming."""
         now = utc(now)
 
-        def stream(i: int, t: Transition):
-            return ((at, i, t.name) for at in t.schedule.from_(now))
+        def stream(i: int, t: Transition, s: Schedule):
+            return ((at, i, t.name) for at in s.from_(now))
 
-        streams = [stream(i, t) for i, t in enumerate(self.scheduled)]
-        return tuple((at, name) for at, _, name in itertools.islice(heapq.merge(*streams), limit))
+        streams = [stream(i, t, s) for i, t in enumerate(self.scheduled) for s in t.schedules]
+        merged = (key for key, _ in itertools.groupby(heapq.merge(*streams)))
+        return tuple((at, name) for at, _, name in itertools.islice(merged, limit))
 
     def next_due(self, now: datetime, state: Optional[str] = None) -> Optional[Tuple[datetime, str]]:
         """The first due time after ``now`` and its transition (None: none ever again); with
@@ -256,9 +274,10 @@ class Calendar:
         best = None
         for t in self.scheduled:
             if state is None or t.start == state:
-                at = t.schedule.after(now)
-                if at is not None and (best is None or at < best[0]):
-                    best = (at, t.name)
+                for s in t.schedules:
+                    at = s.after(now)
+                    if at is not None and (best is None or at < best[0]):
+                        best = (at, t.name)
         return best
 
     # ------------------------------------------------------------ the choice
@@ -283,61 +302,61 @@ class Calendar:
                 continue
             missed: Tuple[datetime, ...] = ()
             count = 0
-            if t.schedule is not None:     # it stands for its due runs too: none of them runs again
-                k, count = self._pending(t, now)
-                if k is not None:
-                    missed = self._listed(t, k - count + 1, k + 1)
-                    self._last[name] = t.schedule.occurrence(k)
+            p = self._pending(t, now)
+            if p is not None:      # it stands for its due runs too: none of them runs again
+                dropped.extend(self._drop(t, p, now))
+                missed = tuple(sorted(p.missed + ((p.due,) if p.due is not None else ())))
+                count = p.missed_count + (p.due is not None)
+                self._last[name] = p.newest
             return Decision(Run(t, BY_HAND, asked, missed, count), None, tuple(dropped))
         # 2. due runs and the unscheduled transitions, by the APP's rule
-        due: Dict[str, Tuple[int, int]] = {}
+        due: Dict[str, _Pending] = {}
         for t in self.scheduled:
-            k, count = self._pending(t, now)
-            if k is None:
+            p = self._pending(t, now)
+            if p is None:
                 continue
-            s = t.schedule
-            latest = s.occurrence(k)
-            if s.window is not None and now - latest > s.window:
-                dropped.extend(self._drop(t, k - count + 1, k + 1, now))
-                self._last[t.name] = latest
+            dropped.extend(self._drop(t, p, now))
+            if p.due is None:      # every one past its window
+                self._last[t.name] = p.newest
                 continue
-            if s.window is not None and count > 1:
-                # the earlier ones are older than the latest, so past their window too
-                dropped.extend(self._drop(t, k - count + 1, k, now))
-                count = 1
-            due[t.name] = (k, count)
-        candidates = [t for t in self.program.transitions if t.schedule is None or t.name in due]
+            due[t.name] = p
+        candidates = [t for t in self.program.transitions if not t.schedules or t.name in due]
         try:
             chosen = pick(self.program, candidates, state, history, false_of)
         except ApplicabilityFailure as err:
             wake = self.next_due(now, state)
             return Decision(None, wake[0] if wake else None, tuple(dropped), self._why_not(err, due, state, wake))
-        if chosen.schedule is None:
+        if not chosen.schedules:
             return Decision(Run(chosen, FOLLOW_UP), None, tuple(dropped))
-        k, count = due[chosen.name]
-        latest = chosen.schedule.occurrence(k)
-        missed, extra = self._listed(chosen, k - count + 1, k), count - 1
-        for at in missed:
+        p = due[chosen.name]
+        for at in p.missed:
             log.warning("%s: due %s was missed; run once, for due %s, at %s", chosen.name,
-                        self.show(chosen.name, at), self.show(chosen.name, latest), self.show(chosen.name, now))
-        if extra > len(missed):
-            log.warning("%s: and %d more missed due times, run once with them", chosen.name, extra - len(missed))
-        self._last[chosen.name] = latest
-        return Decision(Run(chosen, SCHEDULED, latest, missed, extra), None, tuple(dropped))
+                        self.show(chosen.name, at), self.show(chosen.name, p.due), self.show(chosen.name, now))
+        if p.missed_count > len(p.missed):
+            log.warning("%s: and %d more missed due times, run once with them", chosen.name,
+                        p.missed_count - len(p.missed))
+        self._last[chosen.name] = p.newest
+        return Decision(Run(chosen, SCHEDULED, p.due, p.missed, p.missed_count), None, tuple(dropped))
 
-    def _drop(self, t: Transition, first: int, stop: int, now: datetime) -> List[Dropped]:
-        """Drops the due times of indexes first..stop-1 (their window passed), each logged."""
+    def _drop(self, t: Transition, p: "_Pending", now: datetime) -> List[Dropped]:
+        """The due times of ``p`` past their window, each logged once (a due run that waits is
+        asked about again)."""
         out = []
-        for at in self._listed(t, first, stop):
+        seen = self._reported.get(t.name)
+        for at, s in p.drops:
+            if seen is not None and at <= seen:
+                continue
             reason = (f"due {self.show(t.name, at)}, not started within its window "
-                      f"({format_duration(t.schedule.window)}); dropped at {self.show(t.name, now)}")
+                      f"({format_duration(s.window)}); dropped at {self.show(t.name, now)}")
             log.warning("%s: %s", t.name, reason)
             out.append(Dropped(t.name, at, reason))
-        if stop - first > MISSED_LISTED:
-            log.warning("%s: and %d more due times dropped", t.name, stop - first - MISSED_LISTED)
+        if p.drops:
+            if p.drop_count > len(p.drops) and (seen is None or p.drops[-1][0] > seen):
+                log.warning("%s: and %d more due times dropped", t.name, p.drop_count - len(p.drops))
+            self._reported[t.name] = max(p.drops[-1][0], seen or p.drops[-1][0])
         return out
 
-    def _why_not(self, err: ApplicabilityFailure, due: Mapping[str, Tuple[int, int]], state: str,
+    def _why_not(self, err: ApplicabilityFailure, due: Mapping[str, "_Pending"], state: str,
                  wake: Optional[Tuple[datetime, str]]) -> str:
         parts = []
         elsewhere = [n for n in due if self.program.transition(n).start != state]
@@ -345,7 +364,7 @@ class Calendar:
             parts.append(str(err))
         for name in elsewhere:
             t = self.program.transition(name)
-            at = t.schedule.occurrence(due[name][0])
+            at = due[name].due
             parts.append(f"{name} is due since {self.show(name, at)} but starts in {t.start}, "
                          f"the program is in {state}")
         if not parts:
@@ -363,5 +382,25 @@ class Calendar:
         """``at`` as ISO 8601 in the garden's timezone: the transition's schedule's, else the first
         schedule's, else UTC (the records' ``due`` and ``started``, the logs, the view)."""
         t = self.program.transition(name)
-        s = t.schedule or (self.scheduled[0].schedule if self.scheduled else None)
+        s = (t.schedules or (self.scheduled[0].schedules if self.scheduled else (None,)))[0]
         return (s.local(at) if s else utc(at)).isoformat()
+
+
+@dataclass(frozen=True)
+class _Pending:
+    """A scheduled transition's due times not yet handled: ``due``, the one it runs for (the
+    latest still within its window; None: all are past it); ``newest``, the latest of all (what is
+    handled once it runs); ``missed``, the others it runs once for (schedules without a window);
+    ``drops``, those past their window. The lists hold at most MISSED_LISTED; the counts count all."""
+
+    due: Optional[datetime]
+    newest: datetime
+    missed: Tuple[datetime, ...]
+    missed_count: int
+    drops: Tuple[Tuple[datetime, Schedule], ...]
+    drop_count: int
+
+
+def _listed(s: Schedule, first: int, stop: int) -> Tuple[datetime, ...]:
+    """The due times of indexes first..stop-1, at most MISSED_LISTED of them."""
+    return tuple(s.occurrence(i) for i in range(first, min(stop, first + MISSED_LISTED)))

@@ -130,13 +130,25 @@ def _build(data, vocabulary, errors: List[str], name: str) -> Optional[Program]:
             lists[attr] = tuple(
                 p for p in (_proposition(item, f"{path}.{key}[{j}]", vocabulary, errors) for j, item in enumerate(raw))
                 if p is not None)
-        schedule = None
-        if t.get("Schedule") is not None:   # optional: without one, due whenever applicable
-            schedule = Schedule.from_json(t["Schedule"], f"{path}.Schedule", errors, tname)
-        transitions.append(Transition(tname, ends["StartState"], ends["EndState"], **lists, schedule=schedule))
+        transitions.append(Transition(tname, ends["StartState"], ends["EndState"], **lists,
+                                      schedules=_schedules(t.get("Schedule"), f"{path}.Schedule", tname, errors)))
     if not states:
         return None
     return Program(tuple(states), tuple(transitions), name)
+
+
+def _schedules(raw, path: str, name: str, errors: List[str]) -> Tuple[Schedule, ...]:
+    """A transition's "Schedule": absent (due whenever applicable), one object, or a list of them
+    (several farm events running one sequence)."""
+    if raw is None:
+        return ()
+    if isinstance(raw, list):
+        if not raw:
+            errors.append(f"{path} (transition {_echo(name)}): an empty list; leave it out for no schedule")
+        found = [Schedule.from_json(item, f"{path}[{i}]", errors, name) for i, item in enumerate(raw)]
+    else:
+        found = [Schedule.from_json(raw, path, errors, name)]
+    return tuple(s for s in found if s is not None)
 
 
 def _proposition(item, path: str, vocabulary: Optional[Vocabulary], errors: List[str]) -> Optional[Proposition]:

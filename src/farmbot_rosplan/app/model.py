@@ -7,7 +7,7 @@ so a program value never changes while it runs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Tuple
 
 from ..errors import AppDefinitionError
 from .schedule import Schedule
@@ -47,8 +47,9 @@ class Transition:
     guards: Tuple[Proposition, ...] = ()
     maintenance: Tuple[Proposition, ...] = ()
     achievement: Tuple[Proposition, ...] = ()
-    # when it is due (app/calendar.py); None: whenever it is applicable, as the thesis's APP
-    schedule: Optional[Schedule] = None
+    # when it is due (app/calendar.py), like FarmBot's farm events, several of which may run one
+    # sequence; none: whenever it is applicable, as in the thesis's APP
+    schedules: Tuple[Schedule, ...] = ()
 
     @property
     def conditions(self) -> Tuple[Proposition, ...]:
@@ -64,8 +65,9 @@ class Transition:
             "MaintenanceGoals": [p.to_json() for p in self.maintenance],
             "AchievementGoals": [p.to_json() for p in self.achievement],
         }
-        if self.schedule is not None:      # only then: a program without one keeps its store digest
-            out["Schedule"] = self.schedule.to_json()
+        if self.schedules:      # only then: a program without one keeps its store digest
+            out["Schedule"] = (self.schedules[0].to_json() if len(self.schedules) == 1
+                               else [s.to_json() for s in self.schedules])
         return out
 
 
