@@ -23,7 +23,7 @@ Parameters (read once, ``~``):
 Subscribes (in its namespace): rosplan_parsing_interface/complete_plan, rosplan_planner_interface/planner_status
   (the route optimiser's report, when it has one), rosplan_plan_dispatcher/action_dispatch,
   rosplan_plan_dispatcher/action_feedback, the app state topic; MQTT bot/<device>/status and /logs.
-Calls: <knowledge_base>/state/propositions.
+Calls: <knowledge_base>/state/propositions, through ros.knowledge_client.KnowledgeServiceClient.
 Sets ~url (str): the page's address, for scripts and tests.
 """
 from __future__ import annotations
@@ -38,11 +38,14 @@ import rospy
 from std_msgs.msg import String
 
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
-from farmbot_rosplan.srv import GetAttributeService
+from farmbot_rosplan.errors import KnowledgeError
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.farmbot.constants import bot_topic
+from farmbot_rosplan.kb.interface import KnowledgeUnreachable
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, COMPLETE_PLAN, PLANNER_STATUS
+from farmbot_rosplan.ros import convert
 from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 from farmbot_rosplan.view.server import ViewServer
 from farmbot_rosplan.view.state import ViewState
 
@@ -115,7 +118,7 @@ class KnowledgePoll:
     def __init__(self, state: ViewState, knowledge_base: str, interval: float):
         self.state = state
         self.interval = max(0.05, interval)
-        self.service = f"{knowledge_base.rstrip('/')}/state/propositions"
+        self.kb = KnowledgeServiceClient(knowledge_base)
         self._dirty = threading.Event()
         self._dirty.set()
         self._thread = threading.Thread(target=self._run, name="farm_view_kb", daemon=True)
@@ -127,7 +130,6 @@ class KnowledgePoll:
         self._dirty.set()
 
     def _run(self) -> None:
-        proxy = None
         while not rospy.is_shutdown():
             if not self._dirty.wait(1.0):
                 continue
@@ -137,17 +139,9 @@ class KnowledgePoll:
                 continue
             self._dirty.clear()
             try:
-                if proxy is None:
-                    rospy.wait_for_service(self.service, timeout=5.0)
-                    proxy = rospy.ServiceProxy(self.service, GetAttributeService, persistent=True)
-                items = proxy(predicate_name="").attributes
-                self.state.on_facts((i.attribute_name, tuple(kv.value for kv in i.values))
-                                    for i in items if not i.is_negative)
-            except (rospy.ROSException, rospy.ServiceException, OSError) as err:
-                self.state.on_kb_error(f"{self.service}: {err}")
-                if proxy is not None:
-                    proxy.close()
-                proxy = None
+                self.state.on_facts((item.name, item.args) for item in self.kb.propositions() if not item.negated)
+            except (KnowledgeError, KnowledgeUnreachable) as err:   # the client reconnects at the next read
+                self.state.on_kb_error(f"{self.kb.prefix}state/propositions: {err}")
                 self._dirty.set()   # try again after the interval
             time.sleep(self.interval)   # wall time: the KB's load, not the device's clock, sets the pace
 
@@ -212,11 +206,12 @@ def main(argv=None) -> None:
         state.on_route_before([str(n) for n in names] if isinstance(names, list) else None)
 
     def on_planner_status(msg: PlannerStatus):
-        # The route optimiser's fields (issue 10); a PlannerStatus without them says nothing about it.
-        if hasattr(msg, "route_optimized"):
-            state.on_route_report(msg.route_optimized, getattr(msg, "route_changed", False),
-                                  getattr(msg, "move_cost_before", None), getattr(msg, "move_cost_after", None),
-                                  getattr(msg, "route_time", None))
+        # the route optimiser's report (issue 10), decoded as every PlannerStatus is (ros/convert.py)
+        route = convert.outcome_from_status(msg).route
+        if route is None:
+            state.on_route_report(False)
+        else:
+            state.on_route_report(True, route.changed, route.cost_before, route.cost_after, route.seconds)
 
     rospy.Subscriber(COMPLETE_PLAN, CompletePlan, on_plan, queue_size=5)
     rospy.Subscriber(PLANNER_STATUS, PlannerStatus, on_planner_status, queue_size=5)
