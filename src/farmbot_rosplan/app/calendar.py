@@ -11,12 +11,15 @@ Its order:
    transitions without a schedule (due whenever applicable, as in the thesis's APP), picked by
    the APP's own rule (``AppController.select``: start state, guards, smallest history count,
    definition order);
-3. nothing applicable: wait for the next due time (None: nothing is ever due again).
+3. nothing applicable: wait for the next due time of a transition out of the program's state
+   (only those can run while it waits there; None: none is ever due again, the run stops).
 
 Missed runs, one policy: a scheduled transition whose due times passed while the controller was
 stopped, crashed or busy is run **once**, for the latest of them (``Run.missed`` lists the earlier
 ones, each logged with its due time); with a ``window`` a due time older than the window is
-**dropped** instead (logged, and in ``Decision.dropped``). Due times before the calendar began
+**dropped** instead (logged once, and in ``Decision.dropped``); with several schedules each due
+time follows its own schedule's window, and the run is for the latest one not past it. A run
+asked by hand stands for the due runs of its transition not yet taken. Due times before the calendar began
 (``CalendarState.since``, kept across resumes) are not runs of this farm and are not missed.
 
 What a resume needs is ``CalendarState``: per scheduled transition the due time of its last run
