@@ -10,6 +10,13 @@ action with ACTION_FAILED and its reason, and nothing more is sent for it. After
 e-stop (reason "e-stop: ..."; the controller stops the run) the failure carries the KB
 updates that put ``farmbot-at`` where the gantry stopped (device_sync.stop_updates); a
 stop between positions becomes the position ``stoppos``, whose coordinates are kept here.
+After a device fault (it rebooted, went silent, a reply or the connection was lost:
+farmbot.client watches its pings and uptime) the action waits up to ``recover_timeout``
+for the device to be back and idle, then fails with the reason and the KB updates that
+bring the KB into line with the device (position, tool by pin 63), so the replan starts
+from the true state; a reboot between actions fails the next one the same way. With a
+``motion`` model each request's timeout is derived from its moves (``time_margin`` x the
+device's move time + ``command_timeout``, at most ``move_timeout``) instead of one fixed bound.
 
 | action | device commands |
 |---|---|
@@ -31,12 +38,13 @@ import logging
 import math
 import time
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
 from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
                                               INFO_WEEDS_REMOVED)
-from farmbot_rosplan.errors import E_STOP, DeviceError, FarmbotRosplanError, InputError, KnowledgeError, PddlError
+from farmbot_rosplan.errors import (E_STOP, DeviceError, FarmbotRosplanError, InputError, KnowledgeError, PddlError,
+                                    is_fault)
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
 from farmbot_rosplan.farmbot.constants import (LOCKED_PHRASES, SOIL_PIN, TOOL_PIN, VACUUM_PIN, WATER_PIN,
@@ -69,15 +77,22 @@ class FarmbotActionConfig:
     planting_depth: float = 20.0       # mm lowered to place a seed
     weeding_depth: float = 20.0        # mm the weeder goes into the soil
     weed_match_radius: float = 150.0   # mm: detected weeds this near the plant belong to it
-    move_timeout: float = 600.0        # s (real) for one move or tool change to answer
+    move_timeout: float = 600.0        # s (real): the most one move or tool change may take to answer
     command_timeout: float = 60.0      # s for everything else
+    recover_timeout: float = 120.0     # s to wait for a faulted device to be back before failing the action
+    #: the gantry's motion (sim.motion.MotionModel or alike: ``duration(start, end, speed) -> s``);
+    #: None = every move gets move_timeout
+    motion: Any = None
+    time_margin: float = 3.0           # real seconds allowed per second of the motion model's move time
 
     def __post_init__(self) -> None:
         if not 1 <= self.speed <= 100:
             raise InputError(f"speed must be 1-100 %, not {self.speed}", "FarmbotActionConfig.speed")
-        if self.move_timeout <= 0 or self.command_timeout <= 0:
-            raise InputError(f"timeouts must be positive, not {self.move_timeout}/{self.command_timeout}",
-                             "FarmbotActionConfig")
+        if self.move_timeout <= 0 or self.command_timeout <= 0 or self.recover_timeout <= 0:
+            raise InputError(f"timeouts must be positive, not {self.move_timeout}/{self.command_timeout}/"
+                             f"{self.recover_timeout}", "FarmbotActionConfig")
+        if self.time_margin < 1:
+            raise InputError(f"time_margin must be >= 1, not {self.time_margin}", "FarmbotActionConfig.time_margin")
 
 
 class FarmbotActionInterface(ActionInterface):
@@ -98,6 +113,7 @@ class FarmbotActionInterface(ActionInterface):
         #: position objects added for where an e-stop left the gantry -> (x, y, z)
         self._stops: Dict[str, Vec] = {}
         self.device_commands = 0   # requests sent, for tests and benchmarks
+        self._reboots_seen = getattr(client, "reboots", 0)   # the device's reboots the KB has been synced after
 
     # --- lookup table -------------------------------------------------------------
     def point(self, name: str) -> Vec:
@@ -141,17 +157,38 @@ class FarmbotActionInterface(ActionInterface):
         """Brings the KB into line with the device, before the first plan (every start, and a
         resume): where the gantry is and which tool it carries (pin 63). Raises DeviceError when
         the device does not answer and KnowledgeError when the KB refuses the updates."""
+        result = self._device_sync(kb)
+        if result.updates:
+            kb.update_array([k for k, _ in result.updates], [i for _, i in result.updates])
+        return result
+
+    def _device_sync(self, kb: KnowledgeInterface) -> SyncResult:
+        """The KB updates that make it agree with the device now (not applied)."""
+        reboots = getattr(self.client, "reboots", 0)
         view = read_device(self.client, timeout=self.config.command_timeout)
         facts = [f for name in ("farmbot-at", "carry-tool", "tool-at", "tool-mount-free")
                  for f in kb.propositions(name)]
         result = sync_updates(view, self.garden, facts, keys=self._keys, pull_out=self.config.pull_out,
                               stop=True, distances=self._has_distances())
-        if result.updates:
-            kb.update_array([k for k, _ in result.updates], [i for _, i in result.updates])
         if any(i.name == STOP_POSITION for _, i in result.updates):
             self._stops[STOP_POSITION] = view.position
         self._tool_mounted = view.tool_mounted
+        self._reboots_seen = reboots
         return result
+
+    def _after_fault(self, action, err: Exception, kb: KnowledgeInterface) -> ActionOutcome:
+        """A device fault: the failure with the KB brought into line with the device once it is back."""
+        reason = f"{_show(action)}: {err}"
+        self._tool_mounted = None
+        try:
+            waited = self.client.wait_responsive(self.config.recover_timeout)
+            sync = self._device_sync(kb)
+        except (DeviceError, KnowledgeError, KnowledgeUnreachable) as why:
+            LOG.warning("%s; the KB could not be brought into line with the device: %s", reason, why)
+            return ActionOutcome(False, f"{reason}; the KB could not be brought into line with the device: {why}")
+        notes = "; ".join(sync.notes) or "the KB agrees with it"
+        LOG.warning("%s; the device is back (after %.1f s): %s", reason, waited, notes)
+        return ActionOutcome(False, f"{reason}; the device is back (after {waited:.0f} s): {notes}", sync.updates)
 
     def _has_distances(self) -> bool:
         return self.domain is not None and any(f.name == MOVE_DISTANCE for f in self.domain.functions)
@@ -176,6 +213,10 @@ class FarmbotActionInterface(ActionInterface):
         if name in NO_DEVICE_COMMAND:
             return ActionOutcome(True)
         args = self._typed_args(action, kb)
+        if getattr(self.client, "reboots", 0) != self._reboots_seen:
+            # it rebooted since the last action (at home, no tool, nothing queued): not the KB's state
+            return self._after_fault(action, DeviceError(
+                f"{self.client.config.device} {self.client.last_reboot} before this action"), kb)
         wall0, clock0 = time.monotonic(), self._device_clock(fresh=False)
         try:
             done = getattr(self, f"_do_{name}")(args, kb)
@@ -183,6 +224,8 @@ class FarmbotActionInterface(ActionInterface):
         except (ActionFailed, DeviceError) as err:   # remove_weed's ActionFailed may carry an e-stop
             if any(phrase in str(err) for phrase in LOCKED_PHRASES):
                 return self._estopped(action, args, err)
+            if is_fault(str(err)):
+                return self._after_fault(action, err, kb)
             return ActionOutcome(False, f"{_show(action)}: {err}")
         return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info)
 
@@ -240,6 +283,35 @@ class FarmbotActionInterface(ActionInterface):
         self.device_commands += 1
         self.client.request(*commands, timeout=timeout or self.config.command_timeout)
 
+    def _move_bound(self, *points: Vec, start: Optional[Vec] = None) -> float:
+        """Real seconds a request moving through ``points`` may take: time_margin x the motion
+        model's move time from where the gantry is (its last status) + command_timeout, at most
+        move_timeout; move_timeout without a motion model or a known position."""
+        cfg = self.config
+        here = start or self._gantry_xyz()
+        if cfg.motion is None or here is None or not points:
+            return cfg.move_timeout
+        seconds = 0.0
+        for p in points:
+            seconds += float(cfg.motion.duration(here, p, cfg.speed))
+            here = p
+        return min(cfg.move_timeout, cfg.time_margin * seconds + cfg.command_timeout)
+
+    def _tool_change_bound(self, tool) -> float:
+        """A Lua mount_tool/dismount_tool: above the slot at safe Z, down, out along +X, up."""
+        p = tool.slot.point
+        x, y, z, cfg = float(p.x), float(p.y), float(p.z), self.config
+        return self._move_bound((x + cfg.pull_out, y, cfg.safe_z), (x + cfg.pull_out, y, z), (x, y, z),
+                                (x + cfg.pull_out, y, z), (x + cfg.pull_out, y, cfg.safe_z))
+
+    def _gantry_xyz(self) -> Optional[Vec]:
+        pos = ((self.client.status() or {}).get("location_data") or {}).get("position") or {}
+        try:
+            point = (float(pos["x"]), float(pos["y"]), float(pos["z"]))
+        except (KeyError, TypeError, ValueError):
+            return None
+        return point if all(math.isfinite(v) for v in point) else None
+
     # --- actions ----------------------------------------------------------------------
     def _do_move(self, args: "Args", kb) -> List:
         positions = args.of("position")
@@ -256,11 +328,17 @@ class FarmbotActionInterface(ActionInterface):
             # up first where it stands: a z-only ``move`` needs no (possibly stale) position
             commands = [celery.move(z=cfg.safe_z, speed=cfg.speed),
                         celery.move_absolute(x, y, cfg.safe_z, cfg.speed)]
+            here = self._gantry_xyz()
+            path = [(here[0], here[1], cfg.safe_z)] if here else []
+            path.append((x, y, cfg.safe_z))
             if z < cfg.safe_z:
                 commands.append(celery.move_absolute(x, y, z, cfg.speed))
+                path.append((x, y, z))
+            bound = self._move_bound(*path) if here else cfg.move_timeout
         else:
             commands = [celery.move_absolute(x, y, z, cfg.speed)]
-        self._send(*commands, timeout=cfg.move_timeout)
+            bound = self._move_bound((x, y, z))
+        self._send(*commands, timeout=bound)
         return []
 
     def _lua_errors(self, since: int) -> List[str]:
@@ -271,7 +349,7 @@ class FarmbotActionInterface(ActionInterface):
     def _do_pick_up_tool(self, args: "Args", kb) -> List:
         tool = self._tool(args.first("tool"))
         seq = self.client.log_seq
-        self._send(celery.mount_tool(tool.display_name), timeout=self.config.move_timeout)
+        self._send(celery.mount_tool(tool.display_name), timeout=self._tool_change_bound(tool))
         errors = self._lua_errors(seq)
         if errors:
             self._tool_mounted = None
@@ -287,7 +365,7 @@ class FarmbotActionInterface(ActionInterface):
     def _do_put_down_tool(self, args: "Args", kb) -> List:
         tool = self._tool(args.first("tool"))
         seq = self.client.log_seq
-        self._send(celery.dismount_tool(), timeout=self.config.move_timeout)
+        self._send(celery.dismount_tool(), timeout=self._tool_change_bound(tool))
         errors = self._lua_errors(seq)
         if errors:
             self._tool_mounted = None
@@ -304,14 +382,14 @@ class FarmbotActionInterface(ActionInterface):
         x, y, z = self.point(args.first("position"))
         low = z - self.config.seed_dip
         self._send(celery.write_pin(VACUUM_PIN, 1), celery.move_absolute(x, y, low, self.config.speed),
-                   celery.move_absolute(x, y, z, self.config.speed), timeout=self.config.move_timeout)
+                   celery.move_absolute(x, y, z, self.config.speed), timeout=self._move_bound((x, y, low), (x, y, z)))
         return []
 
     def _do_place_seed(self, args: "Args", kb) -> List:
         x, y, z = self.point(args.first("position"))
         low = z - self.config.planting_depth
         self._send(celery.move_absolute(x, y, low, self.config.speed), celery.write_pin(VACUUM_PIN, 0),
-                   celery.move_absolute(x, y, z, self.config.speed), timeout=self.config.move_timeout)
+                   celery.move_absolute(x, y, z, self.config.speed), timeout=self._move_bound((x, y, low), (x, y, z)))
         return []
 
     def _do_drop_seed(self, args: "Args", kb) -> List:
@@ -367,12 +445,14 @@ class FarmbotActionInterface(ActionInterface):
         # answers each, so a reply says which weed was pulled without a round trip between
         # weeds (at a time scale of 200 a 50 ms round trip is 10 device seconds of garden ageing).
         pending, failures = [], []
+        path: List[Vec] = []      # queued first in first out: each reply waits for the weeds before it
         for w in order:
+            path += [(w.x, w.y, pz), (w.x, w.y, pz - cfg.weeding_depth), (w.x, w.y, pz)]
             try:
                 pending.append((w, self.client.submit(
                     celery.move_absolute(w.x, w.y, pz, cfg.speed),
                     celery.move_absolute(w.x, w.y, pz - cfg.weeding_depth, cfg.speed),
-                    celery.move_absolute(w.x, w.y, pz, cfg.speed), timeout=cfg.move_timeout)))
+                    celery.move_absolute(w.x, w.y, pz, cfg.speed), timeout=self._move_bound(*path))))
                 self.device_commands += 1
             except DeviceError as err:
                 failures.append((w, str(err)))

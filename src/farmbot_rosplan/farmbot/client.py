@@ -9,6 +9,16 @@
   command kinds, FarmBot OS #1496), so silence becomes a ``DeviceError``.
 - A status cache fed by ``bot/<device>/status``; ``read_status()`` asks for a
   fresh one; ``read_pin()`` returns the value from the next status or log.
+- The device's health is watched, as FarmBot OS gives it: a ping every
+  ``ping_interval`` s (``bot/<device>/ping/<ts>`` -> ``pong/<ts>``, answered even
+  during a move) and ``informational_settings.uptime`` in its status. A device that
+  answered pings and then answers none for ``silence_limit`` s (hung, frozen, off the
+  network), or whose uptime goes back (it rebooted: the requests it had are gone),
+  fails the requests in flight at once with the reason, instead of at their timeouts;
+  ``reboots`` counts the reboots seen and ``wait_responsive`` waits for it to be back.
+- Replies are taken only from the device's own ``from_device`` topic (the farm's
+  broker lets only the device publish there: sim/broker.py farm_acl), only for a
+  label this client sent and still waits for, and only once.
 
 Two ways to connect: ``BrokerConfig(host, port, device, username, password)``
 for a local broker, or ``BrokerConfig.from_token(fetch_token(...))`` for a real
@@ -77,13 +87,14 @@ class WeedPoint:
 
 
 class _Pending:
-    __slots__ = ("label", "kinds", "event", "reply", "sent_at")
+    __slots__ = ("label", "kinds", "event", "reply", "sent_at", "lost")
 
     def __init__(self, label: str, kinds: Tuple[str, ...]):
         self.label, self.kinds = label, kinds
         self.event = threading.Event()
         self.reply: Optional[Reply] = None
         self.sent_at = time.monotonic()
+        self.lost = ""          # why the device will never answer it (device health), or ""
 
 
 class PendingRequest:
@@ -107,9 +118,16 @@ class FarmbotClient:
     """Client of one FarmBot device. ``connect()`` once, use, ``close()``."""
 
     def __init__(self, config: BrokerConfig, request_timeout: float = 30.0,
-                 reconnect_min: float = 1.0, reconnect_max: float = 60.0, client_id: Optional[str] = None):
+                 reconnect_min: float = 1.0, reconnect_max: float = 60.0, client_id: Optional[str] = None,
+                 ping_interval: float = 2.0, silence_limit: float = 10.0):
         self.config = config
         self.request_timeout = float(request_timeout)
+        self.ping_interval, self.silence_limit = float(ping_interval), float(silence_limit)
+        self._last_pong: Optional[float] = None     # monotonic time of the last pong (None: never answered)
+        self._uptime: Optional[float] = None        # the device's informational_settings.uptime, last seen
+        self.reboots = 0                            # reboots seen (uptime went back)
+        self.last_reboot = ""                       # what the last one looked like
+        self._watch: Optional[threading.Thread] = None
         self._cond = threading.Condition()
         self._pending: Dict[str, _Pending] = {}
         self._status: Optional[dict] = None
@@ -153,6 +171,10 @@ class FarmbotClient:
             return self
         self._client.connect_async(self.config.host, self.config.port, keepalive=self.config.keepalive)
         self._client.loop_start()
+        if self.ping_interval > 0 and self._watch is None:
+            self._watch = threading.Thread(target=self._watch_health, name=f"{self.config.device}-health",
+                                           daemon=True)
+            self._watch.start()
         deadline = time.monotonic() + timeout
         with self._cond:
             while not self._connected and time.monotonic() < deadline:
@@ -167,6 +189,8 @@ class FarmbotClient:
 
     def close(self) -> None:
         self._closed = True
+        with self._cond:
+            self._cond.notify_all()     # the health watch ends
         try:
             self._client.disconnect()
         finally:
@@ -191,6 +215,8 @@ class FarmbotClient:
         client.subscribe([(f"{t}/from_device", 0), (f"{t}/status", 0), (f"{t}/logs", 0), (f"{t}/pong/#", 0)])
         with self._cond:
             self._connected = True
+            if self._last_pong is not None:     # our own outage is not the device's silence
+                self._last_pong = time.monotonic()
             self._cond.notify_all()
         LOG.info("connected to the FarmBot broker %s:%d as %s", self.config.host, self.config.port,
                  self.config.device)
@@ -243,6 +269,7 @@ class FarmbotClient:
             with self._cond:
                 self._status = tree
                 self._status_seq += 1
+                self._note_uptime(tree)
                 self._cond.notify_all()
         elif msg.topic == f"{t}/logs":
             entry = _json(msg.payload)
@@ -255,10 +282,81 @@ class FarmbotClient:
                 self._cond.notify_all()
         elif msg.topic.startswith(f"{t}/pong/"):
             with self._cond:
+                self._last_pong = time.monotonic()
                 self._pongs[msg.topic.rsplit("/", 1)[1][:64]] = time.monotonic()
                 while len(self._pongs) > 100:   # pongs nobody waits for must not pile up
                     self._pongs.pop(next(iter(self._pongs)))
                 self._cond.notify_all()
+
+    # --- device health ---------------------------------------------------------------
+    def _note_uptime(self, tree: dict) -> None:
+        """A status's uptime that went back: the device rebooted, and every request it had is gone
+        (FarmBot OS keeps no queue over a reboot). Called with ``_cond`` held."""
+        try:
+            uptime = _finite(_dict(tree.get("informational_settings"))["uptime"])
+        except (KeyError, TypeError, ValueError):
+            return
+        before, self._uptime = self._uptime, uptime
+        if before is not None and uptime < before - 1.0:     # it only grows while the device runs
+            self.reboots += 1
+            self.last_reboot = f"it rebooted (uptime {before:.0f} s -> {uptime:.0f} s)"
+            LOG.warning("%s %s", self.config.device, self.last_reboot)
+            self._lose_pending(f"{self.last_reboot} and lost the request")
+
+    def _lose_pending(self, why: str) -> None:
+        """Every request in flight fails now with ``why`` (the device will not answer it)."""
+        for p in self._pending.values():
+            if not p.event.is_set():
+                p.lost = why
+                p.event.set()
+        self._pending.clear()
+        self._cond.notify_all()
+
+    def _watch_health(self) -> None:
+        """A ping every ping_interval s; requests in flight fail once a device that answered
+        pings has answered none for silence_limit s."""
+        n = 0
+        while not self._closed:
+            if self._connected:
+                n += 1
+                self._client.publish(f"{self.topic}/ping/hb{n}-{uuid.uuid4().hex[:6]}", "", qos=0)
+            with self._cond:
+                self._cond.wait(self.ping_interval)
+                if self._closed:
+                    return
+                self._pongs = {k: v for k, v in self._pongs.items() if not k.startswith("hb")}
+                silent = time.monotonic() - self._last_pong if self._last_pong is not None else 0.0
+                if self._connected and self._pending and silent > self.silence_limit:
+                    LOG.warning("%s has answered no ping for %.0f s: failing %d request(s) in flight",
+                                self.config.device, silent, len(self._pending))
+                    self._lose_pending(f"it has answered no ping for {silent:.0f} s (hung, frozen or off "
+                                       f"the network)")
+
+    @property
+    def silent_for(self) -> Optional[float]:
+        """Seconds since the device last answered a ping (None: it never has)."""
+        with self._cond:
+            return time.monotonic() - self._last_pong if self._last_pong is not None else None
+
+    def wait_responsive(self, timeout: float) -> float:
+        """Waits until the device answers a ping and reports itself idle (not busy with work it had
+        before); returns the seconds waited. DeviceError when it is not back within ``timeout``."""
+        start = time.monotonic()
+        deadline = start + timeout
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise DeviceError(f"{self.config.device} {NO_REPLY} ping or read_status: not back within "
+                                  f"{timeout:g} s")
+            try:
+                if self._connected:
+                    self.ping(timeout=min(2.0, left))
+                    status = self.read_status(timeout=min(5.0, max(0.5, left)))
+                    if not _dict(status.get("informational_settings")).get("busy"):
+                        return time.monotonic() - start
+            except DeviceError:
+                pass
+            time.sleep(min(0.5, max(0.0, deadline - time.monotonic())))
 
     # --- requests ------------------------------------------------------------------
     def submit(self, *commands: Dict[str, Any], timeout: Optional[float] = None,
@@ -293,6 +391,8 @@ class FarmbotClient:
                 self._pending.pop(pending.label, None)
             raise DeviceError(f"{self.config.device} {NO_REPLY} {what} within {timeout:g} s "
                               f"(label {pending.label})")
+        if pending.lost:
+            raise DeviceError(f"{self.config.device} {NO_REPLY} {what}: {pending.lost} (label {pending.label})")
         reply = pending.reply
         assert reply is not None
         if not reply.ok:

@@ -74,7 +74,10 @@ def main(argv=None) -> None:
         if param("domain_path", ""):
             from farmbot_rosplan.pddl.reader import load_domain
             domain = load_domain(param("domain_path", ""))
-        config = interface_config()
+        # per-command timeouts from the gantry's motion (Genesis defaults: the simulator's and a stock kit's)
+        from dataclasses import replace
+        from farmbot_rosplan.sim.motion import MotionModel
+        config = replace(interface_config(), motion=MotionModel())
         client = FarmbotClient(broker_config(), request_timeout=config.command_timeout).connect(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: %s", err)

@@ -78,6 +78,7 @@ class SimulatedFarmbot:
         self.host, self.port = host, port
         self._username, self._password = username, password
         self.clock = SimClock(config.time_scale)
+        self._booted = time.monotonic()     # informational_settings.uptime counts from here, as FarmBot OS's
         self._lock = threading.RLock()
         self._abort = threading.Event()
         self._stopping = threading.Event()
@@ -678,7 +679,8 @@ class SimulatedFarmbot:
             "pins": pins,
             "informational_settings": {"busy": self._busy, "locked": self._locked,
                                        "controller_version": self.config.controller_version,
-                                       "sync_status": "synced", "idle": not self._busy},
+                                       "sync_status": "synced", "idle": not self._busy,
+                                       "uptime": round(time.monotonic() - self._booted, 1)},
             "jobs": {},
             "configuration": {"safe_height": self.config.safe_z},
             "user_env": {},
