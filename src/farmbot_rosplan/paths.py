@@ -17,6 +17,8 @@ APPS_DIR = COMMON_DIR / "apps"
 DOMAIN_FILES = {
     "classical": PDDL_DIR / "domain-classical.pddl",
     "cost": PDDL_DIR / "domain-cost.pddl",
+    # issue 20: planned at task level, the route optimiser writes the moves (routes/tasks.py)
+    "task": PDDL_DIR / "domain-task.pddl",
 }
 
 

@@ -9,10 +9,14 @@
   ``(move-distance a b)`` for EVERY ordered pair of distinct position objects,
   ``(= (total-cost) 0)`` and ``(:metric minimize (total-cost))``.
 
-``domain`` is a ``Domain`` value or ``"classical"``/``"cost"``.
+- the task-level domain (pddl/domain-task.pddl): the same facts plus
+  ``(plant-site plantI positionI)`` for every position (``site_facts``).
+
+``domain`` is a ``Domain`` value or a kind of ``paths.DOMAIN_FILES`` ("classical", "cost", "task").
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Iterable, List, Optional, Sequence, Tuple, Union
 
 from farmbot_rosplan import paths
@@ -114,7 +118,23 @@ def with_move_costs(problem: Problem, domain: Domain, garden: Garden) -> Problem
     )
 
 
+#: The task-level domain's static fact (pddl/domain-task.pddl): plant ?p is sown at position ?x.
+PLANT_SITE = "plant-site"
+
+
+def has_sites(domain: Domain) -> bool:
+    return any(p.name == PLANT_SITE for p in domain.predicates)
+
+
+def site_facts(garden: Garden) -> List[Atom]:
+    """``(plant-site plantI positionI)`` for every position: one fact per plant, so that a
+    task-level ``place_seed`` grounds once per plant, not once per (position, plant) pair."""
+    return [Atom(PLANT_SITE, (garden.plant_name(p), p)) for p in garden.position_names]
+
+
 def _finish(problem: Problem, domain: Domain, garden: Garden) -> Problem:
+    if has_sites(domain):
+        problem = replace(problem, init=problem.init | frozenset(site_facts(garden)))
     if has_costs(domain):
         problem = with_move_costs(problem, domain, garden)
     problem.check(domain)
