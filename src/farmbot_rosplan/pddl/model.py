@@ -26,8 +26,13 @@ def is_pddl_name(text: object) -> bool:
     return isinstance(text, str) and PDDL_NAME.fullmatch(text) is not None
 
 
+#: What a name may not hold (``\s`` is str.isspace's set): one regex search, not a loop over
+#: characters -- a 1,000-plant problem builds a million names (issue 20).
+_NOT_IN_NAME = re.compile(r"[\s()?;]")
+
+
 def _name(value: object, what: str) -> str:
-    if not isinstance(value, str) or not value or any(c.isspace() or c in "()?;" for c in value):
+    if not isinstance(value, str) or not value or _NOT_IN_NAME.search(value):
         raise PddlError(f"bad {what} {value!r}: a non-empty PDDL name without spaces, brackets, '?' or ';'")
     if value != value.lower():
         raise PddlError(f"{what} {value!r} must be lower-case")

@@ -64,6 +64,16 @@ class RouteReport:
                 f"{self.seconds * 1000:.0f} ms; {self.message}")
 
 
+def distance_matrix(distance: Distance, nodes: Sequence[str]):
+    """``[[distance(a, b) for b in nodes] for a in nodes]`` (0 on the diagonal). A garden's own
+    ``distance`` (a bound ``Garden.distance``) is asked for all of them at once
+    (``Garden.distance_matrix``): a 1,000-visit block has a million pairs, 9 s one call at a time."""
+    owner = getattr(distance, "__self__", None)
+    if getattr(distance, "__name__", "") == "distance" and hasattr(owner, "distance_matrix"):
+        return owner.distance_matrix(nodes)
+    return [[0.0 if a == b else float(distance(a, b)) for b in nodes] for a in nodes]
+
+
 class RouteOptimizer:
     """``solver``: one of ``tsp.SOLVERS``; ``time_limit``: seconds per block for the solvers that take one
     (fast-tsp stops earlier when its search has converged; docs/routes.md has the measurements)."""
@@ -157,7 +167,7 @@ class RouteOptimizer:
             elif end != here:
                 nodes.append(end)
                 end_index = len(nodes) - 1
-        matrix = [[0.0 if a == b else float(distance(a, b)) for b in nodes] for a in nodes]
+        matrix = distance_matrix(distance, nodes)
         try:
             solution = tsp.solve_path(matrix, end_index, self.solver, self.time_limit)
         except tsp.RouteError:

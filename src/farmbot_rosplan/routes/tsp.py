@@ -61,53 +61,98 @@ def path_cost(matrix: Matrix, order: Sequence[int]) -> float:
     return float(sum(matrix[a][b] for a, b in zip(order, order[1:])))
 
 
+def _array(matrix: Matrix):
+    """``matrix`` as a square float array; RouteError saying what is wrong (a 1,000-visit route has a
+    million distances: they are checked and converted at once, not one by one)."""
+    import numpy as np
+
+    rows = len(matrix)
+    try:
+        m = np.asarray(matrix)
+    except ValueError:   # ragged rows
+        m = None
+    if m is None or m.ndim != 2 or m.shape != (rows, rows) or rows < 1:
+        widths = sorted({len(row) for row in matrix}) if rows else []
+        raise RouteError(f"the distance matrix must be square and non-empty, got {rows} rows of {widths} columns")
+    if m.dtype.kind not in "biuf":   # text or objects: name the first bad entry
+        for i, row in enumerate(matrix):
+            for j, d in enumerate(row):
+                if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
+                    raise RouteError(f"distance [{i}][{j}] = {d!r} is not a non-negative number")
+        m = m.astype(float)
+    m = m.astype(float, copy=False)
+    bad = ~np.isfinite(m) | (m < 0)
+    if bad.any():
+        i, j = (int(k) for k in np.argwhere(bad)[0])
+        raise RouteError(f"distance [{i}][{j}] = {matrix[i][j]!r} is not a non-negative number")
+    return m
+
+
 def _check(matrix: Matrix, end: Optional[int]) -> int:
-    n = len(matrix)
-    if n < 1 or any(len(row) != n for row in matrix):
-        raise RouteError(f"the distance matrix must be square and non-empty, got {n} rows of "
-                         f"{sorted({len(row) for row in matrix})} columns")
-    for i, row in enumerate(matrix):
-        for j, d in enumerate(row):
-            if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
-                raise RouteError(f"distance [{i}][{j}] = {d!r} is not a non-negative number")
+    n = len(_array(matrix))
     if end is not None and not 0 < end < n:
         raise RouteError(f"the path's end must be a node 1..{n - 1}, not {end}")
     return n
 
 
 def _symmetric(matrix: Matrix) -> bool:
-    n = len(matrix)
-    return all(matrix[i][j] == matrix[j][i] for i in range(n) for j in range(i + 1, n))
+    import numpy as np
+
+    m = np.asarray(matrix)
+    return bool(np.array_equal(m, m.T))
 
 
-def _integers(matrix: Matrix) -> List[List[int]]:
-    exact = all(float(d).is_integer() for row in matrix for d in row)
-    scale = 1 if exact else FLOAT_SCALE
-    return [[int(round(d * scale)) for d in row] for row in matrix]
+def _integers(matrix: Matrix):
+    import numpy as np
+
+    m = np.asarray(matrix, dtype=float)
+    scale = 1 if np.array_equal(m, np.round(m)) else FLOAT_SCALE
+    return np.rint(m * scale).astype(np.int64)
 
 
-def _greedy_path(matrix: Sequence[Sequence[int]], end: Optional[int]) -> List[int]:
+def _greedy_path(matrix, end: Optional[int]) -> List[int]:
     """Nearest neighbour from node 0 (``end`` kept for last): a feasible path, for the dummy's weight."""
-    n = len(matrix)
-    left = set(range(1, n)) - ({end} if end is not None else set())
+    import numpy as np
+
+    m = np.asarray(matrix)
+    n = len(m)
+    left = np.ones(n, dtype=bool)
+    left[0] = False
+    if end is not None:
+        left[end] = False
     order = [0]
-    while left:
-        here = order[-1]
-        order.append(min(left, key=lambda v: (matrix[here][v], v)))
-        left.discard(order[-1])
+    for _ in range(int(left.sum())):
+        row = np.where(left, m[order[-1]], np.iinfo(np.int64).max)
+        nxt = int(np.argmin(row))   # the nearest, the lowest index among equals
+        order.append(nxt)
+        left[nxt] = False
     if end is not None:
         order.append(end)
     return order
 
 
-def _with_dummy(matrix: List[List[int]], end: Optional[int], symmetric: bool) -> List[List[int]]:
+def _with_dummy(matrix, end: Optional[int], symmetric: bool, cap: Optional[int] = None):
     """The tour matrix: the dummy (last node) is joined to node 0 and to the end (any node when
     ``end`` is None) at no cost, to everything else at a weight ``big`` above a known path's cost,
-    so that a tour using such an edge where it need not costs more than one that does not."""
-    n = len(matrix)
-    big = int(path_cost(matrix, _greedy_path(matrix, end))) + 1
-    tour = [row + [0] for row in matrix]
-    tour.append([0] * (n + 1))
+    so that a tour using such an edge where it need not costs more than one that does not.
+
+    ``cap``: the solver's largest weight. On a symmetric matrix ``big`` may then be the largest
+    edge plus one: a tour with a wrong dummy edge is still longer, by an exchange of two edges
+    (every 2-opt optimum uses the right ones). If the edges themselves exceed the cap, all
+    weights are scaled down to fit (the path's cost is always the original matrix's)."""
+    import numpy as np
+
+    m = np.asarray(matrix, dtype=np.int64)
+    n = len(m)
+    big = int(path_cost(m, _greedy_path(m, end))) + 1
+    if cap is not None and big > cap and symmetric:
+        longest = int(m.max()) if n else 0
+        if longest + 1 > cap:
+            m = np.rint(m * ((cap - 1) / longest)).astype(np.int64)
+            longest = int(m.max())
+        big = longest + 1
+    tour = np.zeros((n + 1, n + 1), dtype=np.int64)
+    tour[:n, :n] = m
     for x in range(n):
         if symmetric:
             # one weight per edge: the start's edge costs 0, the end's 0 too when fixed, others big
@@ -149,7 +194,7 @@ def _elkai(tour_matrix: List[List[int]], time_limit: float) -> List[int]:
         import elkai
     except ImportError:
         raise RouteError("solver elkai: the elkai package is not installed (requirements.txt)") from None
-    return elkai.DistanceMatrix(tour_matrix).solve_tsp(runs=ELKAI_RUNS)
+    return elkai.DistanceMatrix(tour_matrix.tolist()).solve_tsp(runs=ELKAI_RUNS)
 
 
 def _fast_tsp(tour_matrix: List[List[int]], time_limit: float) -> List[int]:
@@ -169,8 +214,9 @@ def _ortools(tour_matrix: List[List[int]], time_limit: float) -> List[int]:
     n = len(tour_matrix)
     manager = pywrapcp.RoutingIndexManager(n, 1, 0)
     routing = pywrapcp.RoutingModel(manager)
+    weights = tour_matrix.tolist()
     callback = routing.RegisterTransitCallback(
-        lambda i, j: tour_matrix[manager.IndexToNode(i)][manager.IndexToNode(j)])
+        lambda i, j: weights[manager.IndexToNode(i)][manager.IndexToNode(j)])
     routing.SetArcCostEvaluatorOfAllVehicles(callback)
     params = pywrapcp.DefaultRoutingSearchParameters()
     params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
@@ -211,10 +257,10 @@ def solve_path(matrix: Matrix, end: Optional[int] = None, solver: str = DEFAULT_
             symmetric = _symmetric(matrix)
             if solver == "fast-tsp" and not symmetric:
                 raise RouteError("solver fast-tsp: it needs a symmetric distance matrix")
-            tour_matrix = _with_dummy(_integers(matrix), end, symmetric)
             cap = _WEIGHT_CAPS.get(solver)
-            if cap is not None and max(max(row) for row in tour_matrix) > cap:
-                raise RouteError(f"solver {solver}: weights up to {max(max(row) for row in tour_matrix)} "
+            tour_matrix = _with_dummy(_integers(matrix), end, symmetric, cap)
+            if cap is not None and int(tour_matrix.max()) > cap:   # asymmetric: no safe smaller weight
+                raise RouteError(f"solver {solver}: weights up to {int(tour_matrix.max())} "
                                  f"exceed its largest, {cap}")
             try:
                 tour = _TOUR_SOLVERS[solver](tour_matrix, time_limit)

@@ -146,13 +146,19 @@ def goal_fixes_position(problem: Problem) -> bool:
 def blocks(visits: Sequence[Visit], keep_last: bool = False) -> Tuple[Tuple[Visit, ...], ...]:
     """Runs of pairwise commuting visits, in plan order (greedy: a visit that conflicts with one
     of the current run starts the next run). ``keep_last``: the last visit is a run of its own."""
+    # A visit conflicts with one of the run exactly when it conflicts with the union of their
+    # footprints (each test is an intersection): one test per visit, not one per pair.
     runs: List[List[Visit]] = []
+    union = Footprint()
     for k, visit in enumerate(visits):
         alone = keep_last and k == len(visits) - 1
-        if runs and not alone and not any(visit.footprint.conflicts(v.footprint) for v in runs[-1]):
+        if runs and not alone and not visit.footprint.conflicts(union):
             runs[-1].append(visit)
+            union = Footprint(union.reads | visit.footprint.reads, union.adds | visit.footprint.adds,
+                              union.deletes | visit.footprint.deletes)
         else:
             runs.append([visit])
+            union = visit.footprint
     return tuple(tuple(r) for r in runs)
 
 
