@@ -16,6 +16,28 @@ from test_planning_helpers import PlanningCase, functions
 class RouteOptimiser(PlanningCase):
     node_name = "planning_route_test"
 
+    def test_a_plan_request_runs_under_its_own_limit_and_answers_the_whole_outcome(self):
+        """~plan (the planning contract): the request's limit, not the node's ~planner_time_limit (60 s
+        here), is the one the planner runs under, and the reply is what ~planner_status says, and more."""
+        from farmbot_rosplan.ros import convert
+        from farmbot_rosplan.srv import PlanningOutcomeService, PlanningOutcomeServiceRequest
+        rospy.ServiceProxy("/rosplan_problem_interface/problem_generation_server", Empty)()
+        resp = rospy.ServiceProxy("/rosplan_planner_interface/plan", PlanningOutcomeService)(
+            PlanningOutcomeServiceRequest(planner="lama-first+route", time_limit=7.0))
+        outcome = convert.outcome_from_response(resp)
+        self.assertTrue(outcome.plan_found, outcome.message)
+        self.assertEqual((outcome.time_limit, outcome.planner), (7.0, "lama-first"))
+        self.assertIsNotNone(outcome.route)
+        self.assertGreater(len(outcome.actions), 0)
+        self.assertEqual([a.name for a in outcome.actions], [a.name for a in outcome.plan])
+        status = rospy.wait_for_message("/rosplan_planner_interface/planner_status", PlannerStatus, timeout=30)
+        self.assertEqual(convert.outcome_from_status(status).route, outcome.route)
+        self.assertEqual((status.plan_cost, status.wall_time), (resp.status.plan_cost, resp.status.wall_time))
+        refused = rospy.ServiceProxy("/rosplan_planner_interface/plan", PlanningOutcomeService)(
+            PlanningOutcomeServiceRequest(planner="warp", time_limit=7.0))
+        self.assertEqual((refused.status.plan_found, refused.status.status), (False, "error"))
+        self.assertIn("'warp' is not a planner of this node", refused.status.message)
+
     def test_the_optimised_plan_reports_and_dispatches_its_cost(self):
         distance = functions("move-distance")
         distance.update({(p, p): 0.0 for p, _ in list(distance)})
