@@ -13,7 +13,7 @@ import sys
 import pytest
 
 from farmbot_rosplan import paths
-from farmbot_rosplan.app.assembly import after_signal, plan_outcome, total_cost, with_records
+from farmbot_rosplan.app.assembly import after_signal, plan_outcome, total_cost, unknown_planners, with_records
 from farmbot_rosplan.app.controller import RunReport
 from farmbot_rosplan.errors import RequestError
 from farmbot_rosplan.garden import load_garden
@@ -189,6 +189,13 @@ def test_the_controllers_view_of_an_outcome():
     assert (failed.found, failed.reason, failed.time_limit) == (False, "timeout: no plan in 2 s", 2.0)
     fn = KnowledgeItem(ItemKind.FUNCTION, name="total-cost", function_value=42.0)
     assert total_cost([fn]) == 42.0 and total_cost([]) == 0.0
+
+
+def test_the_controller_refuses_planner_names_the_planner_interface_does_not_know():
+    known = ("lama", "lama-first", "ff", "Mine")
+    assert unknown_planners(("lama", "lama-first+route", "FF", None, "", "Mine"), known) is None
+    reason = unknown_planners(("warp", "lama", "warp+route"), known)
+    assert reason.startswith("unknown planner 'warp', 'warp+route'; the known planners are lama, lama-first, ff")
 
 
 def test_the_reports_last_touches():

@@ -9,7 +9,9 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Iterable, Optional, Sequence, Tuple
 
+from farmbot_rosplan.errors import clip
 from farmbot_rosplan.kb.items import KnowledgeItem
+from farmbot_rosplan.planners import split_route_suffix
 from farmbot_rosplan.planning.interface import PlanningOutcome
 
 from .controller import STOP_REQUESTED, PlanOutcome, RunReport, TransitionRecord
@@ -24,6 +26,16 @@ def total_cost(functions: Sequence[KnowledgeItem]) -> float:
         if item.name == TOTAL_COST and not item.values:
             return item.function_value
     return 0.0
+
+
+def unknown_planners(names: Sequence[Optional[str]], known: Sequence[str]) -> Optional[str]:
+    """The reason to refuse the run when a planner name (NAME or NAME+route) is not one the planner
+    interface knows (``known``: its adapters and named commands), else None."""
+    bad = [n for n in names if n and split_route_suffix(n)[0] not in known and n.strip() not in known]
+    if not bad:
+        return None
+    return (f"unknown planner {', '.join(repr(clip(n, 60)) for n in bad)}; the known planners are "
+            f"{', '.join(known)} (each optionally with +route)")
 
 
 def plan_outcome(outcome: PlanningOutcome, planner: str, wall_time: float, base_cost: float = 0.0) -> PlanOutcome:

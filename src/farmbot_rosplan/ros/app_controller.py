@@ -48,7 +48,7 @@ from std_srvs.srv import Empty
 
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, NonBlockingDispatchAction, NonBlockingDispatchGoal
 
-from ..app.assembly import TOTAL_COST, after_signal, plan_outcome, total_cost, with_records
+from ..app.assembly import TOTAL_COST, after_signal, plan_outcome, total_cost, unknown_planners, with_records
 from ..app.controller import AppController, ControllerConfig, DispatchOutcome, KbKnowledge, PlanOutcome, RunReport
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
@@ -258,15 +258,6 @@ def _refuse_start(cfg: "NodeConfig", report_pub, reason: str) -> None:
         rospy.signal_shutdown(f"app_controller did not start: {clip(reason, 200)}")
     else:
         rospy.spin()              # keep the latched report available, as after a run
-
-
-def unknown_planners(names: Sequence[Optional[str]], known: Sequence[str]) -> Optional[str]:
-    """The reason to refuse the run when a planner name is not one the planner interface knows."""
-    bad = [n for n in names if n and n.strip().lower() not in known]
-    if not bad:
-        return None
-    return (f"unknown planner {', '.join(repr(clip(n, 60)) for n in bad)}; the known planners are "
-            f"{', '.join(known)}")
 
 
 def _missing_services(names: Sequence[str], timeout: float) -> Sequence[str]:
