@@ -217,3 +217,16 @@ def test_prepare_world_and_generate_problem_fail_on_a_bad_garden(tmp_path, capsy
     assert prepare_world.main(["--what", "app", "--garden", str(path), "-o", str(tmp_path / "a.json")]) != 0
     code = generate_problem.main(["--garden", str(path), "--task", "watering", "-o", str(out)])
     assert code != 0 and not out.exists()
+
+
+def test_a_garden_without_tools_names_the_file_and_the_field(tmp_path):
+    """Issue 22 item 7: it said only 'garden small has no location seederpos'."""
+    import json as _json
+    from farmbot_rosplan import paths as _paths
+    from farmbot_rosplan.garden import load_garden as _load
+    data = _json.loads((_paths.GARDENS_DIR / "small.json").read_text())
+    data["tools"] = []
+    path = tmp_path / "notools.json"
+    path.write_text(_json.dumps(data))
+    with pytest.raises(GardenError, match=f"^{path}: tools: empty; the domains need the tool bay: seeder"):
+        _load(path)

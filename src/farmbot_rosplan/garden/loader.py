@@ -104,12 +104,16 @@ def garden_from_dict(data: Dict[str, Any], crops=None) -> Garden:
     where.update({_raw_name(t.get("slot") if isinstance(t, dict) else None): f"tools[{i}].slot"
                   for i, t in enumerate(tools)})
     try:
-        return _garden(top, positions, tools, _crops(positions, crops))
+        garden = _garden(top, positions, tools, _crops(positions, crops))
     except GardenError as exc:
         for name, path in where.items():
             if name and exc.reason.startswith(f"location {name} "):
                 raise GardenError(f"{path}: {exc.reason}") from None
         raise
+    if not garden.tools:   # else the first domain constant looked up says only "has no location seederpos"
+        raise GardenError("tools: empty; the domains need the tool bay: seeder, wateringnozzle, weeder and "
+                          "soilsensor, each with its slot (as in common/gardens/small.json)")
+    return garden
 
 
 def _raw_name(obj: Any) -> str:
