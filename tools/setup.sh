@@ -6,7 +6,9 @@ set -euo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 CACHE=${FARMBOT_ROSPLAN_CACHE:-$HOME/.cache/farmbot_rosplan}
 mkdir -p "$CACHE"
-log() { echo "[setup] $*"; }
+SETUP_T0=$(date +%s)
+# each line says how long setup has run so far, so the slowest step shows (README, "Two commands")
+log() { echo "[setup] $* (+$(( $(date +%s) - SETUP_T0 )) s)"; }
 
 # 1. Debian packages (only the missing ones).
 mapfile -t PKGS < <(grep -vE '^\s*(#|$)' "$REPO/tools/apt-packages.txt")
@@ -38,8 +40,12 @@ else
 fi
 ln -sfn "$VENV" "$CACHE/venv"
 
-# 3. Planners: Fast Downward from source (cached); FF, LAPKT and VAL came with the venv.
+# 3. Planners: Fast Downward from source (cached); FF, LAPKT, VAL and ENHSP came with the venv.
 bash "$REPO/tools/build_fast_downward.sh" "$CACHE" "$VENV/bin/pip"
+# ENHSP's jar needs Java 17 (default-jre-headless above); say so here rather than at the first plan.
+if ! java -version 2>&1 | grep -qE 'version "(1[7-9]|[2-9][0-9])'; then
+  log "java: ENHSP (planner enhsp) needs Java 17; found: $(java -version 2>&1 | head -1 || echo none)"
+fi
 
 # 4. The catkin workspace, outside the clone (see env.sh): src/farmbot_rosplan links to the repository.
 #    --force-cmake: CMakeLists.txt globs msg/srv/action/rostest files, and a glob is only
