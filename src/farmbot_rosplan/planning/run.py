@@ -22,6 +22,8 @@ from farmbot_rosplan.pddl.reader import load_domain
 from farmbot_rosplan.planners import PLANNER_NAMES, ROUTE_SUFFIX, command_planner, make_planner
 from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
 from farmbot_rosplan.routes.planning import RoutePlanner
+from farmbot_rosplan.routes.optimizer import GardenDistance
+from farmbot_rosplan.routes.tasks import TaskLevelPlanner, is_task_level
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,8 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         return PlanningOutcome(False, "error", "no domain_path is set", planner=planner.name)
     if not config.problem_path:
         return PlanningOutcome(False, "error", "no problem_path is set", planner=planner.name)
+    if Path(config.domain_path).is_file() and is_task_level(_domain(config.domain_path)):
+        planner = TaskLevelPlanner(planner)   # issue 20: the planner plans tasks, the moves are written after it
     if problem_text is not None:
         Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(config.problem_path, problem_text)   # a planner never reads half a problem
@@ -122,7 +126,7 @@ def _garden_distance(garden: str):
     distance asked (None: no garden given, such a plan is not optimised)."""
     if not garden:
         return None
-    return lambda a, b: _garden(garden).distance(a, b)
+    return GardenDistance(lambda: _garden(garden))   # whole blocks at once (Garden.distance_matrix)
 
 
 @lru_cache(maxsize=4)

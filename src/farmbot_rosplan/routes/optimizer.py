@@ -64,13 +64,30 @@ class RouteReport:
                 f"{self.seconds * 1000:.0f} ms; {self.message}")
 
 
+class GardenDistance:
+    """A garden's ``distance``, the garden loaded at the first distance asked (``load()`` gives it);
+    whole blocks through ``Garden.distance_matrix``."""
+
+    def __init__(self, load: Callable[[], object]):
+        self._load = load
+
+    def __call__(self, a: str, b: str) -> float:
+        return self._load().distance(a, b)
+
+    def distance_matrix(self, nodes: Sequence[str]):
+        return self._load().distance_matrix(nodes)
+
+
 def distance_matrix(distance: Distance, nodes: Sequence[str]):
-    """``[[distance(a, b) for b in nodes] for a in nodes]`` (0 on the diagonal). A garden's own
-    ``distance`` (a bound ``Garden.distance``) is asked for all of them at once
+    """``[[distance(a, b) for b in nodes] for a in nodes]`` (0 on the diagonal). A distance that can
+    give them all at once (``GardenDistance``, a bound ``Garden.distance``) is asked so
     (``Garden.distance_matrix``): a 1,000-visit block has a million pairs, 9 s one call at a time."""
+    whole = getattr(distance, "distance_matrix", None)
     owner = getattr(distance, "__self__", None)
-    if getattr(distance, "__name__", "") == "distance" and hasattr(owner, "distance_matrix"):
-        return owner.distance_matrix(nodes)
+    if whole is None and getattr(distance, "__name__", "") == "distance":
+        whole = getattr(owner, "distance_matrix", None)
+    if whole is not None:
+        return whole(nodes)
     return [[0.0 if a == b else float(distance(a, b)) for b in nodes] for a in nodes]
 
 

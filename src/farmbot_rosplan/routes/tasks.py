@@ -252,6 +252,105 @@ def ground_view(view: Domain, problem: Problem) -> GroundView:
     return GroundView(domain, Problem(problem.name, domain.name, (), init, (), tuple(goal)), actions)
 
 
+@dataclass(frozen=True)
+class Reduction:
+    """A problem with one representative per class of interchangeable plants (``problem``), and
+    how to give each member of a class the representative's actions (``replicate``).
+
+    Objects linked by facts or goals (position5, plant5, seed5) form a *unit*; two units are
+    interchangeable when their facts and goals are the same with every object replaced by its
+    type (units with two objects of one type are never merged). The planner then plans one unit
+    of each class; ``replicate`` repeats each run of actions on a representative for every member
+    of its class. Whether that is a plan is not assumed: the caller replays and validates it, and
+    plans the whole problem when it is not."""
+
+    problem: Problem
+    members: Mapping[str, Tuple[Mapping[str, str], ...]]   # a class's key -> each member's renaming
+    rep_of: Mapping[str, str]                              # an object of a representative -> its class's key
+    classes: int
+    units: int
+
+    def replicate(self, plan: Plan) -> Optional[Plan]:
+        """The plan for every member, or None when a step mixes two classes' representatives."""
+        out: List[PlanAction] = []
+        run: List[PlanAction] = []
+        run_rep: Optional[str] = None
+
+        def flush() -> None:
+            if run:
+                renamings = self.members[run_rep]
+                for renaming in renamings:
+                    out.extend(PlanAction(a.name, tuple(renaming.get(x, x) for x in a.args)) for a in run)
+                run.clear()
+
+        for action in plan.actions:
+            reps = {self.rep_of.get(x) for x in action.args} - {None}
+            if len(reps) > 1:
+                return None
+            rep = next(iter(reps), None)
+            if rep is None or rep != run_rep:
+                flush()
+                run_rep = rep
+            if rep is None:
+                out.append(action)
+            else:
+                run.append(action)
+        flush()
+        return Plan(tuple(out))
+
+
+def reduce_symmetric(problem: Problem) -> Reduction:
+    """``problem`` with one unit of each class of interchangeable units (see ``Reduction``)."""
+    objects = {o.name: o.type for o in problem.objects}
+    parent = {name: name for name in objects}
+
+    def find(a: str) -> str:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    statements = [(a, None) for a in problem.init] + [(l.atom, l.negated) for l in problem.goal
+                                                     if l.atom.predicate != "="]
+    for atom, _ in statements:
+        own = [x for x in atom.args if x in objects]
+        for x in own[1:]:
+            parent[find(x)] = find(own[0])
+    units: Dict[str, List[str]] = {}
+    for name in objects:
+        units.setdefault(find(name), []).append(name)
+    unit_facts: Dict[str, list] = {root: [] for root in units}
+    shared = []
+    for atom, negated in statements:
+        own = [x for x in atom.args if x in objects]
+        (unit_facts[find(own[0])] if own else shared).append((atom, negated))
+    classes: Dict[object, List[str]] = {}
+    for root, names in units.items():
+        types = [objects[n] for n in names]
+        if len(set(types)) != len(types) or not unit_facts[root]:
+            key: object = ("alone", root)      # not canonical by type, or nothing to plan: kept as it is
+        else:
+            key = frozenset((a.predicate, tuple(objects.get(x, "=" + x) for x in a.args), neg)
+                            for a, neg in unit_facts[root])
+        classes.setdefault(key, []).append(root)
+    keep: Set[str] = set()
+    members: Dict[str, Tuple[Dict[str, str], ...]] = {}
+    rep_of: Dict[str, str] = {}
+    for roots in classes.values():
+        rep = roots[0]
+        keep.add(rep)
+        by_type = {objects[n]: n for n in units[rep]}
+        members[rep] = tuple({by_type[objects[n]]: n for n in units[r]} for r in roots)
+        rep_of.update((n, rep) for n in units[rep])
+    kept_objects = tuple(o for o in problem.objects if find(o.name) in keep)
+    init = frozenset(a for a, neg in statements if neg is None
+                     and all(find(x) in keep for x in a.args if x in objects))
+    goal = tuple(l for l in problem.goal
+                 if l.atom.predicate == "=" or all(find(x) in keep for x in l.atom.args if x in objects))
+    reduced = replace(problem, objects=kept_objects, init=init, goal=goal)
+    return Reduction(reduced, members, rep_of, len(classes), len(units))
+
+
 def needed_position(domain: Domain, action: PlanAction, grounder: Optional[Grounder] = None) -> Optional[str]:
     """Where ``action`` must be done (its ``farmbot-at`` precondition), None for bookkeeping."""
     op = (grounder or Grounder(domain))(action)
@@ -285,15 +384,19 @@ def expand(domain: Domain, problem: Problem, task_plan: Plan) -> Plan:
 class TaskLevelPlanner(Planner):
     """``inner`` planned on the view of a task-level domain, its plan expanded with the moves.
 
-    ``solve(domain, problem, ...)`` takes the FULL domain and problem files (the KB's): it writes
-    the view next to nothing the caller owns (a temporary directory), runs ``inner`` on it (VAL
-    checks the task plan against the view when ``validate``), expands the best plan and checks the
-    expansion by replaying it and, when ``validate``, by VAL against the full files. The result's
-    plan is in the task plan's order; the route optimiser orders the visits after it.
+    ``solve(domain, problem, ...)`` takes the FULL domain and problem files (the KB's). It plans
+    first one plant of each class of interchangeable plants (``reduce_symmetric``; ``symmetry``),
+    repeats the plan for each member and writes the moves; when that is not a plan of the full
+    problem (it does not replay), it plans the whole view. Either way the planner reads a grounded
+    view (``ground_view``) in a temporary directory, VAL checks its plan against that view when
+    ``validate`` (the inner planner's own check), and the expanded plan is replayed and checked by
+    VAL against the full files. The plan is in the task plan's order; the route optimiser
+    orders the visits after it.
     """
 
-    def __init__(self, inner: Planner):
+    def __init__(self, inner: Planner, symmetry: bool = True):
         self.inner = inner
+        self.symmetry = symmetry
         self.name = inner.name
         self.anytime = inner.anytime
         self.needs_costs = inner.needs_costs
@@ -307,51 +410,92 @@ class TaskLevelPlanner(Planner):
               models: Optional[Tuple[Domain, Problem]] = None) -> PlanResult:
         """``models``: the files' ``(Domain, Problem)`` when the caller has read them."""
         from farmbot_rosplan.pddl.reader import load_domain, load_problem
-        from farmbot_rosplan.pddl.writer import format_domain, format_problem
         from farmbot_rosplan.planners import val
 
         started = time.perf_counter()
+
+        def failed(status: PlanStatus, message: str, result: Optional[PlanResult] = None) -> PlanResult:
+            return PlanResult(self.name, status, (), result.exit_code if result else None,
+                              time.perf_counter() - started, message, result.log if result else "")
+
         try:
             if models is None:
                 full = load_domain(domain)
                 models = full, load_problem(problem, full)
             full, prob = models
             view = task_view(full)
-            grounded = ground_view(view, task_problem(prob, view))
+            whole = task_problem(prob, view)
         except FarmbotRosplanError as err:
-            return PlanResult(self.name, PlanStatus.ERROR, (), None, time.perf_counter() - started,
-                              f"task level: {err}")
-        with tempfile.TemporaryDirectory(prefix="farmbot-task-") as tmp:
-            view_domain_path = Path(tmp) / "domain-view.pddl"
-            view_problem_path = Path(tmp) / "problem-view.pddl"
-            view_domain_path.write_text(format_domain(grounded.domain))
-            view_problem_path.write_text(format_problem(grounded.problem, grounded.domain))
-            left = max(0.1, time_limit - (time.perf_counter() - started))
-            result = self.inner.solve(view_domain_path, view_problem_path, left, validate=validate)
-        best = result.best
-        if best is None:
-            return replace(result, wall_time=time.perf_counter() - started,
-                           message=_join("task level", result.message))
-        try:
-            plan = expand(full, prob, grounded.lift(best.plan))
+            return failed(PlanStatus.ERROR, f"task level: {err}")
+        notes: List[str] = []
+        plan: Optional[Plan] = None
+        result: Optional[PlanResult] = None
+        reduction = reduce_symmetric(whole) if self.symmetry else None
+        if reduction is not None and reduction.classes < reduction.units:
+            result, lifted, grounded = self._plan_view(view, reduction.problem, time_limit, started, validate)
+            if lifted is not None:
+                copied = reduction.replicate(lifted)
+                reason = "a step mixes two classes" if copied is None else ""
+                if copied is not None:
+                    plan = expand(full, prob, copied)
+                    reason = replay(full, prob, plan)
+                if reason:
+                    plan = None
+                    notes.append(f"the plan of one plant per class is no plan of all ({reason}): "
+                                 f"planned all {reduction.units} units")
+                else:
+                    notes.append(f"{reduction.classes} classes of {reduction.units} units planned, "
+                                 f"{len(lifted.actions)} task actions for them, {len(copied.actions)} for all")
+            else:
+                notes.append(f"one plant per class: {result.message or result.status.value}")
+        if plan is None:
+            result, lifted, grounded = self._plan_view(view, whole, time_limit, started, validate)
+            if lifted is None:
+                return replace(result, wall_time=time.perf_counter() - started,
+                               message=_join(result.message, "task level", *notes))
+            plan = expand(full, prob, lifted)
             reason = replay(full, prob, plan)
             if reason:
-                raise PddlError(f"the expanded plan does not replay: {reason}")
+                return failed(PlanStatus.ERROR, _join(result.message, f"task level: the expanded plan does "
+                                                                      f"not replay: {reason}"), result)
+            notes.append(f"{len(grounded.actions)} ground actions, {len(lifted.actions)} in the plan")
+        try:
             validation: Optional[Validation] = val.validate(domain, problem, plan) if validate else None
         except FarmbotRosplanError as err:
-            return PlanResult(self.name, PlanStatus.ERROR, (), result.exit_code, time.perf_counter() - started,
-                              _join(result.message, f"task level: {err}"), result.log)
+            return failed(PlanStatus.ERROR, _join(result.message, f"task level: VAL: {err}"), result)
         if validation is not None and not validation.valid:
-            return PlanResult(self.name, PlanStatus.ERROR, (), result.exit_code, time.perf_counter() - started,
-                              _join(result.message, f"task level: VAL rejected the expanded plan "
-                                                    f"({validation.message})"), result.log)
+            return failed(PlanStatus.ERROR, _join(result.message, f"task level: VAL rejected the expanded "
+                                                                  f"plan ({validation.message})"), result)
         moved = move_cost(plan, distance) if distance is not None else None
         elapsed = time.perf_counter() - started
-        found = FoundPlan(plan, elapsed, validation, moved, moved)
-        message = _join(result.message, f"task level: {len(grounded.actions)} ground actions, "
-                                        f"{len(best.plan.actions)} in the plan, "
-                                        f"{len(plan.actions) - len(best.plan.actions)} moves written")
-        return PlanResult(self.name, PlanStatus.SOLVED, (found,), result.exit_code, elapsed, message, result.log)
+        moves = sum(1 for a in plan.actions if a.name == MOVE)
+        message = _join(result.message, "task level: " + "; ".join(notes) + f"; {moves} moves written")
+        return PlanResult(self.name, PlanStatus.SOLVED, (FoundPlan(plan, elapsed, validation, moved, moved),),
+                          result.exit_code, elapsed, message, result.log)
+
+    def _plan_view(self, view: Domain, problem: Problem, time_limit: float, started: float,
+                   validate: bool) -> Tuple[PlanResult, Optional[Plan], Optional[GroundView]]:
+        """The inner planner on the grounded view of ``problem``: its result and its best plan in
+        the view's actions (None when there is none)."""
+        from farmbot_rosplan.pddl.writer import format_domain, format_problem
+
+        try:
+            grounded = ground_view(view, problem)
+        except FarmbotRosplanError as err:
+            return PlanResult(self.name, PlanStatus.ERROR, (), None, 0.0, f"task level: {err}"), None, None
+        with tempfile.TemporaryDirectory(prefix="farmbot-task-") as tmp:
+            domain_path = Path(tmp) / "domain-view.pddl"
+            problem_path = Path(tmp) / "problem-view.pddl"
+            domain_path.write_text(format_domain(grounded.domain))
+            problem_path.write_text(format_problem(grounded.problem, grounded.domain))
+            left = max(0.1, time_limit - (time.perf_counter() - started))
+            result = self.inner.solve(domain_path, problem_path, left, validate=validate)
+        if result.best is None:
+            return result, None, grounded
+        try:
+            return result, grounded.lift(result.best.plan), grounded
+        except FarmbotRosplanError as err:
+            return replace(result, message=_join(result.message, f"task level: {err}")), None, grounded
 
 
 def _join(*parts: str) -> str:

@@ -1,0 +1,167 @@
+"""Issue 20: the task-level formulation grows linearly with the plants, and its plans are valid.
+
+The task-level domain (pddl/domain-task.pddl) is planned without moves (routes/tasks.py): the
+problem's objects and facts and the ground actions the planner reads are counted at 100, 500
+and 1,000 plants; a 1,000-plant plan is expanded with its moves, replayed and checked by VAL
+against the domain the KB executes, and the optimiser's route is the block layout's optimum.
+"""
+from __future__ import annotations
+
+import pytest
+
+from farmbot_rosplan import paths
+from farmbot_rosplan.errors import PlannerError
+from farmbot_rosplan.garden import layout
+from farmbot_rosplan.garden.generator import initial_world_problem, resolve_domain, watering_garden_problem
+from farmbot_rosplan.pddl.model import Atom, Literal
+from farmbot_rosplan.pddl.plan import Plan, PlanAction, move_cost
+from farmbot_rosplan.pddl.writer import write_problem
+from farmbot_rosplan.planners import make_planner
+from farmbot_rosplan.planners import val as val_module
+from farmbot_rosplan.routes import RouteOptimizer
+from farmbot_rosplan.routes.tasks import (TaskLevelPlanner, expand, ground_view, is_task_level, reduce_symmetric,
+                                          task_problem, task_view)
+from farmbot_rosplan.routes.visits import replay
+
+pytest.importorskip("tarski")
+SIZES = (100, 500, 1000)
+
+
+@pytest.fixture(scope="module")
+def task():
+    return resolve_domain("task")
+
+
+def _sowing(garden, domain):
+    """The APP's first transition (d0): every plant sown where the garden places it."""
+    world = initial_world_problem(garden, domain)
+    goal = tuple(Literal(Atom("plant-at", (p, garden.plant_name(p)))) for p in garden.position_names)
+    return world.__class__(world.name, world.domain_name, world.objects, world.init, world.functions, goal)
+
+
+def _counts(problem, domain):
+    view = task_view(domain)
+    grounded = ground_view(view, task_problem(problem, view))
+    return len(problem.objects), len(problem.init), len(grounded.actions)
+
+
+def _linear(counts):
+    """Exactly a * n + b over SIZES (100, 500, 1000): the steps 100 -> 500 and 500 -> 1000 are 4 : 5."""
+    (c1, c5, c10) = counts
+    return all((b10 - b5) * 4 == (b5 - b1) * 5 and b10 > b5 for b1, b5, b10 in zip(c1, c5, c10))
+
+
+def test_the_task_domain_is_the_classical_one_with_plant_sites(task):
+    classical = resolve_domain("classical")
+    assert is_task_level(task) and not is_task_level(classical)
+    assert {p.name for p in task.predicates} == {p.name for p in classical.predicates} | {"plant-site"}
+    for op in classical.operators:
+        mine = task.operator(op.name)
+        extra = set(mine.precondition) - set(op.precondition)
+        assert extra == ({Literal(Atom("plant-site", ("p", "x")))} if op.name == "place_seed" else set())
+        assert (mine.parameters, mine.add_effects, mine.del_effects) == (op.parameters, op.add_effects,
+                                                                         op.del_effects)
+    assert paths.domain_path("task").name == "domain-task.pddl"
+
+
+@pytest.mark.parametrize("make", [watering_garden_problem, _sowing], ids=["watering", "sowing"])
+def test_objects_facts_and_ground_actions_grow_linearly(task, make):
+    counts = [_counts(make(layout("block", n), task), task) for n in SIZES]
+    assert _linear(counts), counts
+    # ... and the thesis's cost domain does not: a move-distance for every pair of positions
+    cost = resolve_domain("cost")
+    values = [len(watering_garden_problem(layout("block", n), cost).functions) for n in (100, 200)]
+    assert values[1] > 3.5 * values[0]     # (207 * 206) : (107 * 106)
+
+
+def test_the_view_keeps_only_what_the_goal_needs(task):
+    view = task_view(task)
+    assert "move" not in {o.name for o in view.operators}
+    assert all(l.atom.predicate != "farmbot-at" for o in view.operators for l in o.precondition)
+    grounded = ground_view(view, task_problem(watering_garden_problem(layout("block", 10), task), view))
+    names = {a.name for a in grounded.actions.values()}
+    assert names == {"water_plant", "pick_up_tool", "put_down_tool"}     # no sowing, no weeding
+
+
+def test_one_plant_per_class_is_planned_and_repeated(task):
+    garden = layout("block", 30)
+    problem = watering_garden_problem(garden, task)
+    # a third of the plants needs no water: two classes of plants (and home on its own)
+    dry = set(garden.position_names[::3])
+    init = {a for a in problem.init if not (a.predicate == "need-water" and a.args[0] in dry)}
+    init |= {Atom("not-need-water", (p, garden.plant_name(p))) for p in dry}
+    problem = problem.__class__(problem.name, problem.domain_name, problem.objects, frozenset(init),
+                                problem.functions, problem.goal)
+    view = task_view(task)
+    reduction = reduce_symmetric(task_problem(problem, view))
+    assert (reduction.classes, reduction.units) == (3, 31)
+    rep_wet = next(r for r in reduction.members if r.startswith("position") and r not in dry)
+    rep_dry = next(r for r in reduction.members if r in dry)
+    plan = Plan((PlanAction("pick_up_tool", ("wateringnozzlepos", "wateringnozzle")),
+                 PlanAction("water_plant", (rep_wet, garden.plant_name(rep_wet))),
+                 PlanAction("skip_watering_plant", (rep_dry, garden.plant_name(rep_dry)))))
+    copied = reduction.replicate(plan)
+    assert sum(a.name == "water_plant" for a in copied.actions) == 20
+    assert sum(a.name == "skip_watering_plant" for a in copied.actions) == 10
+    assert replay(task, problem, expand(task, problem, copied)) == ""
+    mixed = Plan((PlanAction("water_plant", (rep_wet, garden.plant_name(rep_dry))),))
+    assert reduction.replicate(mixed) is None   # a step on two classes: the caller plans all
+
+
+def _planner(name):
+    planner = make_planner(name)
+    try:
+        planner.check_installed()
+    except PlannerError as err:
+        pytest.skip(str(err))
+    return planner
+
+
+@pytest.mark.parametrize("symmetry", [True, False], ids=["per-class", "all-plants"])
+def test_a_thousand_plants_are_watered_on_the_optimal_route_and_val_accepts_it(task, tmp_path, symmetry):
+    n = 1000 if symmetry else 100        # FF on every plant at once is quadratic: the fallback at 100
+    garden = layout("block", n)
+    problem = watering_garden_problem(garden, task)
+    path = write_problem(problem, task, tmp_path / "w.pddl")
+    result = TaskLevelPlanner(_planner("ff"), symmetry=symmetry).solve(
+        paths.domain_path("task"), path, 60, distance=garden.distance, models=(task, problem))
+    assert result.best is not None, result.message
+    assert result.best.validation.valid
+    report = RouteOptimizer().optimise(task, problem, result.best.plan, garden.distance,
+                                       lambda p: val_module.validate(paths.domain_path("task"), path, p))
+    assert report.validation is not None and report.validation.valid
+    assert move_cost(report.plan, garden.distance) == n + 1     # the block layout's optimum
+    assert sum(a.name == "water_plant" for a in report.plan.actions) == n
+
+
+def test_a_thousand_plants_are_sown_in_a_val_valid_plan(task, tmp_path):
+    garden = layout("block", 1000)
+    problem = _sowing(garden, task)
+    path = write_problem(problem, task, tmp_path / "s.pddl")
+    result = TaskLevelPlanner(_planner("ff")).solve(paths.domain_path("task"), path, 60, models=(task, problem))
+    assert result.best is not None, result.message
+    assert result.best.validation.valid
+    assert sum(a.name == "place_seed" for a in result.best.plan.actions) == 1000
+
+
+def test_the_planner_interface_plans_the_task_domain_at_task_level(task, tmp_path):
+    """``domain:=task``: run_planner (the planner interface's core) wraps its planner, the route
+    optimiser orders the visits on the garden's distances, and the plan has its moves."""
+    from farmbot_rosplan.garden import load_garden
+    from farmbot_rosplan.planning.run import PlannerConfig, run_planner
+    from farmbot_rosplan.routes.yardstick import watering_optimum
+
+    _planner("ff")
+    garden = load_garden("large")
+    problem = watering_garden_problem(garden, task)
+    path = write_problem(problem, task, tmp_path / "problem.pddl")
+    config = PlannerConfig(planner="ff", planner_time_limit=30, domain_path=str(paths.domain_path("task")),
+                           problem_path=str(path), data_path=str(tmp_path), route_garden="large")
+    outcome = run_planner(config, None)
+    assert outcome.plan_found, outcome.message
+    assert "task level" in outcome.message
+    moves = [a for a in outcome.plan.actions if a.name == "move"]
+    assert len(moves) == len(garden.position_names) + 1
+    optimum = watering_optimum(garden, time_limit=30)
+    assert move_cost(outcome.plan, garden.distance) <= optimum.cost * 1.01
+    assert (tmp_path / "plan.pddl").read_text().count("(move ") == len(moves)
