@@ -6,7 +6,11 @@ export FARMBOT_ROSPLAN_CACHE=${FARMBOT_ROSPLAN_CACHE:-$HOME/.cache/farmbot_rospl
 # The catkin workspace lives outside the clone (one per clone path): a workspace
 # inside the package makes roslaunch's file search loop through the src/ link.
 _FR_WS=${FARMBOT_ROSPLAN_WS:-$FARMBOT_ROSPLAN_CACHE/ws/$(basename "$_FR_REPO")-$(printf '%s' "$_FR_REPO" | sha256sum | cut -c1-8)}
-export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:/usr/bin:$PATH"
+# The venv of this clone's requirements.txt (tools/setup.sh names it by their hash), so two clones on one
+# machine (a CI clone beside a working one) each use their own; the `venv` link is the last one set up.
+_FR_VENV=$FARMBOT_ROSPLAN_CACHE/venv-$(sha256sum "$_FR_REPO/requirements.txt" | cut -c1-12)
+[ -d "$_FR_VENV" ] || _FR_VENV=$FARMBOT_ROSPLAN_CACHE/venv
+export PATH="$_FR_VENV/bin:/usr/bin:$PATH"
 if [ -f "$_FR_WS/devel/setup.bash" ]; then
   # catkin's setup scripts read unset variables: allow that even under `set -u`.
   case $- in *u*) _FR_NOUNSET=1; set +u ;; *) _FR_NOUNSET= ;; esac
@@ -16,9 +20,9 @@ if [ -f "$_FR_WS/devel/setup.bash" ]; then
   unset _FR_NOUNSET
 fi
 # The package's command-line tools (plan, farm_report, bench_planners, …) by name.
-export PATH="$FARMBOT_ROSPLAN_CACHE/venv/bin:$_FR_REPO/scripts:$PATH"
+export PATH="$_FR_VENV/bin:$_FR_REPO/scripts:$PATH"
 export ROS_HOME=${ROS_HOME:-$_FR_WS/ros_home}
 export ROS_IP=${ROS_IP:-127.0.0.1}
 export ROS_MASTER_URI=${ROS_MASTER_URI:-http://127.0.0.1:11311}
 export FARMBOT_ROSPLAN_WS_DIR="$_FR_WS"
-unset _FR_REPO _FR_WS
+unset _FR_REPO _FR_WS _FR_VENV
