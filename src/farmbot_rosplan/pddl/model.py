@@ -123,27 +123,110 @@ class FunctionTerm:
         return "(" + " ".join((self.name,) + self.args) + ")"
 
 
+ARITHMETIC_OPS = ("+", "-", "*", "/")
+COMPARISON_OPS = ("<", "<=", "=", ">=", ">")
+
+
+def _operand(value: object, what: str):
+    """A numeric operand: a FunctionTerm, an Expression or a number (ints become floats)."""
+    if isinstance(value, (FunctionTerm, Expression)):
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+        raise PddlError(f"{what}: {value!r} is not a function term, an expression or a number")
+    return float(value)
+
+
+def _operand_text(value) -> str:
+    return str(value) if isinstance(value, (FunctionTerm, Expression)) else _number(value)
+
+
+def _operand_terms(value):
+    if isinstance(value, FunctionTerm):
+        yield value
+    elif isinstance(value, Expression):
+        yield from value.terms()
+
+
+def _operand_map(value, term):
+    """``value`` with ``term`` applied to each FunctionTerm in it."""
+    if isinstance(value, FunctionTerm):
+        return term(value)
+    if isinstance(value, Expression):
+        return Expression(value.op, tuple(_operand_map(a, term) for a in value.args))
+    return value
+
+
+@dataclass(frozen=True)
+class Expression:
+    """PDDL 2.1 arithmetic: ``(* (- (target ?p) (moisture ?p)) (ml-per-percent ?p))``;
+    ``(- x)`` is the only one-argument form."""
+
+    op: str
+    args: Tuple[object, ...]
+
+    def __post_init__(self):
+        if self.op not in ARITHMETIC_OPS:
+            raise PddlError(f"unknown arithmetic {self.op!r}; expected one of {' '.join(ARITHMETIC_OPS)}")
+        args = tuple(_operand(a, f"({self.op} ...)") for a in self.args)
+        if not (len(args) == 2 or (len(args) == 1 and self.op == "-") or (len(args) > 2 and self.op in "+*")):
+            raise PddlError(f"({self.op} ...) takes two arguments, got {len(args)}")
+        object.__setattr__(self, "args", args)
+
+    def terms(self):
+        """Every FunctionTerm in it, in order."""
+        for a in self.args:
+            yield from _operand_terms(a)
+
+    def __str__(self) -> str:
+        return "(" + " ".join([self.op] + [_operand_text(a) for a in self.args]) + ")"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A numeric condition: ``(<= (+ (moisture ?p) 10) (maximum ?p))``."""
+
+    op: str
+    lhs: object
+    rhs: object
+
+    def __post_init__(self):
+        if self.op not in COMPARISON_OPS:
+            raise PddlError(f"unknown comparison {self.op!r}; expected one of {' '.join(COMPARISON_OPS)}")
+        object.__setattr__(self, "lhs", _operand(self.lhs, f"({self.op} ...)"))
+        object.__setattr__(self, "rhs", _operand(self.rhs, f"({self.op} ...)"))
+
+    def terms(self):
+        yield from _operand_terms(self.lhs)
+        yield from _operand_terms(self.rhs)
+
+    def map_terms(self, term) -> "Comparison":
+        return Comparison(self.op, _operand_map(self.lhs, term), _operand_map(self.rhs, term))
+
+    def __str__(self) -> str:
+        return f"({self.op} {_operand_text(self.lhs)} {_operand_text(self.rhs)})"
+
+
 @dataclass(frozen=True)
 class NumericEffect:
-    """``(increase (total-cost) (move-distance ?x ?y))``."""
+    """``(increase (total-cost) (move-distance ?x ?y))``; the value may be an Expression."""
 
     op: str
     fluent: FunctionTerm
-    value: Union[FunctionTerm, float]
+    value: Union[FunctionTerm, float, Expression]
 
     def __post_init__(self):
         if self.op not in NUMERIC_OPS:
             raise PddlError(f"unknown numeric effect {self.op!r}; expected one of {', '.join(NUMERIC_OPS)}")
         if not isinstance(self.fluent, FunctionTerm):
             raise PddlError(f"{self.op}: the fluent must be a FunctionTerm, got {self.fluent!r}")
-        if isinstance(self.value, bool) or not isinstance(self.value, (FunctionTerm, int, float)):
-            raise PddlError(f"{self.op}: the value must be a FunctionTerm or a number, got {self.value!r}")
+        if isinstance(self.value, bool) or not isinstance(self.value, (FunctionTerm, Expression, int, float)):
+            raise PddlError(f"{self.op}: the value must be a FunctionTerm, an expression or a number, "
+                            f"got {self.value!r}")
         if isinstance(self.value, int):
             object.__setattr__(self, "value", float(self.value))
 
     def __str__(self) -> str:
-        value = self.value if isinstance(self.value, FunctionTerm) else _number(self.value)
-        return f"({self.op} {self.fluent} {value})"
+        return f"({self.op} {self.fluent} {_operand_text(self.value)})"
 
 
 def _number(value: float) -> str:
@@ -165,10 +248,11 @@ class GroundOperator:
     add_effects: Tuple[Atom, ...] = ()
     del_effects: Tuple[Atom, ...] = ()
     numeric_effects: Tuple[NumericEffect, ...] = ()
+    numeric_precondition: Tuple[Comparison, ...] = ()
 
     def __post_init__(self):
         _name(self.name, "operator")
-        for attr in ("args", "precondition", "add_effects", "del_effects", "numeric_effects"):
+        for attr in ("args", "precondition", "add_effects", "del_effects", "numeric_effects", "numeric_precondition"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         _names(self.args, f"argument of {self.name}")
 
@@ -184,11 +268,17 @@ class Operator:
     add_effects: Tuple[Atom, ...] = ()
     del_effects: Tuple[Atom, ...] = ()
     numeric_effects: Tuple[NumericEffect, ...] = ()
+    #: numeric conditions (PDDL 2.1), a conjunction with ``precondition``
+    numeric_precondition: Tuple[Comparison, ...] = ()
 
     def __post_init__(self):
         _name(self.name, "operator")
-        for attr in ("parameters", "precondition", "add_effects", "del_effects", "numeric_effects"):
+        for attr in ("parameters", "precondition", "add_effects", "del_effects", "numeric_effects",
+                     "numeric_precondition"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
+        for c in self.numeric_precondition:
+            if not isinstance(c, Comparison):
+                raise PddlError(f"operator {self.name}: a numeric condition must be a Comparison, got {c!r}")
         if len({p.name for p in self.parameters}) != len(self.parameters):
             raise PddlError(f"operator {self.name}: parameter names repeat")
 
@@ -209,8 +299,11 @@ class Operator:
         def atom(a: Atom) -> Atom:
             return Atom(a.predicate, _substitute(a.args, binding))
 
+        def function(t: FunctionTerm) -> FunctionTerm:
+            return FunctionTerm(t.name, _substitute(t.args, binding))
+
         def term(t):
-            return FunctionTerm(t.name, _substitute(t.args, binding)) if isinstance(t, FunctionTerm) else t
+            return _operand_map(t, function)
 
         return GroundOperator(
             name=self.name,
@@ -219,6 +312,7 @@ class Operator:
             add_effects=tuple(atom(a) for a in self.add_effects),
             del_effects=tuple(atom(a) for a in self.del_effects),
             numeric_effects=tuple(NumericEffect(e.op, term(e.fluent), term(e.value)) for e in self.numeric_effects),
+            numeric_precondition=tuple(c.map_terms(function) for c in self.numeric_precondition),
         )
 
     def ground_named(self, parameters: Sequence[Tuple[str, str]]) -> GroundOperator:
@@ -322,9 +416,11 @@ class Domain:
         for a in op.add_effects + op.del_effects:
             check(self._predicates.get(a.predicate), a.predicate, a.args, "predicate")
         for e in op.numeric_effects:
-            for t in (e.fluent, e.value):
-                if isinstance(t, FunctionTerm):
-                    check(self._functions.get(t.name), t.name, t.args, "function")
+            for t in (e.fluent, *_operand_terms(e.value)):
+                check(self._functions.get(t.name), t.name, t.args, "function")
+        for c in op.numeric_precondition:
+            for t in c.terms():
+                check(self._functions.get(t.name), t.name, t.args, "function")
 
     def operator(self, name: str) -> Operator:
         try:
@@ -384,6 +480,8 @@ class Problem:
     functions: Tuple[Tuple[FunctionTerm, float], ...] = ()
     goal: Tuple[Literal, ...] = ()
     metric: Optional[Tuple[str, FunctionTerm]] = None  # ("minimize", FunctionTerm("total-cost", ()))
+    #: numeric goal conditions (PDDL 2.1), a conjunction with ``goal``
+    numeric_goal: Tuple[Comparison, ...] = ()
 
     def __post_init__(self):
         _name(self.name, "problem name")
@@ -416,6 +514,11 @@ class Problem:
             if not isinstance(lit, Literal):
                 raise PddlError(f"problem {self.name}: bad goal {lit!r}")
         object.__setattr__(self, "goal", goal)
+        numeric_goal = tuple(self.numeric_goal)
+        for c in numeric_goal:
+            if not isinstance(c, Comparison):
+                raise PddlError(f"problem {self.name}: bad numeric goal {c!r}")
+        object.__setattr__(self, "numeric_goal", numeric_goal)
         if self.metric is not None:
             sense, term = self.metric
             if sense not in ("minimize", "maximize") or not isinstance(term, FunctionTerm):
@@ -462,5 +565,8 @@ class Problem:
             if lit.atom.predicate == "=":
                 continue
             check_args(domain.predicate(lit.atom.predicate), lit.atom.args, f"goal {lit}")
+        for c in self.numeric_goal:
+            for t in c.terms():
+                check_args(domain.function(t.name), t.args, f"goal {c}")
         if self.metric is not None:
             domain.function(self.metric[1].name)

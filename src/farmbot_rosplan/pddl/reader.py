@@ -22,9 +22,12 @@ from typing import List, Optional, Tuple, Union
 
 from farmbot_rosplan.errors import PddlError
 from farmbot_rosplan.pddl.model import (
+    ARITHMETIC_OPS,
     OBJECT,
     Atom,
+    Comparison,
     Domain,
+    Expression,
     FunctionTerm,
     Literal,
     NumericEffect,
@@ -89,7 +92,13 @@ def _make_reader():
                 name = req.getText().lower()
                 if name not in self.req_order:
                     self.req_order.append(name)
-            return super().visitRequireDef(ctx)
+            result = super().visitRequireDef(ctx)
+            # tarski 0.9.1 declares the sort "number" for :action-costs only, not for :numeric-fluents
+            if {":numeric-fluents", ":fluents"} & set(self.req_order) and not self.language.has_sort("number"):
+                from tarski.io._fstrips.common import create_number_type
+
+                create_number_type(self.language)
+            return result
 
         def visitDeclaration_of_types(self, ctx):
             decls = self.visit(ctx.possibly_typed_type_list())
@@ -142,6 +151,11 @@ def _make_reader():
                 op = ctx.assignOp().getText().lower()
                 self._numeric.append((op, self.visit(ctx.functionTerm()), self.visit(ctx.term())))
             return super().visitAssignEffect(ctx)
+
+        def visitAssignConstant(self, ctx):
+            if self._numeric is not None:
+                self._numeric.append(("assign", self.visit(ctx.functionTerm()), self.visit(ctx.term())))
+            return super().visitAssignConstant(ctx)
 
         def visitProblemDomain(self, ctx):
             self.domain_ref = ctx.NAME().getText().lower()
@@ -209,17 +223,53 @@ def _term_name(t, params) -> str:
     raise PddlError(f"unsupported term {t}")
 
 
-def _function_term(t, params) -> Union[FunctionTerm, float]:
+def _function_term(t, params) -> Union[FunctionTerm, float, Expression]:
+    """A numeric term: a function term, a number, or arithmetic over them (PDDL 2.1)."""
     from tarski.syntax import CompoundTerm, Constant
+    from tarski.syntax.builtins import BuiltinFunctionSymbol
 
     if isinstance(t, CompoundTerm):
-        return FunctionTerm(t.symbol.name.lower(), tuple(_term_name(s, params) for s in t.subterms))
+        symbol = t.symbol.name
+        if isinstance(symbol, BuiltinFunctionSymbol):
+            if symbol.value not in ARITHMETIC_OPS:
+                raise PddlError(f"unsupported numeric function {symbol.value} in {t}")
+            return Expression(symbol.value, tuple(_function_term(s, params) for s in t.subterms))
+        return FunctionTerm(symbol.lower(), tuple(_term_name(s, params) for s in t.subterms))
     if isinstance(t, Constant):
         try:
             return float(t.name)
         except (TypeError, ValueError):
             pass
     raise PddlError(f"unsupported numeric expression {t}")
+
+
+_COMPARISONS = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "=": "="}
+
+
+def _comparison(formula, params) -> Optional[Comparison]:
+    """A numeric condition ``(<= (f ?x) 3)``, or None when ``formula`` is not one
+    (``(= ?x ?y)`` between objects is equality, a literal)."""
+    from tarski.syntax import Atom as TAtom
+    from tarski.syntax import CompoundTerm
+    from tarski.syntax.builtins import BuiltinPredicateSymbol
+
+    if not isinstance(formula, TAtom) or not isinstance(formula.predicate.name, BuiltinPredicateSymbol):
+        return None
+    op = formula.predicate.name.value
+    if op not in _COMPARISONS:
+        return None
+    lhs, rhs = formula.subterms
+    if op == "=" and not any(isinstance(t, CompoundTerm) or _is_number(t) for t in (lhs, rhs)):
+        return None
+    return Comparison(_COMPARISONS[op], _function_term(lhs, params), _function_term(rhs, params))
+
+
+def _is_number(t) -> bool:
+    try:
+        float(getattr(t, "name", t))
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def _atom(formula, params) -> Atom:
@@ -238,6 +288,26 @@ def _atom(formula, params) -> Atom:
     return Atom(name, tuple(_term_name(s, params) for s in formula.subterms))
 
 
+def _conditions(formula, params) -> Tuple[Tuple[Literal, ...], Tuple[Comparison, ...]]:
+    """A conjunction of literals and numeric comparisons (STRIPS + negative preconditions + PDDL 2.1)."""
+    from tarski.syntax import CompoundFormula, Connective
+
+    parts = formula.subformulas if isinstance(formula, CompoundFormula) and formula.connective == Connective.And \
+        else (() if formula is None else (formula,))
+    literals: Tuple[Literal, ...] = ()
+    comparisons: Tuple[Comparison, ...] = ()
+    for sub in parts:
+        comparison = _comparison(sub, params)
+        if comparison is not None:
+            comparisons += (comparison,)
+        elif isinstance(sub, CompoundFormula) and sub.connective == Connective.And:
+            more, numeric = _conditions(sub, params)
+            literals, comparisons = literals + more, comparisons + numeric
+        else:
+            literals += _literals(sub, params)
+    return literals, comparisons
+
+
 def _literals(formula, params) -> Tuple[Literal, ...]:
     """A conjunction of literals (what STRIPS + negative preconditions allow)."""
     from tarski.syntax import CompoundFormula, Connective, Tautology
@@ -250,6 +320,8 @@ def _literals(formula, params) -> Tuple[Literal, ...]:
         for sub in formula.subformulas:
             out += _literals(sub, params)
         return out
+    if _comparison(formula, params) is not None:
+        raise PddlError(f"numeric condition {formula} inside a negation is not supported")
     if isinstance(formula, CompoundFormula) and formula.connective == Connective.Not:
         (inner,) = formula.subformulas
         return (Literal(_atom(inner, params), True),)
@@ -491,7 +563,7 @@ def _domain_from(reader, recorder, source: str) -> Domain:
             action = next(a for a in problem.actions.values() if a.name.lower() == info["name"])
         params = info["params"]
         try:
-            precondition = _literals(action.precondition, params)
+            precondition, numeric_precondition = _conditions(action.precondition, params)
             adds, dels = [], []
             for eff in action.effects:
                 from tarski.fstrips import AddEffect, DelEffect
@@ -508,7 +580,8 @@ def _domain_from(reader, recorder, source: str) -> Domain:
                 NumericEffect(op, _function_term(lhs, params), _function_term(rhs, params))
                 for op, lhs, rhs in info["numeric"]
             )
-            operators.append(Operator(info["name"], params, precondition, tuple(adds), tuple(dels), numeric))
+            operators.append(Operator(info["name"], params, precondition, tuple(adds), tuple(dels), numeric,
+                                      numeric_precondition))
         except PddlError as exc:
             raise PddlError(exc.reason, source, info["line"]) from None
     try:
@@ -565,7 +638,7 @@ def load_problem(path: PathLike, domain: Domain) -> Problem:
             raise PddlError("the metric must be a function term such as (total-cost)", str(path))
         metric = (sense, term)
     try:
-        goal = _literals(tproblem.goal, ())
+        goal, numeric_goal = _conditions(tproblem.goal, ())
         problem = Problem(
             name=(tproblem.name or "").lower(),
             domain_name=recorder.domain_ref or domain.name,
@@ -574,6 +647,7 @@ def load_problem(path: PathLike, domain: Domain) -> Problem:
             functions=tuple(recorder.init_values),
             goal=goal,
             metric=metric,
+            numeric_goal=numeric_goal,
         )
         problem.check(domain, str(path))
     except PddlError as exc:

@@ -13,7 +13,9 @@ from farmbot_rosplan.errors import PddlError
 from farmbot_rosplan.pddl.model import (
     OBJECT,
     Atom,
+    Comparison,
     Domain,
+    Expression,
     FunctionTerm,
     Literal,
     NumericEffect,
@@ -62,7 +64,13 @@ def _term_text(term, params: Sequence[str] = ()) -> str:
     if isinstance(term, FunctionTerm):
         args = ["?" + a if a in params else a for a in term.args]
         return "(" + " ".join([term.name] + args) + ")"
+    if isinstance(term, Expression):
+        return "(" + " ".join([term.op] + [_term_text(a, params) for a in term.args]) + ")"
     return format_number(term)
+
+
+def _comparison_text(comparison: Comparison, params: Sequence[str] = ()) -> str:
+    return f"({comparison.op} {_term_text(comparison.lhs, params)} {_term_text(comparison.rhs, params)})"
 
 
 def _conjunction(items: Sequence[str], indent: str) -> str:
@@ -102,9 +110,10 @@ def format_problem(problem: Problem, domain: Domain) -> str:
     for term, value in problem.functions:
         lines.append(f"    (= {_term_text(term)} {format_number(value)})")
     lines.append("  )")
-    if problem.goal:
+    if problem.goal or problem.numeric_goal:
         lines.append("  (:goal (and")
         lines.extend(f"    {_literal_text(l)}" for l in problem.goal)
+        lines.extend(f"    {_comparison_text(c)}" for c in problem.numeric_goal)
         lines.append("  ))")
     else:
         lines.append("  (:goal (and))")
@@ -127,6 +136,7 @@ def _numeric_text(effect: NumericEffect, params: Sequence[str]) -> str:
 def format_operator(op: Operator) -> str:
     params = op.parameter_names
     pre = [_literal_text(l, params) for l in op.precondition]
+    pre += [_comparison_text(c, params) for c in op.numeric_precondition]
     eff = [_atom_text(a, params) for a in op.add_effects]
     eff += [f"(not {_atom_text(a, params)})" for a in op.del_effects]
     eff += [_numeric_text(e, params) for e in op.numeric_effects]

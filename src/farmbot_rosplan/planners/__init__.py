@@ -10,6 +10,7 @@ from typing import Tuple
 from farmbot_rosplan.errors import PlannerError
 from farmbot_rosplan.planners.base import Distance, ExternalPlanner, Planner, problem_has_metric
 from farmbot_rosplan.planners.command import CommandPlanner
+from farmbot_rosplan.planners.enhsp import EnhspPlanner
 from farmbot_rosplan.planners.fast_downward import LamaFd26Planner, LamaFirstPlanner, LamaPlanner
 from farmbot_rosplan.planners.ff import FFPlanner
 from farmbot_rosplan.planners.lapkt import BfwsPlanner, DualBfwsPlanner
@@ -25,6 +26,7 @@ _PLANNERS: Tuple[Tuple[str, type], ...] = (
     ("bfws", BfwsPlanner),
     ("dual-bfws", DualBfwsPlanner),
     ("lama-fd26", LamaFd26Planner),
+    ("enhsp", EnhspPlanner),  # numeric (pddl/domain-numeric.pddl)
 )
 PLANNER_NAMES: Tuple[str, ...] = tuple(name for name, _ in _PLANNERS)
 
@@ -55,7 +57,7 @@ def command_planner(command: str) -> Planner:
 
 
 __all__ = [
-    "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "ExternalPlanner", "FFPlanner", "FoundPlan",
+    "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "EnhspPlanner", "ExternalPlanner", "FFPlanner", "FoundPlan",
     "LamaFd26Planner", "LamaFirstPlanner", "LamaPlanner", "PLANNER_NAMES", "PlanParseError", "PlanResult",
     "PlanStatus", "Planner", "ROUTE_SUFFIX", "Validation", "command_planner", "make_planner", "parse_plan_file",
     "problem_has_metric", "split_plans", "split_route_suffix", "validate",

@@ -94,3 +94,29 @@ def fd26_launcher() -> Path:
         if candidate.is_file():
             return candidate
     raise PlannerError(f"Fast Downward 26.6: no fast-downward.py under {package}")
+
+
+ENHSP_PIN = "up-enhsp==0.1.1"
+
+
+def enhsp_jar() -> Path:
+    """``enhsp.jar`` shipped in the up-enhsp wheel (its libraries beside it, in libs/)."""
+    package = _site_package_dir("up_enhsp")
+    if package is None:
+        raise PlannerError(f"ENHSP is not installed: no up_enhsp package in {venv_dir()} ({ENHSP_PIN}; {_SETUP_HINT})")
+    jar = package / "ENHSP" / "enhsp.jar"
+    if not jar.is_file():
+        raise PlannerError(f"ENHSP is not installed: {jar} does not exist ({ENHSP_PIN}; {_SETUP_HINT})")
+    return jar
+
+
+def java_binary() -> Path:
+    """The ``java`` that runs ENHSP (Java 17: Debian's default-jre-headless)."""
+    import shutil
+
+    java = shutil.which("java")
+    if java is None:
+        raise PlannerError("Java is not installed: ENHSP needs Java 17 and no `java` is on PATH; tools/setup.sh "
+                           "installs Debian's default-jre-headless (listed in tools/apt-packages.txt): "
+                           f"{_SETUP_HINT}")
+    return Path(java)

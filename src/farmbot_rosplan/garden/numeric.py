@@ -1,0 +1,83 @@
+"""Problems for the numeric domain (pddl/domain-numeric.pddl, issue 21).
+
+The watering problem of the cost domain with each plant's soil moisture as a
+number: ``(= (moisture plantI) M)`` from the soil check, and from the plant's
+crop (common/crops.json) ``(target plantI)``, ``(maximum plantI)`` and
+``(ml-per-percent plantI)``. A plant below its crop's threshold needs water,
+the others not (what the soil check's sensing writes); the goal is the APP's
+``(watered positionI plantI)`` for every plant, and the metric the move cost
+plus ``(water-weight)`` per millilitre.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Mapping, Optional, Tuple
+
+from farmbot_rosplan import paths
+from farmbot_rosplan.errors import GardenError
+from farmbot_rosplan.garden.crops import Crop, CropTable, load_crops
+from farmbot_rosplan.garden.generator import watering_garden_problem
+from farmbot_rosplan.garden.model import Garden
+from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Problem
+
+NUMERIC_DOMAIN = paths.PDDL_DIR / "domain-numeric.pddl"
+#: The metric's cost of one millilitre, next to one millimetre of travel.
+WATER_WEIGHT = 1.0
+
+
+def numeric_domain() -> Domain:
+    from farmbot_rosplan.pddl.reader import load_domain
+
+    return load_domain(NUMERIC_DOMAIN)
+
+
+def plant_crops(garden: Garden, table: Optional[CropTable] = None) -> Mapping[str, Crop]:
+    """{plantI: its Crop} for every plant position (no crop named: the default, the thesis's)."""
+    table = table or load_crops()
+    return {garden.plant_name(p): table.crop(garden.crop_of(p)) for p in garden.position_names}
+
+
+def crop_functions(garden: Garden, table: Optional[CropTable] = None) -> Tuple[Tuple[FunctionTerm, float], ...]:
+    """``(target p)``, ``(maximum p)`` and ``(ml-per-percent p)`` of every plant."""
+    values = []
+    for plant, crop in plant_crops(garden, table).items():
+        values += [(FunctionTerm("target", (plant,)), crop.target), (FunctionTerm("maximum", (plant,)), crop.maximum),
+                   (FunctionTerm("ml-per-percent", (plant,)), crop.ml_per_percent)]
+    return tuple(values)
+
+
+def numeric_watering_problem(garden: Garden, moisture: Mapping[str, float], *, table: Optional[CropTable] = None,
+                             domain: Optional[Domain] = None, water_weight: float = WATER_WEIGHT,
+                             name: Optional[str] = None) -> Problem:
+    """The d2 watering problem with ``moisture`` {position: %} as read by the soil check."""
+    domain = domain or numeric_domain()
+    crops = plant_crops(garden, table)
+    if not (isinstance(water_weight, (int, float)) and math.isfinite(water_weight) and water_weight >= 0):
+        raise GardenError(f"water_weight {water_weight!r} is not a finite number >= 0")
+    unknown = sorted(set(moisture) - set(garden.position_names))
+    if unknown:
+        raise GardenError(f"moisture given for {', '.join(unknown)}, not plant positions of garden {garden.name}")
+    base = watering_garden_problem(garden, domain, name=name or f"numeric-watering-{garden.name}")
+    init = set(base.init)
+    values = []
+    for p in garden.position_names:
+        plant = garden.plant_name(p)
+        if p not in moisture:
+            raise GardenError(f"no moisture reading for {p} ({plant})")
+        value = moisture[p]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 100:
+            raise GardenError(f"moisture of {p}: {value!r} is not a % in [0, 100]")
+        values.append((FunctionTerm("moisture", (plant,)), float(value)))
+        if value >= crops[plant].threshold:
+            init.discard(Atom("need-water", (p, plant)))
+            init.add(Atom("not-need-water", (p, plant)))
+    values += list(crop_functions(garden, table))
+    values += [(FunctionTerm("water-used", ()), 0.0), (FunctionTerm("water-weight", ()), float(water_weight))]
+    problem = replace(base, init=frozenset(init), functions=base.functions + tuple(values))
+    problem.check(domain)
+    return problem
+
+
+__all__ = ["NUMERIC_DOMAIN", "WATER_WEIGHT", "crop_functions", "numeric_domain", "numeric_watering_problem",
+           "plant_crops"]

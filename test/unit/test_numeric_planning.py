@@ -1,0 +1,141 @@
+"""The numeric domain (pddl/domain-numeric.pddl) and ENHSP behind the planner adapter (issue 21)."""
+import pytest
+
+from farmbot_rosplan.errors import GardenError, PddlError
+from farmbot_rosplan.garden import garden_from_dict, garden_to_dict, load_garden
+from farmbot_rosplan.garden.crops import load_crops
+from farmbot_rosplan.garden.numeric import NUMERIC_DOMAIN, numeric_domain, numeric_watering_problem, plant_crops
+from farmbot_rosplan.planners import EnhspPlanner, PlanStatus, make_planner
+from farmbot_rosplan.planners.base import Run
+from farmbot_rosplan.pddl.model import Comparison, Expression, FunctionTerm
+from farmbot_rosplan.pddl.reader import load_domain, load_problem
+from farmbot_rosplan.pddl.writer import format_domain, write_problem
+
+pytest.importorskip("tarski")
+
+
+def _garden(n=3, crops=None):
+    data = garden_to_dict(load_garden("small"))
+    data["positions"] = data["positions"][:n]
+    for index, crop in (crops or {}).items():
+        data["positions"][index]["crop"] = crop
+    return garden_from_dict(data)
+
+
+def test_numeric_domain_reads_and_round_trips(tmp_path):
+    domain = numeric_domain()
+    assert ":numeric-fluents" in domain.requirements
+    water = domain.operator("water_plant")
+    assert Comparison("<", FunctionTerm("moisture", ("p",)), FunctionTerm("target", ("p",))) in water.numeric_precondition
+    deficit = Expression("*", (Expression("-", (FunctionTerm("target", ("p",)), FunctionTerm("moisture", ("p",)))),
+                               FunctionTerm("ml-per-percent", ("p",))))
+    assert any(e.fluent == FunctionTerm("water-used") and e.value == deficit for e in water.numeric_effects)
+    ground = water.ground(["position1", "plant1"])
+    assert str(ground.numeric_precondition[0]) == "(< (moisture plant1) (target plant1))"
+    again = tmp_path / "domain.pddl"
+    again.write_text(format_domain(domain))
+    assert load_domain(again) == domain
+    text = again.read_text()
+    assert text.index("(:predicates") < text.index("(:functions")  # ENHSP's order
+
+
+def test_numeric_problem_from_crops_and_readings(tmp_path):
+    garden = _garden(3, {0: "carrot"})
+    domain = numeric_domain()
+    problem = numeric_watering_problem(garden, {"position1": 20, "position2": 55, "position3": 37.5}, domain=domain)
+    carrot, default = load_crops().crop("carrot"), load_crops().crop(None)
+    assert problem.function_value(FunctionTerm("moisture", ("plant3",))) == 37.5
+    assert problem.function_value(FunctionTerm("target", ("plant1",))) == carrot.target
+    assert problem.function_value(FunctionTerm("target", ("plant2",))) == default.target
+    facts = {str(a) for a in problem.init}
+    # below the crop's threshold: needs water; at or above: does not
+    assert "(need-water position1 plant1)" in facts and "(not-need-water position2 plant2)" in facts
+    assert "(need-water position3 plant3)" in facts
+    path = write_problem(problem, domain, tmp_path / "problem.pddl")
+    assert load_problem(path, domain) == problem
+    with pytest.raises(GardenError, match="no moisture reading for position3"):
+        numeric_watering_problem(garden, {"position1": 20, "position2": 55}, domain=domain)
+    with pytest.raises(GardenError, match=r"moisture of position2: 120 is not a % in \[0, 100\]"):
+        numeric_watering_problem(garden, {"position1": 20, "position2": 120, "position3": 1}, domain=domain)
+
+
+def test_a_numeric_goal_round_trips(tmp_path):
+    domain = numeric_domain()
+    text = NUMERIC_DOMAIN.read_text()
+    assert "(:functions" in text
+    problem_text = (
+        "(define (problem g) (:domain numeric-domain-farmbot)\n (:objects home position1 - position plant1 - plant)\n"
+        " (:init (farmbot-at home) (plant-at position1 plant1) (= (moisture plant1) 20.5))\n"
+        " (:goal (and (watered position1 plant1) (>= (moisture plant1) (+ 10 (* 2 (target plant1)))))))\n")
+    path = tmp_path / "goal.pddl"
+    path.write_text(problem_text)
+    problem = load_problem(path, domain)
+    assert problem.numeric_goal == (Comparison(">=", FunctionTerm("moisture", ("plant1",)),
+                                               Expression("+", (10.0, Expression("*", (2.0, FunctionTerm(
+                                                   "target", ("plant1",))))))),)
+    again = write_problem(problem, domain, tmp_path / "again.pddl")
+    assert load_problem(again, domain) == problem
+    path.write_text(problem_text.replace("(target plant1)", "(target plant9)"))
+    with pytest.raises(PddlError, match="plant9"):
+        load_problem(path, domain)
+
+
+# -- ENHSP ------------------------------------------------------------------------------------
+
+def _installed():
+    planner = make_planner("enhsp")
+    try:
+        planner.check_installed()
+    except Exception as err:  # PlannerError: not installed here
+        pytest.skip(str(err))
+    return planner
+
+
+@pytest.mark.planners
+def test_enhsp_plans_a_small_watering_problem_and_val_accepts_it(tmp_path):
+    planner = _installed()
+    garden = _garden(3, {0: "carrot", 2: "lettuce"})
+    domain = numeric_domain()
+    readings = {"position1": 20, "position2": 55, "position3": 37.5}
+    problem = numeric_watering_problem(garden, readings, domain=domain)
+    path = write_problem(problem, domain, tmp_path / "problem.pddl")
+    result = planner.solve(NUMERIC_DOMAIN, path, time_limit=60)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.best.validation.valid, result.best.validation.message
+    actions = [(a.name, a.args) for a in result.plan.actions]
+    watered = {args[0] for name, args in actions if name == "water_plant"}
+    assert watered == {"position1", "position3"}  # position2 (55 %) is above the default crop's 50 %
+    assert ("skip_watering_plant", ("position2", "plant2")) in actions
+    # the metric is the move cost plus one per millilitre: VAL's value minus the moves is the deficits' water
+    crops = plant_crops(garden)
+    water = sum(crops[garden.plant_name(p)].water_ml(readings[p]) for p in watered)
+    moves = sum(garden.distance(*a.args) for a in result.plan.actions if a.name == "move")
+    assert result.best.validation.value == pytest.approx(moves + water)
+
+
+def test_enhsp_without_java_says_what_is_missing_and_how_setup_installs_it(tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))  # no java on it
+    result = EnhspPlanner().solve(NUMERIC_DOMAIN, NUMERIC_DOMAIN, time_limit=5)
+    assert result.status is PlanStatus.NOT_INSTALLED
+    if "ENHSP is not installed" not in result.message:
+        assert "Java is not installed" in result.message
+        assert "default-jre-headless" in result.message and "tools/setup.sh" in result.message
+
+
+def _run(stdout="", stderr="", code=0):
+    return Run(("java",), code, 1.0, False, stdout, stderr)
+
+
+def test_enhsp_failures_are_read_from_its_output():
+    planner = EnhspPlanner()
+    status, message = planner.explain_failure(_run(
+        "Unsolvable Problem\n", "SEVERE: null\njava.lang.RuntimeException: Predicate (q) is not valid\n\tat x.y(Z.java:1)\n"))
+    assert status is PlanStatus.ERROR and message == "enhsp: java.lang.RuntimeException: Predicate (q) is not valid"
+    status, message = planner.explain_failure(_run("Problem Detected as Unsolvable by AIBR during preprocessing\n"
+                                                   "Unsolvable Problem\n"))
+    assert status is PlanStatus.UNSOLVABLE and message == "enhsp: Unsolvable Problem"
+    status, message = planner.explain_failure(_run("", "Error: java.lang.UnsupportedClassVersionError: main has been "
+                                                       "compiled by a more recent version", 1))
+    assert status is PlanStatus.NOT_INSTALLED and "Java 17" in message and "default-jre-headless" in message
+    assert planner.unread_requirements((":strips", ":typing", ":numeric-fluents")) == ()
+    assert make_planner("lama-first").unread_requirements(numeric_domain().requirements) == (":numeric-fluents",)
