@@ -6,7 +6,7 @@ from typing import Iterable, Optional, Tuple
 
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.params import parse_time_scale as _parse_time_scale
-from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
+from farmbot_rosplan.sim.garden_state import MoistureModel, Soil, WeedModel
 from farmbot_rosplan.sim.motion import MotionModel
 
 Vec = Tuple[float, float, float]
@@ -60,6 +60,8 @@ class SimConfig:
     seed_bin: Vec = (6.0, 300.0, -340.0)
     plants: Tuple[Tuple[float, float], ...] = ()
     moisture: MoistureModel = MoistureModel()
+    #: ((x, y), Soil) where the garden names a crop (from_garden); elsewhere moisture's default soil
+    soils: Tuple[Tuple[Tuple[float, float], Soil], ...] = ()
     weeds: WeedModel = WeedModel()
     time_scale: float = 1.0
     seed: int = 0
@@ -115,11 +117,16 @@ class SimConfig:
         bed = (bed[0], bed[1], max(depth, -lowest))
         planted = tuple(pt(garden.location(name).point)[:2] for name in plants)
         zs = sorted(pt(loc.point)[2] for loc in garden.positions)
+        soils = ()
+        if garden.crops:  # each named crop's soil (common/crops.json)
+            from farmbot_rosplan.garden.crops import load_crops
+            table = load_crops()
+            soils = tuple((pt(garden.location(p).point)[:2], Soil.of(table.crop(c))) for p, c in garden.crops)
         values = dict(
             bed=bed, home=pt(garden.home.point),
             tools=tuple(SimTool(t.display_name, t.name, pt(t.slot.point)) for t in garden.tools),
             seed_tray=pt(garden.seed_tray.point), seed_bin=pt(garden.seed_bin.point), plants=planted,
-            soil_z=(zs[len(zs) // 2] if zs else None),
+            soil_z=(zs[len(zs) // 2] if zs else None), soils=soils,
         )
         values.update(overrides)
         return cls(**values)

@@ -8,6 +8,16 @@ reads as ``round(moisture / 100 * 1023)``: 0 = dry, 1023 = saturated; the
 FarmBot action interface turns the reading back into % with the same map
 (both in ``farmbot_rosplan.farmbot.constants``).
 
+Soil (issue 21): water raises a plant's moisture in proportion to the
+millilitres, ``ml / ml_per_percent``, up to its soil's maximum (saturation);
+what would go above runs off and is counted as ``runoff_ml``, as is water
+dispensed where no plant is. Each plant dries at its own soil's rate (its
+crop's, ``Soil.of(crop)``; the thesis's 0.02 %/s by default). The thesis's
+fixed watering (``water``) is ``per_watering`` % of the default soil, 100 ml:
++10 % as in the thesis's runs. The garden integrates the measures of a run:
+``stress_plant_s`` (plant-seconds below the plant's threshold), ``water_ml``
+(dispensed) and ``runoff_ml`` (lost), exactly (drying is linear).
+
 Algorithm 4 in the thesis spawns a weed when ``random > spawn_rate``, which
 would spawn with probability 0.9 for spawn_rate 0.1; the text means a
 probability, so a weed is spawned when ``random < spawn_probability``.
@@ -27,9 +37,10 @@ class MoistureModel:
     initial: float = 20.0          # % when a plant appears
     loss_per_second: float = 0.02  # % lost per simulated second
     threshold: float = 50.0        # below it a plant needs water
-    per_watering: float = 10.0     # % added by one watering
+    per_watering: float = 10.0     # % added by one watering (of the default soil)
     minimum: float = 0.0
     maximum: float = 100.0
+    ml_per_percent: float = 10.0   # ml that raise the default soil by 1 % (a thesis watering: 100 ml)
 
     def __post_init__(self) -> None:
         if not self.minimum <= self.initial <= self.maximum:
@@ -37,6 +48,42 @@ class MoistureModel:
                              "MoistureModel.initial")
         if self.loss_per_second < 0 or self.per_watering < 0:
             raise InputError("moisture loss and watering gain must not be negative", "MoistureModel")
+        if not self.ml_per_percent > 0:
+            raise InputError(f"ml_per_percent must be > 0, not {self.ml_per_percent}", "MoistureModel.ml_per_percent")
+
+    @property
+    def watering_ml(self) -> float:
+        """Millilitres of one thesis watering (``water``): per_watering % of the default soil."""
+        return self.per_watering * self.ml_per_percent
+
+    def soil(self) -> "Soil":
+        """The soil of a plant with no crop: this model's (the thesis's by default)."""
+        return Soil(self.threshold, self.maximum, self.ml_per_percent, self.loss_per_second)
+
+
+@dataclass(frozen=True)
+class Soil:
+    """The soil around one plant: threshold and maximum (%), ml per %, drying (%/s)."""
+
+    threshold: float
+    maximum: float
+    ml_per_percent: float
+    loss_per_second: float
+
+    def __post_init__(self) -> None:
+        values = (self.threshold, self.maximum, self.ml_per_percent, self.loss_per_second)
+        if not all(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0 for v in values) \
+                or self.ml_per_percent <= 0 or self.threshold > self.maximum:
+            raise InputError(f"soil needs finite values >= 0, ml_per_percent > 0 and threshold <= maximum: {self}",
+                             "Soil")
+
+    @classmethod
+    def of(cls, crop) -> "Soil":
+        """The soil a crop wants (a ``farmbot_rosplan.garden.crops.Crop``)."""
+        return cls(crop.threshold, crop.maximum, crop.ml_per_percent, crop.loss_per_second)
+
+    def to_json(self) -> list:
+        return [self.threshold, self.maximum, self.ml_per_percent, self.loss_per_second]
 
 
 @dataclass(frozen=True)
@@ -59,6 +106,8 @@ class SimPlant:
     y: float
     moisture: float
     weeds: List[int] = field(default_factory=list)
+    soil: Optional[Soil] = None  # None: the garden's default soil
+    stress_s: float = 0.0        # seconds spent below its threshold
 
 
 @dataclass(frozen=True)
@@ -79,24 +128,37 @@ class GardenState:
     """Plants, their moisture, and weeds; time advances only through ``advance_to``."""
 
     def __init__(self, moisture: MoistureModel = MoistureModel(), weeds: WeedModel = WeedModel(),
-                 seed: int = 0, bed: Optional[Tuple[float, float]] = None):
+                 seed: int = 0, bed: Optional[Tuple[float, float]] = None,
+                 soils: Tuple[Tuple[Tuple[float, float], Soil], ...] = (), soil_radius: float = 50.0):
+        """``soils``: ((x, y), Soil) of the places whose crop is known (a plant that grows within
+        ``soil_radius`` of one has its soil); elsewhere the default soil, ``moisture.soil()``."""
         self.moisture_model = moisture
         self.weed_model = weeds
         self.rng = random.Random(seed)
         self.bed = bed
+        self.soils = tuple(soils)
+        self.soil_radius = soil_radius
+        self.default_soil = moisture.soil()
         self.time = 0.0
         self.plants: Dict[int, SimPlant] = {}
         self.weeds: Dict[int, Weed] = {}
+        self.water_ml = 0.0
+        self.runoff_ml = 0.0
         self._next_plant = 1
         self._next_weed = 1
         self._rounds = 0
 
     # --- changes -------------------------------------------------------------
-    def add_plant(self, x: float, y: float) -> SimPlant:
-        plant = SimPlant(self._next_plant, float(x), float(y), self.moisture_model.initial)
+    def add_plant(self, x: float, y: float, soil: Optional[Soil] = None) -> SimPlant:
+        soil = soil or self._soil_at(float(x), float(y))
+        plant = SimPlant(self._next_plant, float(x), float(y), self.moisture_model.initial,
+                         soil=None if soil == self.default_soil else soil)
         self.plants[plant.id] = plant
         self._next_plant += 1
         return plant
+
+    def soil_of(self, plant: SimPlant) -> Soil:
+        return plant.soil or self.default_soil
 
     def advance_to(self, t: float) -> bool:
         """Let simulated time run to ``t``: moisture drops, spawn rounds happen
@@ -116,11 +178,32 @@ class GardenState:
         return spawned
 
     def water(self, x: float, y: float, radius: float) -> Optional[SimPlant]:
+        """One thesis watering (``MoistureModel.watering_ml``) at (x, y)."""
+        return self.water_ml_at(x, y, radius, self.moisture_model.watering_ml)
+
+    def water_ml_at(self, x: float, y: float, radius: float, ml: float) -> Optional[SimPlant]:
+        """``ml`` millilitres dispensed at (x, y): the nearest plant within ``radius`` gains
+        ``ml / ml_per_percent`` % up to its soil's maximum; the rest runs off (all of it
+        when no plant is near)."""
+        if isinstance(ml, bool) or not isinstance(ml, (int, float)) or not math.isfinite(ml) or ml < 0:
+            raise InputError(f"water amount {ml!r} ml is not a finite number >= 0", "GardenState.water_ml_at")
         plant = self.plant_near(x, y, radius)
-        if plant is not None:
-            m = self.moisture_model
-            plant.moisture = min(m.maximum, plant.moisture + m.per_watering)
+        self.water_ml += ml
+        if plant is None:
+            self.runoff_ml += ml
+            return None
+        soil = self.soil_of(plant)
+        room_ml = max(0.0, soil.maximum - plant.moisture) * soil.ml_per_percent
+        taken = min(ml, room_ml)
+        plant.moisture = min(soil.maximum, plant.moisture + taken / soil.ml_per_percent)
+        self.runoff_ml += ml - taken
         return plant
+
+    def measures(self) -> Dict[str, float]:
+        """What the run has cost the plants so far: stress_plant_s (plant-seconds below their
+        threshold), water_ml (dispensed) and runoff_ml (of it, lost)."""
+        return {"stress_plant_s": sum(p.stress_s for p in self.plants.values()),
+                "water_ml": self.water_ml, "runoff_ml": self.runoff_ml}
 
     def remove_weed_near(self, x: float, y: float, reach: float) -> Optional[Weed]:
         """The nearest weed whose circle is within ``reach`` of (x, y) is pulled out."""
@@ -183,8 +266,10 @@ class GardenState:
         version, internal, gauss = self.rng.getstate()
         return {"time": self.time, "rounds": self._rounds, "next_plant": self._next_plant,
                 "next_weed": self._next_weed, "rng": [version, list(internal), gauss],
-                "plants": [[p.id, p.x, p.y, p.moisture, list(p.weeds)] for p in self.plants.values()],
-                "weeds": [[w.id, w.x, w.y, w.radius, w.plant_id] for w in self.weeds.values()]}
+                "plants": [[p.id, p.x, p.y, p.moisture, list(p.weeds), p.stress_s,
+                            p.soil.to_json() if p.soil else None] for p in self.plants.values()],
+                "weeds": [[w.id, w.x, w.y, w.radius, w.plant_id] for w in self.weeds.values()],
+                "water_ml": self.water_ml, "runoff_ml": self.runoff_ml}
 
     def restore(self, data: dict) -> None:
         """Back to a ``to_json`` state (the models stay this garden's). All or nothing:
@@ -193,22 +278,42 @@ class GardenState:
             version, internal, gauss = data["rng"]
             rng = random.Random()
             rng.setstate((int(version), tuple(int(v) for v in internal), gauss))
-            plants = {int(i): SimPlant(int(i), float(x), float(y), float(m), [int(w) for w in weeds])
-                      for i, x, y, m, weeds in data["plants"]}
+            plants = {}
+            for i, x, y, m, weeds, *more in data["plants"]:  # a state from before issue 21 has no more
+                stress = float(more[0]) if more else 0.0
+                soil = Soil(*(float(v) for v in more[1])) if len(more) > 1 and more[1] is not None else None
+                plants[int(i)] = SimPlant(int(i), float(x), float(y), float(m), [int(w) for w in weeds], soil, stress)
             weeds = {int(i): Weed(int(i), float(x), float(y), float(r), int(p)) for i, x, y, r, p in data["weeds"]}
             values = (float(data["time"]), int(data["rounds"]), int(data["next_plant"]), int(data["next_weed"]))
-        except (KeyError, TypeError, ValueError) as err:
+            water = (float(data.get("water_ml", 0.0)), float(data.get("runoff_ml", 0.0)))
+        except (KeyError, TypeError, ValueError, InputError) as err:
             raise InputError(f"malformed simulated garden state: {err!r}", "GardenState.restore") from None
         self.rng, self.plants, self.weeds = rng, plants, weeds
         self.time, self._rounds, self._next_plant, self._next_weed = values
+        self.water_ml, self.runoff_ml = water
 
     # --- internals -----------------------------------------------------------
+    def _soil_at(self, x: float, y: float) -> Soil:
+        best = None
+        for (sx, sy), soil in self.soils:
+            d = math.hypot(sx - x, sy - y)
+            if d <= self.soil_radius and (best is None or d < best[0]):
+                best = (d, soil)
+        return best[1] if best else self.default_soil
+
     def _dry(self, dt: float) -> None:
         if dt <= 0:
             return
-        m = self.moisture_model
+        floor = self.moisture_model.minimum
         for plant in self.plants.values():
-            plant.moisture = max(m.minimum, plant.moisture - m.loss_per_second * dt)
+            soil = self.soil_of(plant)
+            start = plant.moisture
+            # linear drying: the time below the threshold within dt is exact
+            if start < soil.threshold:
+                plant.stress_s += dt
+            elif soil.loss_per_second > 0:
+                plant.stress_s += max(0.0, dt - (start - soil.threshold) / soil.loss_per_second)
+            plant.moisture = max(floor, start - soil.loss_per_second * dt)
 
     def _spawn_round(self, probability: Optional[float] = None) -> bool:
         spawned = False
