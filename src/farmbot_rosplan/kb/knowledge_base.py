@@ -23,6 +23,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import KnowledgeError, PddlError, clip
 from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
+from farmbot_rosplan.pddl.model import Expression as PddlExpression
 from farmbot_rosplan.pddl.model import (OBJECT, PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator,
                                         Problem, Signature, TypedName, is_pddl_name)
 
@@ -45,6 +46,19 @@ class _State:
                       {p: dict(a) for p, a in self.facts.items()},
                       {f: dict(a) for f, a in self.functions.items()},
                       dict(self.goals), self.metric)
+
+
+#: The numeric domain's amounts (pddl/domain-numeric.pddl): never negative; the
+#: percentages among them (soil moisture) at most 100. Checked on every write.
+AMOUNT_FUNCTIONS = frozenset({"moisture", "target", "maximum", "ml-per-percent", "water-used", "water-weight"})
+PERCENT_FUNCTIONS = frozenset({"moisture", "target", "maximum"})
+
+
+def _check_amount(name: str, args: Sequence[str], value: float) -> None:
+    if name in AMOUNT_FUNCTIONS and value < 0:
+        raise KnowledgeError(f"({' '.join([name, *args])}) = {value:g}: an amount cannot be negative")
+    if name in PERCENT_FUNCTIONS and value > 100:
+        raise KnowledgeError(f"({' '.join([name, *args])}) = {value:g}: a moisture % cannot pass 100")
 
 
 def _matches(pattern: Sequence[str], args: Sequence[str]) -> bool:
@@ -468,7 +482,9 @@ class KnowledgeBase:
         except ValueError:
             raise KnowledgeError(f"assign_op {item.assign_op} is not one of "
                                  f"{', '.join(f'{k.name}={k.value}' for k in AssignOp)}") from None
-        table[item.args] = _assign(op, old, item.function_value, str(item))
+        value = _assign(op, old, item.function_value, str(item))
+        _check_amount(item.name, item.args, value)
+        table[item.args] = value
 
     def _remove_function(self, item: KnowledgeItem) -> None:
         self._check_atom("function", item.name, item.args, allow_wildcards=True)
@@ -552,6 +568,9 @@ class KnowledgeBase:
             return pending[k] if k in pending else self.function_value(*k)
         if isinstance(effect.value, (int, float)):
             value = float(effect.value)
+        elif isinstance(effect.value, PddlExpression):
+            # PDDL 2.1: an effect's expression is evaluated in the state before the action
+            value = self._evaluate(effect.value)
         else:
             vkey = (effect.value.name.lower(), tuple(a.lower() for a in effect.value.args))
             value = current(vkey)
@@ -561,7 +580,35 @@ class KnowledgeBase:
             op = self._NUMERIC_OPS[effect.op]
         except KeyError:
             raise KnowledgeError(f"numeric effect {effect.op!r} is not one of {', '.join(self._NUMERIC_OPS)}") from None
-        return key, _assign(op, current(key), value, f"({' '.join([key[0], *key[1]])})")
+        new = _assign(op, current(key), value, f"({' '.join([key[0], *key[1]])})")
+        _check_amount(key[0], key[1], new)
+        return key, new
+
+    def _evaluate(self, expr) -> float:
+        """A numeric expression (pddl.model.Expression) over the current function values."""
+        args = []
+        for a in expr.args:
+            if isinstance(a, FunctionTerm):
+                args.append(self._lookup(a.name.lower(), tuple(x.lower() for x in a.args)))
+            elif isinstance(a, PddlExpression):
+                args.append(self._evaluate(a))
+            else:
+                args.append(float(a))
+        if expr.op == "-" and len(args) == 1:
+            return -args[0]
+        value = args[0]
+        for b in args[1:]:
+            if expr.op == "+":
+                value += b
+            elif expr.op == "-":
+                value -= b
+            elif expr.op == "*":
+                value *= b
+            elif b == 0:
+                raise KnowledgeError(f"division by zero in {expr}")
+            else:
+                value /= b
+        return value
 
     # ------------------------------------------------------------------ problem
 
