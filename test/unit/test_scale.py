@@ -165,3 +165,21 @@ def test_the_planner_interface_plans_the_task_domain_at_task_level(task, tmp_pat
     optimum = watering_optimum(garden, time_limit=30)
     assert move_cost(outcome.plan, garden.distance) <= optimum.cost * 1.01
     assert (tmp_path / "plan.pddl").read_text().count("(move ") == len(moves)
+
+
+def test_the_flat_reader_reads_what_tarski_reads_and_leaves_the_rest_to_it(task, tmp_path):
+    from farmbot_rosplan.pddl.flat import read_flat_problem
+    from farmbot_rosplan.pddl.reader import load_problem
+
+    for path in sorted((paths.PDDL_DIR / "problems").glob("*.pddl")):
+        domain = resolve_domain("cost" if "cost" in path.name else "classical")
+        fast = read_flat_problem(path.read_text(), domain, str(path))
+        assert fast is not None and fast == load_problem(path, domain), path.name
+    problem = _sowing(layout("block", 20), task)
+    path = write_problem(problem, task, tmp_path / "s.pddl")
+    assert read_flat_problem(path.read_text(), task) == problem == load_problem(path, task)
+    text = path.read_text()
+    # what the fast path does not read is tarski's: a quantified goal, a fact on an undeclared object
+    assert read_flat_problem(text.replace("(:goal (and", "(:goal (and (forall (?p - plant) (plant-at home ?p))"),
+                             task) is None
+    assert read_flat_problem(text.replace("(:init", "(:init (plant-at nowhere plant1)"), task) is None

@@ -607,9 +607,21 @@ def load_domain(path: PathLike) -> Domain:
     return _domain_from(reader, recorder, str(path))
 
 
+def _flat(path: Path, domain: Domain) -> Optional[Problem]:
+    from farmbot_rosplan.pddl.flat import read_flat_problem
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):   # tarski's path says what is wrong with the file
+        return None
+    return read_flat_problem(text, domain, str(path))
+
+
 def load_problem(path: PathLike, domain: Domain) -> Problem:
     """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first)."""
     path = Path(path)
+    fast = _flat(path, domain)   # the problems this package writes, 40x faster (pddl/flat.py, issue 20)
+    if fast is not None:
+        return fast
     reader, recorder = _new_reader()
     if domain.source and Path(domain.source).is_file():
         _parse(Path(domain.source), "domain", reader, recorder)
