@@ -294,3 +294,40 @@ def test_the_nodes_plan_service_runs_the_planner_under_the_requests_limit(config
     assert node.output_pub.sent[-1].data.startswith("0.000: (move home weederpos)")
     refused = node.plan_outcome(fs.PlanningOutcomeServiceRequest(planner="printer", time_limit=-2.0))
     assert refused.status.status == "error" and "time_limit" in refused.status.message
+
+
+def test_the_controllers_planning_port_asks_with_its_limit_and_reads_nothing_back(config):
+    """ros/app_controller.RosPlanning: problem, one ~plan request carrying the controller's limit, then
+    parse_plan (only with a plan); the outcome is the reply's, no topic is waited for."""
+    _ros()
+    pytest.importorskip("actionlib", reason="needs ROS (actionlib)")
+    from farmbot_rosplan.ros.app_controller import RosPlanning
+
+    class Kb:
+        def functions(self, name=""):
+            return (KnowledgeItem(ItemKind.FUNCTION, name="total-cost", function_value=100.0),)
+
+    class Planner:
+        def __init__(self, outcome):
+            self.outcome, self.asked = outcome, []
+
+        def plan(self, request):
+            self.asked.append(request)
+            if isinstance(self.outcome, Exception):
+                raise self.outcome
+            return self.outcome
+
+    calls = []
+    found = PlanningOutcome(True, "solved", "", "lama", 2.0, Plan.from_steps([("move", "a", "b")]), cost=130.0)
+    planner = Planner(found)
+    port = RosPlanning(Kb(), planner)
+    port._problem, port._parse = (lambda: calls.append("problem")), (lambda: calls.append("parse"))
+    out = port.plan("lama", 2.0)
+    assert [(r.planner, r.time_limit) for r in planner.asked] == [("lama", 2.0)]
+    assert calls == ["problem", "parse"]
+    assert (out.found, out.length, out.cost, out.time_limit) == (True, 1, 30.0, 2.0)
+    calls.clear()
+    port._planner = Planner(PlanningOutcome(False, "timeout", "no plan within 2 s", "lama", 2.0))
+    assert port.plan("lama", 2.0).reason == "timeout: no plan within 2 s" and calls == ["problem"]
+    port._planner = Planner(PlanningUnreachable("/rosplan_planner_interface/plan: connection refused"))
+    assert port.plan("lama", 2.0).reason.startswith("service call failed: /rosplan_planner_interface/plan")

@@ -140,7 +140,7 @@ class RosPlanning:
             if outcome.plan_found:
                 self._parse()      # the dispatcher's plan (complete_plan), as ROSPlan's parsing interface gives it
             marks.append(time.monotonic())
-        except (rospy.ROSException, OSError,        # a service call failed, or was cut by shutdown
+        except (rospy.ServiceException, rospy.ROSException, OSError,   # a call failed, or was cut by shutdown
                 KnowledgeError, KnowledgeUnreachable, PlanningUnreachable) as err:
             if self._stopping():
                 return PlanOutcome(False, planner, 0.0, reason="stopped: shutting down")

@@ -42,7 +42,7 @@ class PlanningServiceClient:
     def plan(self, request: PlanningRequest) -> PlanningOutcome:
         try:
             resp = self._plan(convert.request_to_msg(request))
-        except (rospy.ROSException, OSError) as err:    # ServiceException and ROSInterruptException are ones
+        except (rospy.ServiceException, rospy.ROSException, OSError) as err:   # ROSInterruptException is one
             if handler_failed(err):                      # the node's handler failed: its reason, as an outcome
                 return PlanningOutcome(False, "error", str(err))
             raise PlanningUnreachable(f"{rospy.resolve_name(self.name)}: {err}") from None
