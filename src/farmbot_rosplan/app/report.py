@@ -9,7 +9,7 @@ On a real FarmBot (time scale 1) both agree.
 from __future__ import annotations
 
 import json
-from typing import Dict
+from typing import Dict, Optional
 
 from .controller import RunReport, TransitionRecord
 from .totals import RunTotals
@@ -73,7 +73,8 @@ def _record(r: TransitionRecord) -> Dict:
             "actions": dict(r.action_counts), "other_wall": r.other_wall}
 
 
-def table(report: RunReport) -> str:
+def table(report: RunReport, limit: Optional[int] = None) -> str:
+    """Table IV's breakdown, then the run's totals; the last line says how it ended (``ending``)."""
     b = breakdown(report)
     rows = [
         ("Total time", b["total_sim"], b["total_wall"]),
@@ -100,18 +101,48 @@ def table(report: RunReport) -> str:
                      f"{b['move_cost_saved'] / plans:.0f} per transition; by transition"
                      + ("" if len(saved) == plans else f" (the last {len(saved)})") + ": "
                      + " ".join(f"{r.name} {r.move_saved:g}" for r in saved))
-    lines.append("completed" if report.completed else f"stopped: {report.stop_reason}")
+    lines.append(ending(report, limit))
     return "\n".join(lines)
+
+
+#: how the stop reasons of a stop (not a failure) begin: the controller's stop request, the node's
+#: shutdown (ros/app_controller.py) and the device's emergency stop (app/controller.py)
+_STOPS = ("stop requested", "stopped by", "the device is emergency-stopped")
+
+
+def ending(report: RunReport, limit: Optional[int] = None) -> str:
+    """One line: how the run ended (completed N of N / stopped by ... / failed: reason) and what a
+    stop interrupted. ``limit``: the transitions asked for (0: until stopped; None: not known)."""
+    n = totals_of(report).count
+    of = f"{n} of {limit}" if limit else f"{n}"
+    without_end = " (a run without end)" if limit == 0 else ""
+    if report.completed and not report.stop_reason:
+        return f"completed {of} transition(s)"
+    stopped = report.interrupted is not None or report.stop_reason.startswith(_STOPS)
+    # a failed transition is recorded (and counted): the run failed in it, not after it
+    failed_in = not stopped and report.transitions and not report.transitions[-1].succeeded
+    line = (f"{'stopped' if stopped else 'failed'} {'in transition' if failed_in else 'after'} {of}"
+            f"{'' if failed_in else ' transition(s)'}{without_end}: {report.stop_reason or 'no reason given'}")
+    r = report.interrupted
+    if r is not None:
+        done = ", ".join(f"{a} {k}" for a, k in r.action_counts)
+        line += (f"; interrupted: {r.name} ({r.start} -> {r.end}) after {sum(k for _, k in r.action_counts)} "
+                 f"action(s){f' ({done})' if done else ''}: {r.reason or 'no reason given'}; "
+                 f"it stays pending, and a resume replans it")
+    return line
 
 
 def from_json(text: str) -> RunReport:
     """The RunReport back from ``to_json`` (for printing a finished run's report)."""
     data = json.loads(text)
-    records = tuple(
-        TransitionRecord(**{k: v for k, v in t.items() if k in _RECORD_FIELDS and k != "action_counts"},
-                         action_counts=tuple(sorted(t.get("actions", {}).items())))
-        for t in data.get("transitions", []))
+    records = tuple(_record_of(t) for t in data.get("transitions", []))
     totals = RunTotals.from_json(data["totals"]) if "totals" in data else None
+    interrupted = _record_of(data["interrupted"]) if data.get("interrupted") else None
     return RunReport(records, bool(data.get("completed")), data.get("stop_reason", ""),
                      data.get("final_state", ""), float(data.get("breakdown", {}).get("total_wall", 0.0)),
-                     tuple(data.get("history", {}).items()), totals=totals)
+                     tuple(data.get("history", {}).items()), interrupted=interrupted, totals=totals)
+
+
+def _record_of(t: Dict) -> TransitionRecord:
+    return TransitionRecord(**{k: v for k, v in t.items() if k in _RECORD_FIELDS and k != "action_counts"},
+                            action_counts=tuple(sorted(t.get("actions", {}).items())))
