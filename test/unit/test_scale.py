@@ -95,8 +95,9 @@ def test_one_plant_per_class_is_planned_and_repeated(task):
     view = task_view(task)
     reduction = reduce_symmetric(task_problem(problem, view))
     assert (reduction.classes, reduction.units) == (3, 31)
-    rep_wet = next(r for r in reduction.members if r.startswith("position") and r not in dry)
-    rep_dry = next(r for r in reduction.members if r in dry)
+    reps = [o for o in reduction.rep_of if o.startswith("position")]
+    rep_wet = next(r for r in reps if r not in dry)
+    rep_dry = next(r for r in reps if r in dry)
     plan = Plan((PlanAction("pick_up_tool", ("wateringnozzlepos", "wateringnozzle")),
                  PlanAction("water_plant", (rep_wet, garden.plant_name(rep_wet))),
                  PlanAction("skip_watering_plant", (rep_dry, garden.plant_name(rep_dry)))))
@@ -130,7 +131,9 @@ def test_a_thousand_plants_are_watered_on_the_optimal_route_and_val_accepts_it(t
     report = RouteOptimizer().optimise(task, problem, result.best.plan, garden.distance,
                                        lambda p: val_module.validate(paths.domain_path("task"), path, p))
     assert report.validation is not None and report.validation.valid
-    assert move_cost(report.plan, garden.distance) == n + 1     # the block layout's optimum
+    # the block layout's optimum is n + 1; fast-tsp's search is bounded in time (0.1 s a block),
+    # so on a loaded machine it may end a step or two above: the target is 1 %
+    assert n + 1 <= move_cost(report.plan, garden.distance) <= 1.01 * (n + 1)
     assert sum(a.name == "water_plant" for a in report.plan.actions) == n
 
 

@@ -94,6 +94,14 @@ class Atom:
         return "(" + " ".join((self.predicate,) + self.args) + ")"
 
 
+def _checked_atom(predicate: str, args: Tuple[str, ...]) -> Atom:
+    """An Atom of parts already checked, built without checking them again."""
+    atom = object.__new__(Atom)
+    object.__setattr__(atom, "predicate", predicate)
+    object.__setattr__(atom, "args", args)
+    return atom
+
+
 @dataclass(frozen=True)
 class Literal:
     atom: Atom
@@ -294,10 +302,13 @@ class Operator:
                 f"operator {self.name} takes {len(self.parameters)} arguments "
                 f"({' '.join('?' + p.name for p in self.parameters)}), got {len(args)}: {' '.join(args)}"
             )
+        _names(args, f"argument of {self.name}")
         binding = dict(zip(self.parameter_names, args))
 
         def atom(a: Atom) -> Atom:
-            return Atom(a.predicate, _substitute(a.args, binding))
+            # the operator's atom was checked, and so are the objects put in: no second check
+            # (grounding a 1,000-plant plan built 100,000 atoms; issue 20)
+            return _checked_atom(a.predicate, _substitute(a.args, binding))
 
         def function(t: FunctionTerm) -> FunctionTerm:
             return FunctionTerm(t.name, _substitute(t.args, binding))

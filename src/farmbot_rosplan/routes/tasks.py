@@ -24,6 +24,7 @@ from __future__ import annotations
 import tempfile
 import time
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
@@ -360,11 +361,11 @@ def needed_position(domain: Domain, action: PlanAction, grounder: Optional[Groun
     return next(iter(places), None)
 
 
-def expand(domain: Domain, problem: Problem, task_plan: Plan) -> Plan:
+def expand(domain: Domain, problem: Problem, task_plan: Plan, grounder: Optional[Grounder] = None) -> Plan:
     """The task plan with a ``(move here there)`` before each action done somewhere else, and one
     at the end when the goal says where the FarmBot ends: a plan of the full domain, in the task
     plan's order (the route optimiser orders it)."""
-    grounder = Grounder(domain)
+    grounder = grounder or Grounder(domain)
     here = start_position(problem)
     actions: List[PlanAction] = []
     for action in task_plan.actions:
@@ -409,7 +410,7 @@ class TaskLevelPlanner(Planner):
               validate: bool = True, distance: Optional[Distance] = None,
               models: Optional[Tuple[Domain, Problem]] = None) -> PlanResult:
         """``models``: the files' ``(Domain, Problem)`` when the caller has read them."""
-        from farmbot_rosplan.pddl.reader import load_domain, load_problem
+        from farmbot_rosplan.pddl.reader import load_problem
         from farmbot_rosplan.planners import val
 
         started = time.perf_counter()
@@ -420,12 +421,13 @@ class TaskLevelPlanner(Planner):
 
         try:
             if models is None:
-                full = load_domain(domain)
+                full = _domain_file(str(domain))
                 models = full, load_problem(problem, full)
             full, prob = models
+            grounder = Grounder(full)
             view = task_view(full)
             whole = task_problem(prob, view)
-        except FarmbotRosplanError as err:
+        except (FarmbotRosplanError, OSError) as err:
             return failed(PlanStatus.ERROR, f"task level: {err}")
         notes: List[str] = []
         plan: Optional[Plan] = None
@@ -437,8 +439,8 @@ class TaskLevelPlanner(Planner):
                 copied = reduction.replicate(lifted)
                 reason = "a step mixes two classes" if copied is None else ""
                 if copied is not None:
-                    plan = expand(full, prob, copied)
-                    reason = replay(full, prob, plan)
+                    plan = expand(full, prob, copied, grounder)
+                    reason = replay(full, prob, plan, grounder)
                 if reason:
                     plan = None
                     notes.append(f"the plan of one plant per class is no plan of all ({reason}): "
@@ -453,8 +455,8 @@ class TaskLevelPlanner(Planner):
             if lifted is None:
                 return replace(result, wall_time=time.perf_counter() - started,
                                message=_join(result.message, "task level", *notes))
-            plan = expand(full, prob, lifted)
-            reason = replay(full, prob, plan)
+            plan = expand(full, prob, lifted, grounder)
+            reason = replay(full, prob, plan, grounder)
             if reason:
                 return failed(PlanStatus.ERROR, _join(result.message, f"task level: the expanded plan does "
                                                                       f"not replay: {reason}"), result)
@@ -496,6 +498,18 @@ class TaskLevelPlanner(Planner):
             return result, grounded.lift(result.best.plan), grounded
         except FarmbotRosplanError as err:
             return replace(result, message=_join(result.message, f"task level: {err}")), None, grounded
+
+
+def _domain_file(path: str) -> Domain:
+    """The domain model, read again only when the file has changed (tarski: 0.3 s a read)."""
+    stat = Path(path).stat()
+    return _domain_at(path, stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=4)
+def _domain_at(path: str, _mtime_ns: int, _size: int) -> Domain:
+    from farmbot_rosplan.pddl.reader import load_domain
+    return load_domain(path)
 
 
 def _join(*parts: str) -> str:

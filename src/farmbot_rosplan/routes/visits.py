@@ -147,18 +147,26 @@ def blocks(visits: Sequence[Visit], keep_last: bool = False) -> Tuple[Tuple[Visi
     """Runs of pairwise commuting visits, in plan order (greedy: a visit that conflicts with one
     of the current run starts the next run). ``keep_last``: the last visit is a run of its own."""
     # A visit conflicts with one of the run exactly when it conflicts with the union of their
-    # footprints (each test is an intersection): one test per visit, not one per pair.
+    # footprints (each test is an intersection): one test per visit, not one per pair, against
+    # sets that grow in place (a 1,000-visit run).
     runs: List[List[Visit]] = []
-    union = Footprint()
+    reads: set = set()
+    adds: set = set()
+    deletes: set = set()
     for k, visit in enumerate(visits):
         alone = keep_last and k == len(visits) - 1
-        if runs and not alone and not visit.footprint.conflicts(union):
+        f = visit.footprint
+        fits = runs and not alone and reads.isdisjoint(f.adds) and reads.isdisjoint(f.deletes) \
+            and adds.isdisjoint(f.reads) and deletes.isdisjoint(f.reads) \
+            and adds.isdisjoint(f.deletes) and deletes.isdisjoint(f.adds)
+        if fits:
             runs[-1].append(visit)
-            union = Footprint(union.reads | visit.footprint.reads, union.adds | visit.footprint.adds,
-                              union.deletes | visit.footprint.deletes)
         else:
             runs.append([visit])
-            union = visit.footprint
+            reads, adds, deletes = set(), set(), set()
+        reads |= f.reads
+        adds |= f.adds
+        deletes |= f.deletes
     return tuple(tuple(r) for r in runs)
 
 
