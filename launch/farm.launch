@@ -76,15 +76,23 @@
   <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
   <arg name="app_path" value="$(arg work_dir)/app.json" />
+  <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups
+       (config/python_logging.conf; Debian's default is 50 MB with 4), so a run without end keeps at
+       most 3 x log_max_mb per node (README, "Runs without end"). -->
+  <arg name="log_max_mb" default="10" />
+
+  <!-- Before anything else: every argument above checked with the parser of the node parameter it
+       becomes, the planner against the domain, sim:=false's credentials, and (plain roslaunch: its
+       command line) names farm.launch does not declare; a refusal is one line and stops roslaunch
+       before any node starts (farmbot_rosplan.launchcheck). Every settable argument is passed. -->
+  <group ns="$(eval arg('ns') or '/')">
+    <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
+  </group>
 
   <!-- rospy asks the master for this parameter at every log line while it is unset (its cache keeps
        only values that exist): one XML-RPC round trip and one master.log line per message, 8 KB of
        master.log per transition. Set, it is read once per node. -->
   <param name="/rosout_disable_topics_generation" value="false" />
-  <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups
-       (config/python_logging.conf; Debian's default is 50 MB with 4), so a run without end keeps at
-       most 3 x log_max_mb per node (README, "Runs without end"). -->
-  <arg name="log_max_mb" default="10" />
   <env name="FARMBOT_ROSPLAN_LOG_MAX_BYTES" value="$(eval int(float(arg('log_max_mb')) * 1000000))" />
   <env name="ROS_PYTHON_LOG_CONFIG_FILE" value="$(find farmbot_rosplan)/config/python_logging.conf" />
 

@@ -47,6 +47,11 @@ def _spec(specs: Sequence[Param], name: str) -> Callable[[Any, str], Any]:
     return next(s.parse for s in specs if s.name == name)
 
 
+def _unset_or(parse: Callable[[Any, str], Any]) -> Callable[[Any, str], Any]:
+    """``parse``, with "" meaning "the node's default" (the argument passes no parameter)."""
+    return lambda value, name: None if value == "" else parse(value, name)
+
+
 def _domain(value: Any, name: str) -> str:
     if value not in DOMAIN_FILES:
         raise ParamError(name, value, f"a domain ({' or '.join(sorted(DOMAIN_FILES))})")
@@ -59,7 +64,7 @@ FARM_ARGS: Dict[str, Callable[[Any, str], Any]] = {
     "shutdown_on_finish": _spec(APP_CONTROLLER, "shutdown_on_finish"),
     "domain": _domain,
     "transitions": _spec(APP_CONTROLLER, "transitions"),
-    "planner_time_limit": _spec(APP_CONTROLLER, "planner_time_limit"),
+    "planner_time_limit": _unset_or(_spec(APP_CONTROLLER, "planner_time_limit")),   # "" = PLANNER_TIME_LIMIT
     "max_replans": _spec(APP_CONTROLLER, "max_replans"),
     "wait_for_applicable": _spec(APP_CONTROLLER, "wait_for_applicable"),
     "stop_grace": _spec(APP_CONTROLLER, "stop_grace"),
@@ -273,10 +278,11 @@ def run_verdict(report: Optional[Mapping[str, Any]], report_path: str, roslaunch
     count = int(report.get("transition_count", len(report.get("transitions") or ())))
     asked = (report.get("config") or {}).get("transitions")
     stop_reason = str(report.get("stop_reason") or "")
-    if report.get("completed"):
-        return Verdict(0, f"farm_launch: completed: {count} transition(s); report {report_path}")
+    # a run without end (transitions:=0) that the user stopped reads "completed" too (AppController)
     if asked == 0 and stop_reason.startswith(_USER_STOPS):
         return Verdict(0, f"farm_launch: stopped as asked after {count} transition(s); report {report_path}")
+    if report.get("completed"):
+        return Verdict(0, f"farm_launch: completed: {count} transition(s); report {report_path}")
     of = f" of {asked}" if asked else ""
     return Verdict(1, f"farm_launch: failed: the run stopped after {count}{of} transition(s): "
                       f"{clip(stop_reason or 'no reason given', 400)}; report {report_path}")

@@ -14,7 +14,9 @@ program as written by ``--what app``) and device (``--device``, the simulated
 FarmBot's id; "" = not recorded), so a foreign or corrupt file is refused before
 any node starts. farm.launch calls it from
 ``<param command=...>`` so the files exist before any node starts, whatever
-garden (a name or a file) the user gave. It prints the path without a newline.
+garden (a name or a file) the user gave. It prints the path. ``check`` checks
+farm.launch's arguments (``farmbot_rosplan.launchcheck``): farm.launch's first
+``<param command=...>``, so a value no node would accept stops roslaunch at once.
 """
 from __future__ import annotations
 
@@ -70,7 +72,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="prepare_world", description=__doc__.splitlines()[0])
     parser.add_argument("--garden", default="small")
     parser.add_argument("--domain", choices=("classical", "cost"), default="cost")
-    parser.add_argument("--what", choices=("problem", "app", "store"), required=True)
+    parser.add_argument("--what", choices=("check", "problem", "app", "store"), required=True)
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
     parser.add_argument("--app", default="", help="the user's APP (full format or template); "
                                                   "'' = the thesis's (--template)")
@@ -81,7 +83,11 @@ def main(argv=None) -> int:
     parser.add_argument("--app-json", type=Path, help="--what store: the program the run uses")
     parser.add_argument("--device", default="", help="--what store: the FarmBot's device id ('' = not recorded)")
     parser.add_argument("-o", "--output", type=Path, help="the file to write (default: a name in --dir)")
+    parser.add_argument("assignments", nargs="*", metavar="NAME:=VALUE",
+                        help="--what check: farm.launch's arguments, each resolved")
     args = parser.parse_args(argv)
+    if args.what == "check":
+        return check(args.assignments)
     try:
         (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
         from ..store.lock import check_free   # one run per work_dir: refused before anything is written
@@ -104,5 +110,26 @@ def main(argv=None) -> int:
     except (FarmbotRosplanError, OSError) as err:
         print(f"prepare_world: {err}", file=sys.stderr)
         return 1
-    sys.stdout.write(str(path))
+    print(path)
     return 0
+
+
+def check(argv) -> int:
+    """``--what check``: farm.launch's arguments (launchcheck); each refusal one line on
+    stderr, exit 2; nothing on stdout."""
+    from .. import launchcheck
+    values = launchcheck.assignments(argv)
+    try:
+        lines = launchcheck.check_farm_args(values)
+        given = launchcheck.parent_assignments()      # plain roslaunch: its NAME:=VALUE arguments
+        if given is not None:
+            lines = launchcheck.undeclared(list(given), launchcheck.declared_args(launchcheck.FARM_LAUNCH)) + lines
+    except FarmbotRosplanError as err:
+        lines = [f"farm.launch: {err}"]
+    try:
+        launchcheck.write_info({"report_path": values.get("report_path", ""), "refusals": lines})
+    except OSError as err:
+        print(f"prepare_world: {err}", file=sys.stderr)
+    for line in lines:
+        print(line, file=sys.stderr)
+    return 2 if lines else 0
