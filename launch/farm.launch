@@ -23,7 +23,8 @@
   <arg name="domain" default="cost" />
   <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />
   <arg name="fallback_planner" default="lama-first" />
-  <arg name="planner_time_limit" default="5" />
+  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
+  <arg name="planner_time_limit" default="" />
   <!-- the route optimiser after every planner (docs/routes.md): a plan is replaced only by a valid, cheaper one -->
   <arg name="route" default="true" />
   <arg name="transitions" default="21" />

@@ -11,7 +11,8 @@
   <arg name="planner_command" default="" />
   <arg name="planner_commands" default="{}" />
   <arg name="planner" default="lama-first" />
-  <arg name="planner_time_limit" default="30" />
+  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
+  <arg name="planner_time_limit" default="" />
   <!-- the route optimiser after the planner (docs/routes.md) -->
   <arg name="route" default="true" />
   <!-- the garden whose distances the optimiser uses on a classical problem ("" = none) -->

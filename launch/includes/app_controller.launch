@@ -8,7 +8,8 @@
   <arg name="transitions" default="21" />
   <arg name="planner" default="lama" />
   <arg name="fallback_planner" default="lama-first" />
-  <arg name="planner_time_limit" default="5" />
+  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
+  <arg name="planner_time_limit" default="" />
   <arg name="max_replans" default="2" />
   <arg name="wait_for_applicable" default="0" />
   <arg name="time_scale" default="1" />
@@ -27,7 +28,7 @@
     <param name="transitions" value="$(arg transitions)" />
     <param name="planner" value="$(arg planner)" />
     <param name="fallback_planner" value="$(arg fallback_planner)" />
-    <param name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <param if="$(eval arg('planner_time_limit') != '')" name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="max_replans" value="$(arg max_replans)" />
     <param name="wait_for_applicable" value="$(arg wait_for_applicable)" />
     <param name="time_scale" value="$(arg time_scale)" type="str" />

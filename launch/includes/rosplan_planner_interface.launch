@@ -9,7 +9,8 @@
   <arg name="planner_command" default="" />
   <!-- more command lines by name, as YAML ({name: "cmd DOMAIN PROBLEM"}); requests may name them -->
   <arg name="planner_commands" default="{}" />
-  <arg name="planner_time_limit" default="30" />
+  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
+  <arg name="planner_time_limit" default="" />
   <arg name="validate" default="true" />
   <!-- the route optimiser after the planner (docs/routes.md): kept only when valid and cheaper -->
   <arg name="route_optimizer" default="true" />
@@ -24,7 +25,7 @@
     <param name="planner" value="$(arg planner)" />
     <param name="planner_command" value="$(arg planner_command)" />
     <rosparam param="planner_commands" subst_value="true">$(arg planner_commands)</rosparam>
-    <param name="planner_time_limit" value="$(arg planner_time_limit)" />
+    <param if="$(eval arg('planner_time_limit') != '')" name="planner_time_limit" value="$(arg planner_time_limit)" />
     <param name="validate" value="$(arg validate)" />
     <param name="route_optimizer" value="$(arg route_optimizer)" />
     <param name="route_garden" value="$(arg route_garden)" />

@@ -146,7 +146,9 @@ def test_the_verdict_is_zero_only_when_the_run_did_what_it_was_asked():
                                   stop_reason="unknown planner 'warp'; the known planners are lama"), "/r.json")
     assert warp.code != 0 and "unknown planner 'warp'" in warp.reason
     sigint = "stopped by a shutdown (SIGINT) before the run ended"
-    assert lc.run_verdict(_report(config={"transitions": 0}, stop_reason=sigint, transition_count=5), "p").code == 0
+    stopped = lc.run_verdict(_report(config={"transitions": 0}, stop_reason=sigint, transition_count=5,
+                                     completed=True), "p")
+    assert stopped.code == 0 and stopped.reason.startswith("farm_launch: stopped as asked after 5 transition(s)")
     assert lc.run_verdict(_report(stop_reason=sigint, transition_count=1), "p").code == 1   # asked for 2
     none = lc.run_verdict(None, "/w/report.json", 0)
     assert none.code == 1 and "no report written by this launch (/w/report.json)" in none.reason
@@ -169,3 +171,15 @@ def test_the_node_tables_read_their_defaults_and_refuse_bad_values():
         read_params(APP_CONTROLLER, lambda name, default: {"transitions": -1}.get(name, default or "x"))
     with pytest.raises(ParamError, match="app_path"):
         read_params(APP_CONTROLLER, lambda name, default: default)
+
+
+def test_the_planner_time_limit_has_one_default():
+    from farmbot_rosplan.app.controller import ControllerConfig
+    from farmbot_rosplan.params import PLANNER_TIME_LIMIT
+    from farmbot_rosplan.planning.run import PlannerConfig
+    assert ControllerConfig().time_limit == PlannerConfig().planner_time_limit == PLANNER_TIME_LIMIT
+    assert _check(planner_time_limit="") == [] and _check(planner_time_limit="2") == []
+    for launch in ("farm.launch", "planning_system.launch", "includes/app_controller.launch",
+                   "includes/rosplan_planner_interface.launch"):
+        text = (lc.LAUNCH_DIR / launch).read_text()
+        assert '<arg name="planner_time_limit" default="" />' in text, launch

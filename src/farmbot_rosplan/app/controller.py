@@ -20,6 +20,7 @@ from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVE
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 
 from .model import Program, Proposition, Transition
 from .totals import KEPT_RECORDS, RunTotals
@@ -134,7 +135,7 @@ class DispatchPort(Protocol):
 class ControllerConfig:
     transitions: int = 21              # as in the thesis; 0 = until stopped
     planner: str = "lama"
-    time_limit: float = 5.0
+    time_limit: float = PLANNER_TIME_LIMIT    # one default for every node (params)
     fallback_planner: Optional[str] = "lama-first"
     max_replans: int = 2               # after an action failure
     wait_for_applicable: float = 0.0   # seconds to keep retrying when nothing is applicable; 0 = stop at once

@@ -131,6 +131,10 @@ class Text:
         return "" if value is None else str(value)
 
 
+#: The planner's time limit (seconds) when none is given, for every node and launch file
+#: (the thesis's limit on the small garden); the launch files leave it to the nodes.
+PLANNER_TIME_LIMIT = 5.0
+
 BOOL = Bool()
 TIME_SCALE = TimeScale()
 TEXT = Text()
@@ -173,5 +177,5 @@ def parse_time_scale(text: Any) -> float:
     return TIME_SCALE(text)
 
 
-__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "POSITIVE_SECONDS", "Param", "ParamError",
+__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "PLANNER_TIME_LIMIT", "POSITIVE_SECONDS", "Param", "ParamError",
            "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_params"]

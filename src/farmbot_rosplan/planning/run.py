@@ -16,6 +16,7 @@ from farmbot_rosplan.dispatch.actions import parse_plan, plan_text
 from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
 from farmbot_rosplan.fileio import atomic_write_text
 from farmbot_rosplan.names import PROBLEM_INSTANCE
+from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
 from farmbot_rosplan.pddl.reader import load_domain
@@ -32,7 +33,7 @@ class PlannerConfig:
 
     planner: str = "lama-first"
     planner_command: str = ""
-    planner_time_limit: float = 30.0
+    planner_time_limit: float = PLANNER_TIME_LIMIT     # one default for every node (params)
     domain_path: str = ""
     problem_path: str = ""
     data_path: str = "/tmp/"

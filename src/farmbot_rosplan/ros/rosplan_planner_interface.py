@@ -7,7 +7,7 @@ Parameters (read once):
   ~planner             adapter name (farmbot_rosplan.planners.PLANNER_NAMES; default lama-first)
   ~planner_command     ROSPlan's command with DOMAIN and PROBLEM; when set it wins over ~planner
   ~planner_commands    more command lines by name ({name: command}); a request may name them
-  ~planner_time_limit  seconds (default 30)
+  ~planner_time_limit  seconds (default params.PLANNER_TIME_LIMIT, 5, as every node's)
   ~domain_path, ~problem_path, ~data_path (plan.pddl is written there)
   ~use_problem_topic   take the problem from ~problem_topic (default true, as ROSPlan)
   ~problem_topic       default rosplan_problem_interface/problem_instance (in the node's namespace)
