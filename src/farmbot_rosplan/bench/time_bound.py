@@ -32,6 +32,7 @@ import json
 import sys
 from typing import Dict
 
+from farmbot_rosplan.errors import FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.routes import tsp
@@ -61,31 +62,56 @@ def bounds(garden_name: str) -> Dict[str, float]:
             "program_21": sowing + 20 * all_plants}
 
 
+def read_report(path: str) -> Dict:
+    """A run report's JSON (farm.launch's report.json), or an InputError naming the path."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            report = json.load(fh)
+    except FileNotFoundError:
+        raise InputError("no such report file", path) from None
+    except json.JSONDecodeError as err:
+        raise InputError(f"not a run report: invalid JSON: {err.msg}", path, err.lineno) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"cannot read: {err}", path) from None
+    if not isinstance(report, dict) or not isinstance(report.get("transitions"), list):
+        raise InputError("not a run report: no list of transitions", path)
+    return report
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--garden", default="large")
-    parser.add_argument("reports", nargs="*")
+    parser = argparse.ArgumentParser(prog="python -m farmbot_rosplan.bench.time_bound",
+                                     description=__doc__.split("\n")[0])
+    parser.add_argument("--garden", default="large", help="small, large or a garden file (default large)")
+    parser.add_argument("reports", nargs="*", metavar="REPORT.json", help="farm.launch run reports to compare")
     args = parser.parse_args(argv)
+    try:
+        # every report read before the bound, which can take minutes (an exact MILP)
+        reports = [(path, read_report(path)) for path in args.reports]
+        load_garden(args.garden)
+    except FarmbotRosplanError as err:
+        print(f"time_bound: {err}", file=sys.stderr)
+        return 2
     b = bounds(args.garden)
     print(f"garden {args.garden}, {b['plants']} plants: Z to the seed tray {b['z_tray']:.2f} s")
     print(f"  sowing (d0) at least {b[SOWING]:.1f} s of moves")
     print(f"  visiting every plant (d1-d4) at least {b['visit_all']:.1f} s ({b['method']}"
           f"{'' if b['exact'] else ', a bound'})")
     print(f"  the thesis's 21 transitions (d0, then d1-d4 five times) at least {b['program_21']:.1f} s")
-    for path in args.reports:
-        report = json.loads(open(path).read())
+    for path, report in reports:
         moved, bound, left = 0.0, 0.0, []
         for t in report["transitions"]:
-            moved += t["move_device"]
+            moved += t.get("move_device", 0.0)
             actions = t.get("actions", {})
-            if t["name"] == SOWING:
+            name = t.get("name", "?")
+            if name == SOWING:
                 bound += b[SOWING]
-            elif t["name"] in VISIT_ALL and (t["name"] != "d2" or actions.get("water_plant", 0) == b["plants"]):
+            elif name in VISIT_ALL and (name != "d2" or actions.get("water_plant", 0) == b["plants"]):
                 bound += b["visit_all"]
             else:
-                left.append(t["name"])
+                left.append(name)
+        ratio = f"{moved / bound:.2f}x" if bound > 0 else "no transition it bounds"
         print(f"{path}: {len(report['transitions'])} transitions, move {moved:.1f} s, bound {bound:.1f} s "
-              f"({moved / bound:.2f}x); 60 % of its move time is {0.6 * moved:.1f} s"
+              f"({ratio}); 60 % of its move time is {0.6 * moved:.1f} s"
               + (f"; left out: {' '.join(left)}" if left else ""))
     return 0
 
