@@ -139,3 +139,18 @@ def test_enhsp_failures_are_read_from_its_output():
     assert status is PlanStatus.NOT_INSTALLED and "Java 17" in message and "default-jre-headless" in message
     assert planner.unread_requirements((":strips", ":typing", ":numeric-fluents")) == ()
     assert make_planner("lama-first").unread_requirements(numeric_domain().requirements) == (":numeric-fluents",)
+
+
+def test_the_generators_problems_for_the_numeric_domain_carry_the_crops():
+    from farmbot_rosplan.garden.generator import initial_world_problem
+
+    garden = _garden(3, {1: "tomato"})
+    problem = initial_world_problem(garden, numeric_domain())
+    tomato = load_crops().crop("tomato")
+    assert problem.function_value(FunctionTerm("target", ("plant2",))) == tomato.target
+    assert problem.function_value(FunctionTerm("ml-per-percent", ("plant1",))) == load_crops().crop(None).ml_per_percent
+    assert problem.function_value(FunctionTerm("water-used")) == 0
+    assert problem.function_value(FunctionTerm("moisture", ("plant1",))) is None  # the soil check writes it
+    weighted = numeric_watering_problem(garden, {"position1": 20, "position2": 20, "position3": 20},
+                                        water_weight=0.5)
+    assert weighted.function_value(FunctionTerm("water-weight")) == 0.5

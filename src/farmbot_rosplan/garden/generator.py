@@ -137,6 +137,11 @@ def _finish(problem: Problem, domain: Domain, garden: Garden) -> Problem:
         problem = replace(problem, init=problem.init | frozenset(site_facts(garden)))
     if has_costs(domain):
         problem = with_move_costs(problem, domain, garden)
+    if any(f.name == "moisture" for f in domain.functions):
+        # the numeric domain (issue 21): each plant's crop values and the water counters
+        from farmbot_rosplan.garden.numeric import with_crops
+
+        problem = with_crops(problem, garden)
     problem.check(domain)
     return problem
 

@@ -47,14 +47,30 @@ def crop_functions(garden: Garden, table: Optional[CropTable] = None) -> Tuple[T
     return tuple(values)
 
 
+#: The functions ``with_crops`` writes (a problem's own values of them are replaced).
+CROP_FUNCTIONS = ("target", "maximum", "ml-per-percent", "water-used", "water-weight")
+
+
+def with_crops(problem: Problem, garden: Garden, table: Optional[CropTable] = None,
+               water_weight: float = WATER_WEIGHT) -> Problem:
+    """``problem`` for the numeric domain: each plant object's crop values (``crop_functions``),
+    ``(= (water-used) 0)`` and ``(= (water-weight) W)``; the generator calls it for every
+    problem of a domain with ``(moisture ?p)``."""
+    if not (isinstance(water_weight, (int, float)) and math.isfinite(water_weight) and water_weight >= 0):
+        raise GardenError(f"water_weight {water_weight!r} is not a finite number >= 0")
+    plants = {o.name for o in problem.objects if o.type == "plant"}
+    kept = tuple(f for f in problem.functions if f[0].name not in CROP_FUNCTIONS)
+    crops = tuple(f for f in crop_functions(garden, table) if f[0].args[0] in plants)
+    counters = ((FunctionTerm("water-used", ()), 0.0), (FunctionTerm("water-weight", ()), float(water_weight)))
+    return replace(problem, functions=kept + crops + counters)
+
+
 def numeric_watering_problem(garden: Garden, moisture: Mapping[str, float], *, table: Optional[CropTable] = None,
                              domain: Optional[Domain] = None, water_weight: float = WATER_WEIGHT,
                              name: Optional[str] = None) -> Problem:
     """The d2 watering problem with ``moisture`` {position: %} as read by the soil check."""
     domain = domain or numeric_domain()
     crops = plant_crops(garden, table)
-    if not (isinstance(water_weight, (int, float)) and math.isfinite(water_weight) and water_weight >= 0):
-        raise GardenError(f"water_weight {water_weight!r} is not a finite number >= 0")
     unknown = sorted(set(moisture) - set(garden.position_names))
     if unknown:
         raise GardenError(f"moisture given for {', '.join(unknown)}, not plant positions of garden {garden.name}")
@@ -72,12 +88,11 @@ def numeric_watering_problem(garden: Garden, moisture: Mapping[str, float], *, t
         if value >= crops[plant].threshold:
             init.discard(Atom("need-water", (p, plant)))
             init.add(Atom("not-need-water", (p, plant)))
-    values += list(crop_functions(garden, table))
-    values += [(FunctionTerm("water-used", ()), 0.0), (FunctionTerm("water-weight", ()), float(water_weight))]
-    problem = replace(base, init=frozenset(init), functions=base.functions + tuple(values))
+    problem = with_crops(base, garden, table, water_weight)
+    problem = replace(problem, init=frozenset(init), functions=problem.functions + tuple(values))
     problem.check(domain)
     return problem
 
 
-__all__ = ["NUMERIC_DOMAIN", "WATER_WEIGHT", "crop_functions", "numeric_domain", "numeric_watering_problem",
-           "plant_crops"]
+__all__ = ["CROP_FUNCTIONS", "NUMERIC_DOMAIN", "WATER_WEIGHT", "crop_functions", "numeric_domain",
+           "numeric_watering_problem", "plant_crops", "with_crops"]
