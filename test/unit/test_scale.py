@@ -186,3 +186,40 @@ def test_the_flat_reader_reads_what_tarski_reads_and_leaves_the_rest_to_it(task,
     assert read_flat_problem(text.replace("(:goal (and", "(:goal (and (forall (?p - plant) (plant-at home ?p))"),
                              task) is None
     assert read_flat_problem(text.replace("(:init", "(:init (plant-at nowhere plant1)"), task) is None
+
+
+def _big_garden(tmp_path, n):
+    import json
+
+    from farmbot_rosplan.garden.loader import garden_to_dict, load_garden
+    data = garden_to_dict(load_garden("small"))
+    data["bed"] = {"x": 100000, "y": 100000, "z": data["bed"].get("z", 0)}
+    data["positions"] = [{"name": f"position{k + 1}", "x": k % 1000, "y": k // 1000, "z": 0} for k in range(n)]
+    path = tmp_path / f"garden{n}.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_a_garden_too_large_for_this_machine_is_refused_naming_the_file_and_the_limit(tmp_path):
+    from farmbot_rosplan.cli.prepare_world import main as prepare_world
+    from farmbot_rosplan.errors import GardenError
+    from farmbot_rosplan.garden.loader import MAX_GARDEN_BYTES, MAX_POSITIONS, load_garden
+
+    path = _big_garden(tmp_path, 100_000)
+    assert path.stat().st_size < MAX_GARDEN_BYTES       # refused for its positions, not its bytes
+    with pytest.raises(GardenError) as refused:
+        load_garden(path)
+    assert str(path) in str(refused.value)
+    assert "100000 positions" in str(refused.value) and f"at most {MAX_POSITIONS}" in str(refused.value)
+    huge = tmp_path / "huge.json"
+    with huge.open("wb") as f:      # 50 MB that are never read
+        f.truncate(50_000_000)
+    with pytest.raises(GardenError) as refused:
+        load_garden(huge)
+    assert str(huge) in str(refused.value) and "50.0 MB" in str(refused.value)
+    # prepare_world (what farm.launch runs before any node) refuses it and writes nothing
+    out = tmp_path / "world" / "initial.pddl"
+    assert prepare_world(["--what", "problem", "--garden", str(path), "--domain", "task", "-o", str(out)]) == 1
+    assert not out.exists()
+    # 1,000 plants are fine
+    assert len(load_garden(_big_garden(tmp_path, 1000)).positions) == 1000

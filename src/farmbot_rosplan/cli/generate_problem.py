@@ -31,6 +31,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from farmbot_rosplan.garden.generator import TASKS
+    from farmbot_rosplan.paths import DOMAIN_FILES
     from farmbot_rosplan.garden.layouts import LAYOUTS
 
     parser = _OneLineParser(prog=PROG, description="Write a FarmBot PDDL problem for a garden and a task.")
@@ -40,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--layout", choices=LAYOUTS, help="a benchmark layout (thesis section V-A); needs --size")
     parser.add_argument("--size", type=int, metavar="N", help="number of positions of the --layout")
     parser.add_argument("--task", choices=TASKS, default="initial", help="default: initial")
-    parser.add_argument("--domain", choices=("classical", "cost"), default="cost", help="default: cost")
+    parser.add_argument("--domain", choices=sorted(DOMAIN_FILES), default="cost", help="default: cost")
     parser.add_argument("--name", help="problem name (default: from the task and garden)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE", help="write here instead of stdout")
     return parser

@@ -16,6 +16,11 @@ from farmbot_rosplan.garden.model import Garden, Location, Point, Tool
 from farmbot_rosplan.pddl.model import PDDL_NAME_RULE, is_pddl_name
 
 PathLike = Union[str, "os.PathLike[str]"]
+#: The largest garden accepted (issue 20, issue 22 item 6): five times the 1,000 plants planned in
+#: seconds on the task-level domain, refused at start with these numbers rather than found out by
+#: a run that fills the memory. A 1,000-plant garden file is about 0.2 MB.
+MAX_POSITIONS = 5000
+MAX_GARDEN_BYTES = 10_000_000
 
 
 def garden_path(path_or_name: PathLike) -> Path:
@@ -214,12 +219,21 @@ def load_garden(path_or_name: PathLike) -> Garden:
     if not path.is_file():
         known = ", ".join(garden_names())
         raise GardenError(f"no such garden file (shipped gardens: {known})", source)
+    size = path.stat().st_size
+    if size > MAX_GARDEN_BYTES:   # refused before it is read: a 50 MB file used to be read until memory ran out
+        raise GardenError(f"{size / 1e6:.1f} MB is larger than a garden this machine can plan: at most "
+                          f"{MAX_GARDEN_BYTES / 1e6:g} MB and {MAX_POSITIONS} positions", source)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise GardenError(f"invalid JSON: {exc.msg}", source, exc.lineno) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise GardenError(f"cannot read: {exc}", source) from None
+    count = len(data["positions"]) if isinstance(data, dict) and isinstance(data.get("positions"), list) else 0
+    if count > MAX_POSITIONS:
+        raise GardenError(f"positions: {count} positions, more than this machine can plan: at most "
+                          f"{MAX_POSITIONS} (domain:=task plans 1,000 in seconds; the thesis's domains "
+                          f"grow with the square of the positions)", source)
     try:
         return garden_from_dict(data)
     except GardenError as exc:
