@@ -53,3 +53,27 @@ def test_a_store_sqlite_cannot_write_is_refused_by_the_checked_open(tmp_path, mo
         FarmStore(db, StoreIdentity("g"), check=True)
     monkeypatch.undo()
     assert db.read_bytes() == before
+
+
+def test_a_full_disk_under_a_running_store_is_said_as_disk_full(tmp_path):
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mnt)], check=True)
+    try:
+        store = fresh_store(mnt / "farm.db", StoreIdentity("g"))
+        try:
+            with open(mnt / "filler", "wb") as f:     # the disk fills up under the running store
+                try:
+                    while True:
+                        f.write(b"\0" * 65536)
+                        f.flush()
+                except OSError:
+                    pass
+            with pytest.raises(StoreError, match=r"cannot write part 'kb': disk full \(database or disk is full\)"):
+                store.put("kb", {"facts": ["x" * 1000] * 2000})
+        finally:
+            store.close()
+    finally:
+        subprocess.run(["umount", str(mnt)], check=True)

@@ -35,7 +35,7 @@ from typing import Any, Callable, Deque, Dict, List, Optional, Tuple
 
 import paho.mqtt.client as mqtt
 
-from farmbot_rosplan.errors import DeviceError, InputError
+from farmbot_rosplan.errors import DeviceError, FarmbotRosplanError, InputError
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import no_delay
 from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, MQTT_PORT, SOIL_PIN, TOOL_PIN,
@@ -272,6 +272,8 @@ class SimulatedFarmbot:
         if self.on_change is not None:
             try:
                 self.on_change(self.snapshot())
+            except FarmbotRosplanError as err:   # a full or read-only disk: said in one line, not a traceback
+                LOG.error("sim %s: saving the state failed: %s", self.config.device, err)
             except Exception:  # a failing store must not stop the device
                 LOG.exception("sim %s: saving the state failed", self.config.device)
 

@@ -118,7 +118,7 @@ class FarmStore:
         try:
             yield
         except sqlite3.Error as err:
-            raise StoreError(f"cannot {what}: {err}", str(self.path)) from None
+            raise StoreError(f"cannot {what}: {_what_went_wrong(err)}", str(self.path)) from None
 
     # --- parts ------------------------------------------------------------------------
     def get(self, part: str) -> Optional[dict]:
@@ -254,6 +254,17 @@ def _connect(path: Path) -> sqlite3.Connection:
         db.close()
         raise StoreError(f"cannot use WAL mode (journal mode {mode})", str(path))
     return db
+
+
+def _what_went_wrong(err: sqlite3.Error) -> str:
+    """SQLite's words, with what they mean to a user first when it is the disk (fileio's words)."""
+    name = getattr(err, "sqlite_errorname", "")          # Python 3.11+
+    text = str(err)
+    if name == "SQLITE_FULL" or "disk is full" in text:
+        return f"disk full ({text})"
+    if name.startswith("SQLITE_READONLY") or "readonly database" in text:
+        return f"read-only ({text})"
+    return text
 
 
 def _check_writable(path: Path) -> None:
