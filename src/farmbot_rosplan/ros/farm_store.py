@@ -60,12 +60,12 @@ def sync_at_start(core, kb) -> None:
     rospy.set_param("~synced", rospy.get_param("/run_id", ""))
 
 
-def attach_sim_store(sim, garden_name: str):
-    """Restores a SimulatedFarmbot (before start) on ``~resume`` and saves it after every change."""
+def attach_sim_store(sim, garden):
+    """Restores a SimulatedFarmbot (before start) on ``~resume`` and saves it after every change;
+    ``garden``: the device's Garden (None = Genesis defaults)."""
     if not param("state_db", ""):
         return
-    from farmbot_rosplan.garden import load_garden
-    store = _open(load_garden(garden_name) if garden_name else None, sim.config.device)
+    store = _open(garden, sim.config.device)
     lock = threading.Lock()
     if param("resume", False):
         data = store.get("sim")

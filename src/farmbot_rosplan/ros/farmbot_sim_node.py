@@ -29,6 +29,7 @@ from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_ros
 from farmbot_rosplan.ros.farm_store import attach_sim_store
 from farmbot_rosplan.farmbot.constants import DEVICE_ROLE
 from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
+from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.ros.params import read_private
 from farmbot_rosplan.sim.config import build_config
 from farmbot_rosplan.sim.node_params import FARMBOT_SIM
@@ -37,11 +38,12 @@ from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 
 
 def config_from_params():
-    """The device's SimConfig and garden name from the node's parameters (sim/node_params.py:
-    defaults and parsers)."""
+    """The device's garden (None = Genesis defaults), loaded once, and SimConfig from the node's
+    parameters (sim/node_params.py: defaults and parsers)."""
     v = read_private(FARMBOT_SIM)
-    return v["garden"], build_config(
-        v["garden"], v["plants"], device=v["device"], mounted_tool=v["mounted_tool"] or None,
+    garden = load_garden(v["garden"]) if v["garden"] else None
+    return garden, build_config(
+        garden or "", v["plants"], device=v["device"], mounted_tool=v["mounted_tool"] or None,
         time_scale=v["time_scale"], seed=v["seed"],
         moisture=MoistureModel(initial=v["moisture_initial"], loss_per_second=v["moisture_loss_per_second"],
                                per_watering=v["moisture_per_watering"]),

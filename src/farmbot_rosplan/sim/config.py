@@ -136,17 +136,17 @@ class SimConfig:
 parse_time_scale = _parse_time_scale
 
 
-def build_config(garden: str = "", plants: str = "none", **settings) -> SimConfig:
-    """A SimConfig from a garden name or file ("" = Genesis defaults) and a
-    plant selection: "all", "none" or comma-separated position names (the
-    farmbot_sim CLI and node both build their device with it)."""
+def build_config(garden="", plants: str = "none", **settings) -> SimConfig:
+    """A SimConfig from a garden name or file ("" = Genesis defaults), or a loaded
+    ``Garden``, and a plant selection: "all", "none" or comma-separated position
+    names (the farmbot_sim CLI and node both build their device with it)."""
     settings = {k: v for k, v in settings.items() if v is not None}
     if not garden:
         if plants not in ("", "none"):
             raise FarmbotRosplanError("--plants needs --garden (positions are named by the garden)")
         return SimConfig(**settings)
     from farmbot_rosplan.garden import load_garden
-    g = load_garden(garden)
+    g = load_garden(garden) if isinstance(garden, str) else garden
     if plants == "all":
         names = g.position_names
     elif plants in ("", "none"):
