@@ -514,3 +514,14 @@ def test_windows_per_schedule_decide_each_due_time_and_a_drop_is_reported_once()
     d = cal.next(berlin(1, 8), "p0", {"other": 5}, lambda props: ())
     # both within their windows: one run, for the latest, standing for the other
     assert (d.run.due, d.run.missed, d.run.missed_count, d.dropped) == (berlin(1, 7), (berlin(1, 6),), 1, ())
+
+
+def test_a_record_s_times_are_iso_8601_in_the_garden_s_timezone():
+    program = daily_example()
+    cal = Calendar(program, berlin(2, 9), CalendarState(berlin(1, 0), (("d1", berlin(1, 7)),)))  # a resume
+    d = cal.next(berlin(2, 9, 30), "p1", {"d1": 1, "d3": 0}, lambda props: ())
+    assert cal.fields(d.run, berlin(2, 9, 30)) == {
+        "due": "2026-06-01T09:00:00+02:00", "started": "2026-06-02T09:30:00+02:00", "kind": SCHEDULED,
+        "missed": [], "missed_count": 0}
+    assert cal.fields(Calendar(program, berlin(1, 0)).next(berlin(1, 0), "p2", {}, lambda props: ()).run,
+                      berlin(1, 0))["due"] == ""               # a follow-up has no due time

@@ -381,6 +381,14 @@ class Calendar:
             parts.append(f"no transition from {state} is ever due again")
         return "; ".join(parts)
 
+    def fields(self, run: Run, started: datetime) -> dict:
+        """What a record of ``run`` (report.json, the store, the view) says of its time, ISO 8601
+        in the garden's timezone: ``due`` ("" for a follow-up), ``started``, ``kind``, the missed
+        due times it ran once for and how many there were."""
+        return {"due": self.show(run.name, run.due) if run.due is not None else "",
+                "started": self.show(run.name, started), "kind": run.kind,
+                "missed": [self.show(run.name, at) for at in run.missed], "missed_count": run.missed_count}
+
     def show(self, name: str, at: datetime) -> str:
         """``at`` as ISO 8601 in the garden's timezone: the transition's schedule's, else the first
         schedule's, else UTC (the records' ``due`` and ``started``, the logs, the view)."""
