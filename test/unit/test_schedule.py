@@ -1,12 +1,16 @@
 """Schedules (app/schedule.py), their loading (app/loader.py) and the calendar (app/calendar.py)."""
 from datetime import datetime, timedelta
+from zoneinfo import ZoneInfo
 
 import pytest
 
 from farmbot_rosplan.app.calendar import BY_HAND, FOLLOW_UP, SCHEDULED, Calendar, CalendarState
 from farmbot_rosplan.app.loader import load_program
 from farmbot_rosplan.app.schedule import Schedule, parse_duration
+from farmbot_rosplan.app.template import instantiate, load_template
 from farmbot_rosplan.errors import AppDefinitionError
+from farmbot_rosplan.garden import load_garden
+from farmbot_rosplan.paths import APPS_DIR
 
 
 def at(text: str) -> datetime:
@@ -188,12 +192,6 @@ def test_a_lookup_far_from_the_start_is_exact():
 
 
 # ---------------------------------------------------------------- the calendar
-
-from zoneinfo import ZoneInfo  # noqa: E402
-
-from farmbot_rosplan.app.template import instantiate, load_template  # noqa: E402
-from farmbot_rosplan.garden import load_garden  # noqa: E402
-from farmbot_rosplan.paths import APPS_DIR  # noqa: E402
 
 BERLIN = ZoneInfo("Europe/Berlin")
 #: simulated durations of the example's transitions (the fake device)
@@ -500,10 +498,10 @@ def test_windows_per_schedule_decide_each_due_time_and_a_drop_is_reported_once()
         {"start_time": "2026-06-01T06:00:00+02:00", "time_unit": "daily"},                  # no window
         {"start_time": "2026-06-01T07:00:00+02:00", "time_unit": "daily", "window": "PT5M"}]
     cal = Calendar(load_program(data), berlin(1, 0))
-    never = lambda props: props            # noqa: E731  every guard false: "check" has none, "other" neither
-    d = cal.next(berlin(1, 8), "elsewhere", {}, never)     # the program is not in p0: it waits
+    no_guards = lambda props: ()            # noqa: E731
+    d = cal.next(berlin(1, 8), "elsewhere", {}, no_guards)     # the program is not in p0: it waits
     assert d.run is None and [x.due for x in d.dropped] == [berlin(1, 7)]
-    d = cal.next(berlin(1, 8, 30), "elsewhere", {}, never)
+    d = cal.next(berlin(1, 8, 30), "elsewhere", {}, no_guards)
     assert d.dropped == ()                                  # not twice
     d = cal.next(berlin(1, 9), "p0", {"other": 5}, lambda props: ())
     assert (d.run.name, d.run.due, d.run.missed) == ("check", berlin(1, 6), ())
