@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import List, Sequence, Tuple
 
 from farmbot_rosplan.planners import tools
-from farmbot_rosplan.planners.base import ExternalPlanner, Run
+from farmbot_rosplan.planners.base import COST_REQUIREMENTS, ExternalPlanner, Run
 from farmbot_rosplan.planners.results import PlanStatus
 
 LAUNCHER = Path(__file__).with_name("lapkt_launcher.py")
@@ -19,6 +19,8 @@ _EXCEPTION_LINE = r"^[A-Za-z_.]+(Error|Exception|Unsolvable)\b|Error"
 class LapktPlanner(ExternalPlanner):
     search_type = ""
     anytime_flag = False
+    # tarski reads action costs and the launcher keeps them (bfws planned the cost domain's farm run)
+    requirements = COST_REQUIREMENTS
 
     def __init__(self, keep_costs: bool = True):
         # keep_costs=False runs LAPKT as shipped (every action costs 1), for comparison.
