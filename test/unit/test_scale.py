@@ -223,3 +223,29 @@ def test_a_garden_too_large_for_this_machine_is_refused_naming_the_file_and_the_
     assert not out.exists()
     # 1,000 plants are fine
     assert len(load_garden(_big_garden(tmp_path, 1000)).positions) == 1000
+
+
+def test_fast_tsp_takes_a_thousand_garden_positions_in_millimetres():
+    """Issue 25 item 5: 'weights up to 93182 exceed its largest, 65535' -- the dummy node's weight
+    was a whole path's length; the longest edge plus one is enough on a symmetric matrix."""
+    from farmbot_rosplan.routes import tsp
+    from farmbot_rosplan.routes.measure import random_matrix
+
+    matrix = random_matrix(1000)
+    solution = tsp.solve_path(matrix, None, "fast-tsp", 0.2)
+    assert sorted(solution.order) == list(range(1001)) and solution.order[0] == 0
+    greedy = tsp.path_cost(matrix, tsp._greedy_path(tsp._integers(matrix), None))
+    assert solution.cost < greedy
+    end = tsp.solve_path(matrix, 500, "fast-tsp", 0.2)
+    assert end.order[-1] == 500
+
+
+def test_measure_says_in_one_line_which_solver_is_missing(capsys):
+    from farmbot_rosplan.routes import measure, tsp
+
+    if not tsp.unavailable("ortools"):
+        pytest.skip("ortools is installed here")
+    assert measure.main(["--sizes", "15", "--solvers", "fast-tsp,ortools"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["measure: solver ortools: the package ortools (not in requirements.txt: pip install "
+                   "ortools==9.15.6755) is not installed; measure the others with --solvers fast-tsp"]

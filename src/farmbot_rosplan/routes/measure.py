@@ -73,8 +73,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--time-limit", type=float, default=1.0, help="seconds for fast-tsp and ortools (default 1)")
     parser.add_argument("--exact-limit", type=float, default=120.0, help="seconds for the MILP yardstick (default 120)")
     args = parser.parse_args(argv)
-    sizes = [int(s) for s in args.sizes.split(",")]
+    try:
+        sizes = [int(s) for s in args.sizes.split(",")]
+    except ValueError:
+        parser.error(f"--sizes: comma-separated numbers, not {args.sizes!r}")
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
+    for solver in solvers:
+        missing = tsp.unavailable(solver)
+        if missing:     # one line, before minutes of measuring (issue 25 item 5)
+            print(f"measure: {missing}; measure the others with --solvers "
+                  f"{','.join(s for s in solvers if s != solver and not tsp.unavailable(s)) or 'fast-tsp'}",
+                  file=sys.stderr)
+            return 2
     print("| instance | n | optimum (method) | " + " | ".join(f"{s}: ratio, median s" for s in solvers) + " |")
     print("|---|---|---|" + "---|" * len(solvers))
     for name, matrix in instances(sizes):
@@ -85,7 +95,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                  f"bound {optimum.bound:g}, best {optimum.cost:g} ({optimum.method})")
         cells = []
         for solver in solvers:
-            cost, seconds = measure(matrix, solver, args.repeats, args.time_limit)
+            try:
+                cost, seconds = measure(matrix, solver, args.repeats, args.time_limit)
+            except tsp.RouteError as err:   # this instance is not one the solver takes: said in its cell
+                cells.append(f"- ({err})")
+                continue
             cells.append(f"{cost / yard:.4f}, {seconds:.3f}")
         print(f"| {name} | {n} | {label} | " + " | ".join(cells) + " |", flush=True)
     return 0

@@ -232,6 +232,23 @@ def _ortools(tour_matrix: List[List[int]], time_limit: float) -> List[int]:
     return order
 
 
+#: The package each solver needs (``unavailable``).
+_PACKAGES = {"elkai": ("elkai", "elkai (requirements.txt)"), "fast-tsp": ("fast_tsp", "fast-tsp (requirements.txt)"),
+             "ortools": ("ortools", "ortools (not in requirements.txt: pip install ortools==9.15.6755)"),
+             "exact": ("scipy", "scipy (requirements.txt)")}
+
+
+def unavailable(solver: str) -> str:
+    """Why ``solver`` cannot run here ("" when it can): unknown, or its package is not installed."""
+    if solver not in SOLVERS:
+        return f"unknown route solver {solver!r}; expected one of {', '.join(SOLVERS)}"
+    import importlib.util
+    module, package = _PACKAGES[solver]
+    if importlib.util.find_spec(module) is None:
+        return f"solver {solver}: the package {package} is not installed"
+    return ""
+
+
 #: fast-tsp takes weights up to 65535 only.
 _WEIGHT_CAPS = {"fast-tsp": 65535}
 _TOUR_SOLVERS = {"elkai": _elkai, "fast-tsp": _fast_tsp, "ortools": _ortools}
