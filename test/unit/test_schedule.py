@@ -523,3 +523,20 @@ def test_a_record_s_times_are_iso_8601_in_the_garden_s_timezone():
         "missed": [], "missed_count": 0}
     assert cal.fields(Calendar(program, berlin(1, 0)).next(berlin(1, 0), "p2", {}, lambda props: ()).run,
                       berlin(1, 0))["due"] == ""               # a follow-up has no due time
+
+
+def test_parking_is_the_tools_away_and_the_gantry_home_in_the_domain_s_words():
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.app.calendar import PARKING, parking
+    from farmbot_rosplan.app.loader import vocabulary_from
+    from farmbot_rosplan.garden.generator import initial_world_problem
+    from farmbot_rosplan.paths import domain_path
+    from farmbot_rosplan.pddl.reader import load_domain
+    garden = load_garden("small")
+    t = parking("p1", garden.home.name)
+    assert (t.name, t.start, t.end, t.guards) == (PARKING, "p1", "p1", ())
+    assert [str(p) for p in t.achievement] == ["(tool-mount-free)", "(farmbot-at home)"]
+    for domain in ("classical", "cost"):       # the goals pass the loader's checks against each domain
+        dom = load_domain(domain_path(domain))
+        data = {"States": ["p1"], "Transitions": [t.to_json()]}
+        assert load_program(data, vocabulary_from(dom, initial_world_problem(garden, dom))).transitions == (t,)

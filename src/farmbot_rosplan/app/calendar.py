@@ -165,6 +165,18 @@ def pick(program: Program, candidates: Sequence[Transition], state: str, history
     return view.select()
 
 
+#: the name of the parking transition (not one of the program's: it is not counted in the history)
+PARKING = "(parking)"
+
+
+def parking(state: str, home: str) -> Transition:
+    """What the controller realizes before it waits for the next due time: the tools back in
+    their slots and the gantry at ``home`` (the garden's home position), the goals of the herb
+    patch's "park"; planned and dispatched like a transition, and the program stays in ``state``."""
+    return Transition(PARKING, state, state, achievement=(
+        Proposition("tool-mount-free"), Proposition("farmbot-at", (("x", home),))))
+
+
 class Calendar:
     """The due runs of a program on a clock; see the module docstring. Not thread-safe: one
     controller asks it, between runs."""
