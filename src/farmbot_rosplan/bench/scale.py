@@ -22,7 +22,9 @@ Tasks: ``watering`` (every plant needs water, the thesis's benchmark) and
 
 Columns: the problem's objects, facts (init and function values) and file
 size; seconds from the planner's start to the optimised, VAL-checked plan
-(planner + optimiser, reading the problem included; median); the largest
+(planner + optimiser, reading the problem included; median), in a process
+that has planned a 3-plant problem first, as a running planner node has
+(imports, the domain file read once, the solvers loaded); the largest
 resident memory of the process and of its planner children (max over runs);
 the route's move cost over the optimum (n + 1 steps for watering; the worst
 run). Problem generation is timed apart (the first run). The machine is
@@ -61,7 +63,8 @@ def _problem(formulation: str, task: str, n: int):
                                            world.functions, goal, world.metric)
 
 
-def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float, workdir: Path) -> Dict:
+def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float, workdir: Path,
+            warm: bool = True) -> Dict:
     """One run in this process: generate, write, plan + optimise; a JSON-able dict."""
     from farmbot_rosplan import paths
     from farmbot_rosplan.pddl.plan import move_cost
@@ -69,8 +72,6 @@ def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float
     from farmbot_rosplan.planners import make_planner
     from farmbot_rosplan.routes import RoutePlanner
     from farmbot_rosplan.routes.tasks import TaskLevelPlanner
-
-    import numpy  # noqa: F401  -- imported once in a planner node's life, not per plan: not timed
 
     started = time.perf_counter()
     garden, domain, problem = _problem(formulation, task, n)
@@ -82,6 +83,9 @@ def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float
     else:
         planner = RoutePlanner(TaskLevelPlanner(make_planner(planner_name), symmetry=formulation == "task"),
                                fallback_distance=garden.distance)
+    if warm:   # what a running planner node has done before: imports, the domain read, the solvers loaded
+        _, small_domain, small = _problem(formulation, task, 3)
+        planner.solve(domain_path, write_problem(small, small_domain, workdir / "warm.pddl"), limit)
     t0 = time.perf_counter()
     result = planner.solve(domain_path, path, limit, validate=True)
     seconds = time.perf_counter() - t0

@@ -14,6 +14,7 @@ the BNF's order, so they are put in it first, keeping each line's number.
 """
 from __future__ import annotations
 
+import functools
 import logging
 import os
 import re
@@ -600,7 +601,23 @@ def _domain_from(reader, recorder, source: str) -> Domain:
 
 
 def load_domain(path: PathLike) -> Domain:
-    """Read a PDDL domain file; ``PddlError("file:line: reason")`` when it is bad."""
+    """Read a PDDL domain file; ``PddlError("file:line: reason")`` when it is bad. A file read
+    before and unchanged since (same size, time and inode) is not parsed again: tarski takes
+    0.3 s for the FarmBot domain, and every planning run reads it (issue 20)."""
+    path = Path(path)
+    try:
+        stat = path.stat()
+    except OSError:
+        return _read_domain(str(path))      # the parser says what is wrong
+    return _domain_version(str(path), stat.st_mtime_ns, stat.st_size, stat.st_ino)
+
+
+@functools.lru_cache(maxsize=16)
+def _domain_version(path: str, _mtime_ns: int, _size: int, _inode: int) -> Domain:
+    return _read_domain(path)
+
+
+def _read_domain(path: PathLike) -> Domain:
     path = Path(path)
     reader, recorder = _new_reader()
     _parse(path, "domain", reader, recorder)
