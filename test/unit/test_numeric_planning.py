@@ -154,3 +154,48 @@ def test_the_generators_problems_for_the_numeric_domain_carry_the_crops():
     weighted = numeric_watering_problem(garden, {"position1": 20, "position2": 20, "position3": 20},
                                         water_weight=0.5)
     assert weighted.function_value(FunctionTerm("water-weight")) == 0.5
+
+
+@pytest.mark.planners
+def test_the_plan_command_plans_the_numeric_domain(tmp_path, capsys):
+    import json
+
+    from farmbot_rosplan.cli.plan import main
+
+    _installed()
+    garden = _garden(2)
+    domain = numeric_domain()
+    path = write_problem(numeric_watering_problem(garden, {"position1": 20, "position2": 45}, domain=domain),
+                         domain, tmp_path / "problem.pddl")
+    code = main(["--planner", "enhsp", "--json", "--time-limit", "60", str(NUMERIC_DOMAIN), str(path)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    best = data["plans"][data["best"]]
+    assert best["valid"] is True
+    assert sum(a.startswith("(water_plant ") for a in best["actions"]) == 2
+
+
+@pytest.mark.planners
+def test_the_plan_command_takes_the_thesis_order_of_declarations(tmp_path, capsys):
+    """Item 8: :constants after :predicates, as the thesis's appendices write them."""
+    from farmbot_rosplan import paths
+    from farmbot_rosplan.cli.plan import main
+
+    planner = make_planner("lama-first")
+    try:
+        planner.check_installed()
+    except Exception as err:
+        pytest.skip(str(err))
+    text = paths.domain_path("cost").read_text()
+    start = text.index("  (:constants")
+    end = text.index("  )\n", start) + len("  )\n")
+    constants, rest = text[start:end], text[:start] + text[end:]
+    after = rest.index("  )\n", rest.index("  (:predicates")) + len("  )\n")
+    thesis = tmp_path / "thesis-domain.pddl"
+    thesis.write_text(rest[:after] + constants + rest[after:])
+    problem = paths.PDDL_DIR / "problems" / "scenario2-cost.pddl"
+    code = main(["--planner", "lama-first", "--time-limit", "60", str(thesis), str(problem)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "VAL: valid" in out
