@@ -42,16 +42,17 @@
   <arg name="work_dir" default="$(eval '/tmp/farmbot_rosplan/farm' + ('/' + str(arg('ns')) if arg('ns') else ''))" />
   <arg name="report_path" default="$(arg work_dir)/report.json" />
   <arg name="shutdown_on_finish" default="true" />
-  <!-- The simulated garden: thesis VIII-B3/B4 values (moisture 20 %, -0.02 %/s, +10 % per watering,
-       threshold 50 %; a weed spawns around each plant with probability 0.1 every 20 s within
-       100 mm). Weeds stay at plant level in the planning problem (pddl/README.md, "Weeds"), so a
-       weeding plan does not grow with the weeds. -->
-  <arg name="moisture_initial" default="20.0" />
-  <arg name="moisture_loss_per_second" default="0.02" />
-  <arg name="moisture_per_watering" default="10.0" />
-  <arg name="weed_period" default="20.0" />
-  <arg name="weed_spawn_probability" default="0.1" />
-  <arg name="weed_spawn_radius" default="100.0" />
+  <!-- The simulated garden: "" = the garden model's own values (sim/garden_state.py), the thesis's
+       VIII-B3/B4 values (moisture 20 %, -0.02 %/s, +10 % per watering, threshold 50 %; a weed
+       spawns around each plant with probability 0.1 every 20 s within 100 mm). Weeds stay at plant
+       level in the planning problem (pddl/README.md, "Weeds"), so a weeding plan does not grow
+       with the weeds. -->
+  <arg name="moisture_initial" default="" />
+  <arg name="moisture_loss_per_second" default="" />
+  <arg name="moisture_per_watering" default="" />
+  <arg name="weed_period" default="" />
+  <arg name="weed_spawn_probability" default="" />
+  <arg name="weed_spawn_radius" default="" />
   <arg name="wait_for_applicable" default="0" />
   <!-- SIGINT/SIGTERM stop the run after the action in progress, given this many seconds to finish
        (then it is cancelled); keep it a few seconds below roslaunch's 15 s SIGINT timeout -->

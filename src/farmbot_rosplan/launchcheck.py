@@ -71,12 +71,12 @@ FARM_ARGS: Dict[str, Callable[[Any, str], Any]] = {
     "time_scale": _spec(APP_CONTROLLER, "time_scale"),     # the simulator's is the same TIME_SCALE
     "seed": _spec(FARMBOT_SIM, "seed"),
     "mqtt_port": _spec(FARMBOT_SIM, "mqtt_port"),
-    "moisture_initial": _spec(FARMBOT_SIM, "moisture_initial"),
-    "moisture_loss_per_second": _spec(FARMBOT_SIM, "moisture_loss_per_second"),
-    "moisture_per_watering": _spec(FARMBOT_SIM, "moisture_per_watering"),
-    "weed_period": _spec(FARMBOT_SIM, "weed_period"),
-    "weed_spawn_probability": _spec(FARMBOT_SIM, "weed_spawn_probability"),
-    "weed_spawn_radius": _spec(FARMBOT_SIM, "weed_spawn_radius"),
+    "moisture_initial": _unset_or(_spec(FARMBOT_SIM, "moisture_initial")),
+    "moisture_loss_per_second": _unset_or(_spec(FARMBOT_SIM, "moisture_loss_per_second")),
+    "moisture_per_watering": _unset_or(_spec(FARMBOT_SIM, "moisture_per_watering")),
+    "weed_period": _unset_or(_spec(FARMBOT_SIM, "weed_period")),
+    "weed_spawn_probability": _unset_or(_spec(FARMBOT_SIM, "weed_spawn_probability")),
+    "weed_spawn_radius": _unset_or(_spec(FARMBOT_SIM, "weed_spawn_radius")),
     "action_timeout": POSITIVE_SECONDS,          # the plan dispatcher's DispatcherConfig.action_timeout
     "view_port": PORT,
     "log_max_mb": Float(above=0.0),              # each node's log rotates at this size

@@ -183,3 +183,17 @@ def test_the_planner_time_limit_has_one_default():
                    "includes/rosplan_planner_interface.launch"):
         text = (lc.LAUNCH_DIR / launch).read_text()
         assert '<arg name="planner_time_limit" default="" />' in text, launch
+
+
+def test_the_garden_models_values_have_one_default():
+    """farm.launch and farmbot_sim.launch pass no moisture/weed value unless given: the models' own."""
+    names = ("moisture_initial", "moisture_loss_per_second", "moisture_per_watering", "weed_period",
+             "weed_spawn_probability", "weed_spawn_radius")
+    for launch in ("farm.launch", "includes/farmbot_sim.launch"):
+        text = (lc.LAUNCH_DIR / launch).read_text()
+        for name in names:
+            assert f'<arg name="{name}" default="" />' in text, (launch, name)
+            assert _check(**{name: ""}) == []
+    values = read_params(FARMBOT_SIM, lambda name, default: default)
+    from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
+    assert (values["moisture_initial"], values["weed_period"]) == (MoistureModel().initial, WeedModel().period)
