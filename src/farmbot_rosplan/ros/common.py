@@ -123,7 +123,8 @@ class PersistentService:
                     self._proxy = rospy.ServiceProxy(self.name, self.srv_type, persistent=True)
                 try:
                     return self._proxy(*args, **kwargs)
-                except (rospy.ROSException, OSError) as err:   # ServiceException is a ROSException
+                # rospy.ServiceException is no ROSException: a dropped connection raises it too
+                except (rospy.ROSException, rospy.ServiceException, OSError) as err:
                     self._proxy.close()
                     self._proxy = None
                     if attempt or not self.repeat or handler_failed(err) or rospy.is_shutdown():
