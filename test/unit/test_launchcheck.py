@@ -197,3 +197,42 @@ def test_the_garden_models_values_have_one_default():
     values = read_params(FARMBOT_SIM, lambda name, default: default)
     from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
     assert (values["moisture_initial"], values["weed_period"]) == (MoistureModel().initial, WeedModel().period)
+
+
+def test_prepare_world_prints_its_path_with_a_newline_and_checks_in_one_line_each(tmp_path, capsys, monkeypatch):
+    from farmbot_rosplan.cli import prepare_world
+    out = tmp_path / "initial.pddl"
+    assert prepare_world.main(["--what", "problem", "--garden", "small", "-o", str(out)]) == 0
+    assert capsys.readouterr().out == f"{out}\n"
+    info = tmp_path / "info.json"
+    monkeypatch.setenv(lc.INFO_ENV, str(info))
+    args = [f"{k}:={v}" for k, v in {**DEFAULTS, "transitions": "-1", "report_path": "/w/r.json"}.items()]
+    assert prepare_world.main(["--what", "check", *args]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == "farm.launch: transitions:=-1 is not an integer >= 0\n"
+    assert json.loads(info.read_text()) == {"report_path": "/w/r.json",
+                                            "refusals": ["farm.launch: transitions:=-1 is not an integer >= 0"]}
+    assert prepare_world.main(["--what", "check", *[f"{k}:={v}" for k, v in DEFAULTS.items()]]) == 0
+
+
+def test_farm_launch_refuses_an_undeclared_argument_before_roslaunch(capsys, monkeypatch):
+    from farmbot_rosplan.cli import farm_launch
+    monkeypatch.setattr(farm_launch.subprocess, "Popen", lambda *a, **k: pytest.fail("roslaunch was started"))
+    assert farm_launch.main(["transitons:=3", "garden:=small"]) == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == \
+        "farm.launch: transitons:= is not an argument of farm.launch; did you mean transitions:=?"
+    assert farm_launch.main(["--launch", "planning_system.launch", "problem_pth:=x"]) == 2
+    assert "did you mean problem_path:=?" in capsys.readouterr().err
+
+
+def test_farm_launchs_verdict_reads_what_the_check_left(tmp_path):
+    from farmbot_rosplan.cli.farm_launch import _verdict
+    info, report = tmp_path / "info.json", tmp_path / "report.json"
+    assert _verdict(info, time.time(), 1).code == 1                          # the check never ran
+    info.write_text(json.dumps({"report_path": str(report), "refusals": ["farm.launch: a:=1 is bad"]}))
+    assert _verdict(info, time.time(), 1) == lc.Verdict(2, "farm.launch: a:=1 is bad")
+    info.write_text(json.dumps({"report_path": str(report), "refusals": []}))
+    started = time.time() - 1
+    report.write_text(json.dumps(_report(completed=True, transition_count=2)))
+    assert _verdict(info, started, 0).code == 0
+    assert _verdict(info, time.time() + 60, 0).code == 1                      # written before this launch
