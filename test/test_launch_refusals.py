@@ -70,41 +70,49 @@ def test_farm_launch_exits_non_zero_on_an_unknown_planner_with_the_reason_last(t
     assert "process[" not in text
 
 
-@pytest.mark.parametrize("args,line", [
-    (("time_scale:=fast",), "farm.launch: time_scale:=fast is not a time scale"),
-    (("transitions:=-1",), "farm.launch: transitions:=-1 is not an integer >= 0"),
-    (("planner_time_limit:=0",), "farm.launch: planner_time_limit:=0 is not a number > 0"),
-    (("stop_grace:=soon",), "farm.launch: stop_grace:=soon is not a number >= 0"),
-    (("log_max_mb:=big",), "farm.launch: log_max_mb:=big is not a number > 0"),
-    (("sim:=maybe",), "farm.launch: sim:=maybe is not a boolean"),
-    (("planner:=FF", "domain:=classical"), "farm.launch: planner:=FF is not a planner; did you mean planner:=ff?"),
-    (("planner:=ff",), "farm.launch: planner:=ff cannot read the cost domain (ff does not read :action-costs); "
-                       "use domain:=classical"),
-    (("fallback_planner:=ff",), "farm.launch: fallback_planner:=ff cannot read the cost domain"),
-    (("sim:=false",), "farm.launch: sim:=false needs a real FarmBot's credentials: no FarmBot credentials"),
-    (("transitons:=3",), "farm.launch: transitons:= is not an argument of farm.launch; did you mean transitions:=?"),
-])
-def test_an_argument_no_node_would_accept_is_refused_before_any_node(tmp_path, args, line):
-    _refused(tmp_path, args, line, ("roslaunch", "farmbot_rosplan", "farm.launch"))
+# Each launch gathers several refusals (the check reports every bad argument, one line each), so
+# that the eleven cases cost three launches.
+REFUSED = {
+    ("time_scale:=fast", "transitions:=-1", "planner_time_limit:=0", "stop_grace:=soon", "log_max_mb:=big",
+     "resume:=maybe", "planner:=FF", "fallback_planner:=ff", "transitons:=3"): (
+        "farm.launch: time_scale:=fast is not a time scale",
+        "farm.launch: transitions:=-1 is not an integer >= 0",
+        "farm.launch: planner_time_limit:=0 is not a number > 0",
+        "farm.launch: stop_grace:=soon is not a number >= 0",
+        "farm.launch: log_max_mb:=big is not a number > 0",
+        "farm.launch: resume:=maybe is not a boolean",
+        "farm.launch: planner:=FF is not a planner; did you mean planner:=ff?",
+        "farm.launch: fallback_planner:=ff cannot read the cost domain",
+        "farm.launch: transitons:= is not an argument of farm.launch; did you mean transitions:=?"),
+    ("planner:=ff", "sim:=false"): (
+        "farm.launch: planner:=ff cannot read the cost domain (ff does not read :action-costs); use domain:=classical",
+        "farm.launch: sim:=false needs a real FarmBot's credentials: no FarmBot credentials"),
+}
 
 
-@pytest.mark.parametrize("args,line", [
-    (("time_scale:=fast",), "farm.launch: time_scale:=fast is not a time scale"),
-    (("planner:=ff",), "farm.launch: planner:=ff cannot read the cost domain"),
-    (("transitons:=3",), "farm.launch: transitons:= is not an argument of farm.launch; did you mean transitions:=?"),
-])
-def test_farm_launch_refuses_them_too_with_the_reason_last(tmp_path, args, line):
-    _refused(tmp_path, args, line, ("farm_launch",))
+@pytest.mark.parametrize("args", list(REFUSED), ids=["values-names", "planner-domain-credentials"])
+def test_an_argument_no_node_would_accept_is_refused_before_any_node(tmp_path, args):
+    _refused(tmp_path, args, REFUSED[args], ("roslaunch", "farmbot_rosplan", "farm.launch"))
 
 
-def _refused(tmp_path, args, line, command):
+def test_farm_launch_refuses_them_too_with_the_reason_last(tmp_path):
+    _refused(tmp_path, ("time_scale:=fast", "planner:=ff"), ("farm.launch: time_scale:=fast is not a time scale",
+                                                            "farm.launch: planner:=ff cannot read the cost domain"),
+             ("farm_launch",))
+    # an undeclared name: refused by farm_launch itself, before roslaunch starts
+    _refused(tmp_path, ("transitons:=3",), ("farm.launch: transitons:= is not an argument of farm.launch; "
+                                            "did you mean transitions:=?",), ("farm_launch",))
+
+
+def _refused(tmp_path, args, lines, command):
     env = {k: v for k, v in _env(tmp_path).items() if not k.startswith("FARMBOT_")}
     proc, text = _launch(tmp_path, *args, command=command, env=env)
     assert proc.returncode != 0, text[-2000:]
-    assert line in text, text[-2000:]
+    for line in lines:
+        assert line in text, (line, text[-3000:])
+        if command == ("farm_launch",):
+            assert line in proc.stderr.strip().splitlines()[-1], text[-2000:]
     assert "process[" not in text, text[-2000:]              # no node was started
-    if command == ("farm_launch",):
-        assert line in proc.stderr.strip().splitlines()[-1], text[-2000:]
 
 
 def test_event_time_is_read_by_every_node_and_a_completed_run_exits_zero(tmp_path):
