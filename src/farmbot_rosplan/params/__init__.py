@@ -177,5 +177,5 @@ def parse_time_scale(text: Any) -> float:
     return TIME_SCALE(text)
 
 
-__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "PLANNER_TIME_LIMIT", "POSITIVE_SECONDS", "Param", "ParamError",
-           "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_params"]
+__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "PLANNER_TIME_LIMIT", "POSITIVE_SECONDS",
+           "Param", "ParamError", "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_params"]

@@ -1,42 +1,59 @@
 """The farm store in the device-side nodes: the action interface's kept world, the device
 sync at every start, and the simulated FarmBot's state (store/, farmbot/device_sync.py).
 
-Parameters (of the node that calls these, read once): ``~state_db`` (the store; "" = none)
-and ``~resume``. After the sync the action interface sets ``~synced`` to this launch's
-``/run_id``; the APP controller waits for it before it plans (its ``~sync_param``).
+Parameters (of the node that calls these, read once by the node's main into a StoreConfig,
+``StoreConfig.from_params``): ``~state_db`` (the store; "" = none) and ``~resume``. After
+the sync the action interface sets ``~synced`` to this launch's ``/run_id``; the APP controller waits for it before it plans (its ``~sync_param``).
 """
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 
 import rospy
 
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.ros.common import param
+from farmbot_rosplan.params import BOOL, TEXT, Param
+from farmbot_rosplan.ros.params import read_private
+
+#: the store's parameters, in every node that keeps part of the farm in it
+STORE: tuple = (Param("state_db", "", TEXT, "the farm store (\"\" = none)"),
+                Param("resume", False, BOOL, "go on from the stored state"))
 
 
-def _open(garden, device: str):
+@dataclass(frozen=True)
+class StoreConfig:
+    state_db: str = ""
+    resume: bool = False
+
+    @classmethod
+    def from_params(cls) -> "StoreConfig":
+        v = read_private(STORE)
+        return cls(v["state_db"], v["resume"])
+
+
+def _open(config: StoreConfig, garden, device: str):
     """The store, refused when it is another garden's or another device's (bed B's for bed A)."""
     from farmbot_rosplan.store import FarmStore, identity_of
-    return FarmStore(param("state_db", ""), identity_of(garden=garden, device=device))
+    return FarmStore(config.state_db, identity_of(garden=garden, device=device))
 
 
-def stored_action_interface(core, kb, garden, domain=None, device: str = ""):
-    """``core`` unchanged without ``~state_db``; else one that saves its kept world after every
-    action. On ``~resume`` the kept weeds (and stop positions) come back; ``sync_at_start``
+def stored_action_interface(config: StoreConfig, core, kb, garden, domain=None, device: str = ""):
+    """``core`` unchanged without ``state_db``; else one that saves its kept world after every
+    action. On ``resume`` the kept weeds (and stop positions) come back; ``sync_at_start``
     then brings the KB into line with the device. ``device``: the device id the store must
     name (when it names one). Raises FarmbotRosplanError."""
-    if not param("state_db", ""):
+    if not config.state_db:
         return core
     from farmbot_rosplan.store.parts import StoredActionInterface
-    store = _open(garden, device)
+    store = _open(config, garden, device)
     lock = threading.Lock()
 
     def save(state):
         with lock:
             store.put("device", state)
 
-    if param("resume", False):
+    if config.resume:
         kept = store.get("device")
         if kept:
             core.restore_kept_state(kept)
@@ -60,14 +77,14 @@ def sync_at_start(core, kb) -> None:
     rospy.set_param("~synced", rospy.get_param("/run_id", ""))
 
 
-def attach_sim_store(sim, garden):
-    """Restores a SimulatedFarmbot (before start) on ``~resume`` and saves it after every change;
+def attach_sim_store(config: StoreConfig, sim, garden):
+    """Restores a SimulatedFarmbot (before start) on ``resume`` and saves it after every change;
     ``garden``: the device's Garden (None = Genesis defaults)."""
-    if not param("state_db", ""):
+    if not config.state_db:
         return
-    store = _open(garden, sim.config.device)
+    store = _open(config, garden, sim.config.device)
     lock = threading.Lock()
-    if param("resume", False):
+    if config.resume:
         data = store.get("sim")
         if data:
             sim.restore(data)

@@ -30,7 +30,7 @@ from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
-from farmbot_rosplan.ros.farm_store import stored_action_interface, sync_at_start
+from farmbot_rosplan.ros.farm_store import StoreConfig, stored_action_interface, sync_at_start
 from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 
@@ -86,7 +86,8 @@ def main(argv=None) -> None:
     device = FarmbotActionInterface(client, garden, domain, config)
     kb = KnowledgeServiceClient(param("knowledge_base", KNOWLEDGE_BASE_NODE))
     try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
-        core = stored_action_interface(device, kb, garden, domain, device=client.config.device)
+        core = stored_action_interface(StoreConfig.from_params(), device, kb, garden, domain,
+                                      device=client.config.device)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: farm store: %s", err)
         raise SystemExit(1)

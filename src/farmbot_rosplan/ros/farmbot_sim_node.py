@@ -26,7 +26,7 @@ import os
 import rospy
 
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
-from farmbot_rosplan.ros.farm_store import attach_sim_store
+from farmbot_rosplan.ros.farm_store import StoreConfig, attach_sim_store
 from farmbot_rosplan.farmbot.constants import DEVICE_ROLE
 from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
 from farmbot_rosplan.garden import load_garden
@@ -65,7 +65,7 @@ def main(argv=None) -> None:
         if not username:        # the device's per-run login on the farm's broker (None: anonymous)
             username, password = broker_login(DEVICE_ROLE, port_param)
         sim = SimulatedFarmbot(config, host, port, username, password)
-        attach_sim_store(sim, garden)   # ~state_db, ~resume: the same garden after a restart
+        attach_sim_store(StoreConfig.from_params(), sim, garden)   # ~state_db, ~resume: the same garden again
         sim.start(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_sim: %s", err)
