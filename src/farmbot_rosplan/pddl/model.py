@@ -243,7 +243,7 @@ def _number(value: float) -> str:
 
 
 def _substitute(args: Sequence[str], binding: Mapping[str, str]) -> Tuple[str, ...]:
-    return tuple(binding.get(a, a) for a in args)
+    return tuple(map(binding.get, args, args))   # binding.get(a, a) for each a, without a Python loop
 
 
 @dataclass(frozen=True)

@@ -64,6 +64,10 @@ class RouteReport:
                 f"{self.seconds * 1000:.0f} ms; {self.message}")
 
 
+#: Up to this many nodes a block's matrix is asked pair by pair (a sowing plan has 2,000 blocks of one or two).
+SMALL_BLOCK = 16
+
+
 class GardenDistance:
     """A garden's ``distance``, the garden loaded at the first distance asked (``load()`` gives it);
     whole blocks through ``Garden.distance_matrix``."""
@@ -82,6 +86,8 @@ def distance_matrix(distance: Distance, nodes: Sequence[str]):
     """``[[distance(a, b) for b in nodes] for a in nodes]`` (0 on the diagonal). A distance that can
     give them all at once (``GardenDistance``, a bound ``Garden.distance``) is asked so
     (``Garden.distance_matrix``): a 1,000-visit block has a million pairs, 9 s one call at a time."""
+    if len(nodes) <= SMALL_BLOCK:   # a few pairs: numpy's set-up costs more than the calls
+        return [[0.0 if a == b else float(distance(a, b)) for b in nodes] for a in nodes]
     whole = getattr(distance, "distance_matrix", None)
     owner = getattr(distance, "__self__", None)
     if whole is None and getattr(distance, "__name__", "") == "distance":

@@ -61,6 +61,17 @@ def path_cost(matrix: Matrix, order: Sequence[int]) -> float:
     return float(sum(matrix[a][b] for a, b in zip(order, order[1:])))
 
 
+def _check_small(matrix: Matrix) -> None:
+    n = len(matrix)
+    if n < 1 or any(len(row) != n for row in matrix):
+        raise RouteError(f"the distance matrix must be square and non-empty, got {n} rows of "
+                         f"{sorted({len(row) for row in matrix})} columns")
+    for i, row in enumerate(matrix):
+        for j, d in enumerate(row):
+            if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
+                raise RouteError(f"distance [{i}][{j}] = {d!r} is not a non-negative number")
+
+
 def _array(matrix: Matrix):
     """``matrix`` as a square float array; RouteError saying what is wrong (a 1,000-visit route has a
     million distances: they are checked and converted at once, not one by one)."""
@@ -75,10 +86,7 @@ def _array(matrix: Matrix):
         widths = sorted({len(row) for row in matrix}) if rows else []
         raise RouteError(f"the distance matrix must be square and non-empty, got {rows} rows of {widths} columns")
     if m.dtype.kind not in "biuf":   # text or objects: name the first bad entry
-        for i, row in enumerate(matrix):
-            for j, d in enumerate(row):
-                if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
-                    raise RouteError(f"distance [{i}][{j}] = {d!r} is not a non-negative number")
+        _check_small(matrix)
         m = m.astype(float)
     m = m.astype(float, copy=False)
     bad = ~np.isfinite(m) | (m < 0)
@@ -89,7 +97,11 @@ def _array(matrix: Matrix):
 
 
 def _check(matrix: Matrix, end: Optional[int]) -> int:
-    n = len(_array(matrix))
+    if isinstance(matrix, list) and len(matrix) <= 16:   # a small block: checked in Python, no numpy set-up
+        _check_small(matrix)
+        n = len(matrix)
+    else:
+        n = len(_array(matrix))
     if end is not None and not 0 < end < n:
         raise RouteError(f"the path's end must be a node 1..{n - 1}, not {end}")
     return n
