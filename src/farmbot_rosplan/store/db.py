@@ -276,7 +276,8 @@ def _check_writable(path: Path) -> None:
                 read_only = bool(os.statvfs(target).f_flag & os.ST_RDONLY)
             except OSError:
                 read_only = False
-            what = "a read-only file system" if read_only else "not writable by this user"
+            what = "a read-only file system" if read_only else \
+                "not writable (its permissions, or an attribute such as chattr +i)"
             name = "the store" if target == path else f"its directory {target}"
             raise StoreError(f"cannot be written: {name} is {what}", str(path))
 
