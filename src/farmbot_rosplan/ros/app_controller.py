@@ -152,10 +152,17 @@ class RosPlanning:
 
 
 class RosDispatch:
-    """DispatchPort over the dispatcher's action server; app.pairing times each action from its feedback."""
+    """DispatchPort over the dispatcher's action server; app.pairing times each action from its feedback.
+
+    actionlib's ActionClient with one callback per goal, not its SimpleActionClient: the simple client
+    tracks one goal handle, assigned only after send_goal has published the goal, so a status or result
+    of the new goal that arrives in between was dropped with ``[ERROR] Got a transition callback on a
+    goal handle that we're not tracking`` (issue 25 item 7; a result dropped so would leave the wait
+    for it waiting). Each goal's own callback cannot miss its goal, however early the server answers.
+    """
 
     def __init__(self, time_scale: float):
-        self._client = actionlib.SimpleActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
+        self._client = actionlib.ActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
         self._cancel = PersistentService(f"{DI}/cancel_dispatch", Empty, repeat=False)
         self._pairing = ActionPairing(time_scale, self._cancel_dispatch)
         # set by a SIGINT/SIGTERM: the dispatcher sends no further action, the current one runs on ...
@@ -200,8 +207,14 @@ class RosDispatch:
     def dispatch(self, after_action):
         self._pairing.begin(after_action)
         start = time.monotonic()
-        self._client.send_goal(NonBlockingDispatchGoal())
-        while not self._client.wait_for_result(rospy.Duration(0.5)):
+        done = threading.Event()
+
+        def on_transition(handle) -> None:     # this goal's only: it runs on the status/result thread
+            if handle.get_comm_state() == actionlib.CommState.DONE:
+                done.set()
+
+        goal = self._client.send_goal(NonBlockingDispatchGoal(), transition_cb=on_transition)
+        while not done.wait(0.5):
             if self.stopping.is_set() and not self.give_up.is_set():
                 # again each time: a stop that came as the goal was sent found no dispatch to cancel
                 self._cancel_dispatch()
@@ -209,14 +222,14 @@ class RosDispatch:
                 if self.on_stop is not None:
                     self.on_stop()           # before the controller looks: a stop, not a failure to replan
                 try:
-                    self._client.cancel_goal()
+                    goal.cancel()
                 except Exception:            # the connection may already be gone  # noqa: BLE001
                     pass
                 reason = ("stopped: shut down during dispatch" if rospy.is_shutdown() else
                           f"stopped: the action in progress did not finish within {self._grace:g} s; cancelled")
                 return DispatchOutcome(False, False, reason, self._pairing.records, wall=time.monotonic() - start)
         wall = time.monotonic() - start
-        result = self._client.get_result()
+        result = goal.get_result()
         records, abort_reason = self._pairing.end(settle=1.0)
         if abort_reason:
             return DispatchOutcome(False, False, abort_reason, records, aborted=True, wall=wall)
