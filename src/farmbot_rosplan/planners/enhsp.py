@@ -18,6 +18,10 @@ from farmbot_rosplan.planners import tools
 from farmbot_rosplan.planners.base import COST_REQUIREMENTS, ExternalPlanner, Run
 from farmbot_rosplan.planners.results import PlanStatus
 
+#: One GC thread and the quick JIT only: a planner run is seconds long, and on two shared cores
+#: the parallel collector's and the optimising compiler's threads cost more than they save
+#: (50-position garden: 6.3 s of CPU instead of 9.6, wall 0.42x, medians of 3, machine loaded).
+JVM_OPTIONS = ("-XX:+UseSerialGC", "-XX:TieredStopAtLevel=1")
 _EXCEPTION = re.compile(r"^(?:Exception in thread \S+ )?((?:[a-z]\w*\.)+\w*(?:Exception|Error)\b.*)$", re.MULTILINE)
 
 
@@ -33,8 +37,8 @@ class EnhspPlanner(ExternalPlanner):
         return domain_kind in ("numeric", "cost", "classical")
 
     def command(self, domain: Path, problem: Path, workdir: Path, time_limit: float) -> Sequence[str]:
-        return [str(tools.java_binary()), "-jar", str(tools.enhsp_jar()), "-o", str(domain), "-f", str(problem),
-                "-sp", str(workdir / "plan"), "-gro", "naive", "-planner", "sat-hmrphj"]
+        return [str(tools.java_binary()), *JVM_OPTIONS, "-jar", str(tools.enhsp_jar()), "-o", str(domain),
+                "-f", str(problem), "-sp", str(workdir / "plan"), "-gro", "naive", "-planner", "sat-hmrphj"]
 
     def plan_files(self, workdir: Path) -> List[Path]:
         return [workdir / "plan"]
