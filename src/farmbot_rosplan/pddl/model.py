@@ -6,6 +6,7 @@ without the leading '?'. Every value checks itself when built and raises
 """
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
@@ -92,6 +93,11 @@ class Atom:
 
     def __str__(self) -> str:
         return "(" + " ".join((self.predicate,) + self.args) + ")"
+
+
+@functools.lru_cache(maxsize=8192)
+def _ground(op: "Operator", args: Tuple[str, ...]) -> "GroundOperator":
+    return op._ground(args)
 
 
 def _checked_atom(predicate: str, args: Tuple[str, ...]) -> Atom:
@@ -295,19 +301,22 @@ class Operator:
         return tuple(p.name for p in self.parameters)
 
     def ground(self, args: Sequence[str]) -> GroundOperator:
-        """Substitute ``args`` for the parameters, in order; constants stay."""
-        args = tuple(a.lower() for a in args)
+        """Substitute ``args`` for the parameters, in order; constants stay. The same operator and
+        arguments give the same (immutable) value, kept for the next asker: the planner interface,
+        the optimiser and the dispatcher ground each action of a 4,000-action plan (issue 20)."""
+        return _ground(self, tuple(a.lower() for a in args))
+
+    def _ground(self, args: Tuple[str, ...]) -> GroundOperator:
         if len(args) != len(self.parameters):
             raise PddlError(
                 f"operator {self.name} takes {len(self.parameters)} arguments "
                 f"({' '.join('?' + p.name for p in self.parameters)}), got {len(args)}: {' '.join(args)}"
             )
-        _names(args, f"argument of {self.name}")
         binding = dict(zip(self.parameter_names, args))
 
         def atom(a: Atom) -> Atom:
-            # the operator's atom was checked, and so are the objects put in: no second check
-            # (grounding a 1,000-plant plan built 100,000 atoms; issue 20)
+            # the operator's atom was checked, and the objects put in are checked by GroundOperator
+            # below (a bad one raises there): no check per atom (a 1,000-plant plan built 100,000)
             return _checked_atom(a.predicate, _substitute(a.args, binding))
 
         def function(t: FunctionTerm) -> FunctionTerm:
