@@ -358,3 +358,33 @@ def test_a_stop_during_planning_dispatches_nothing():
     report = ctl.run()
     assert world.calls == [("plan", "lama")]
     assert report.interrupted.reason == "stopped before dispatching the plan" and report.transitions == ()
+
+
+# --- issue 22 item 5: a full or read-only disk is said as what it is -----------------------------
+def test_a_file_that_cannot_be_written_is_not_no_plan_and_gets_no_fallback():
+    class DiskFull(World):
+        def plan(self, planner, time_limit):
+            self.calls.append(("plan", planner))
+            return PlanOutcome(False, planner, 0.01, io_error=True,
+                               reason="cannot write /w/problem.pddl: disk full ([Errno 28] No space left on device)")
+    world = DiskFull(facts=[empty()])
+    report = AppController(load_program(FARM), world, world, world,
+                           ControllerConfig(transitions=1, planner="lama", fallback_planner="ff")).run()
+    assert not report.completed
+    assert "disk full" in report.stop_reason and "no plan found" not in report.stop_reason
+    assert world.calls == [("plan", "lama")]          # another planner would meet the same disk
+
+
+def test_a_store_that_cannot_save_a_transition_stops_the_run_with_the_reason():
+    class FullStore:
+        def started(self, progress):
+            pass
+
+        def finished(self, record, progress):
+            raise OSError(28, "No space left on device")
+    world = World(facts=[empty()])
+    seen = []
+    report = AppController(load_program(FARM), world, world, world, ControllerConfig(transitions=3),
+                           progress=FullStore(), on_transition=seen.append).run()
+    assert not report.completed and len(report.transitions) == 1 and len(seen) == 1
+    assert "could not save transition d0" in report.stop_reason and "No space left" in report.stop_reason

@@ -84,3 +84,19 @@ def test_planner_commands_and_the_start_check():
         check_planners(PlannerConfig(planner_commands=(("ff", "ff DOMAIN PROBLEM"),)))
     with pytest.raises(PlannerError, match="^warp: "):
         check_planners(PlannerConfig(planner_commands=(("warp", "warp -o domain"),)))
+
+
+def test_a_problem_or_plan_that_cannot_be_written_is_an_io_error_not_no_plan(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    code = "print('(move home posa)')"
+    base = dict(planner_command=f"{sys.executable} -c \"{code}\" DOMAIN PROBLEM",
+                domain_path=str(PDDL_DIR / "domain-classical.pddl"), validate=False)
+    problem = (PDDL_DIR / "problems" / "scenario2.pddl").read_text()
+    outcome = run_planner(PlannerConfig(problem_path=str(blocker / "problem.pddl"), **base), problem)
+    assert (outcome.plan_found, outcome.status) == (False, "io-error")
+    assert f"cannot write {blocker / 'problem.pddl'}" in outcome.message
+    plan_dir = PlannerConfig(problem_path=str(PDDL_DIR / "problems" / "scenario2.pddl"),
+                             data_path=str(blocker / "data"), **base)
+    outcome = run_planner(plan_dir, None)
+    assert (outcome.plan_found, outcome.status) == (False, "io-error") and "cannot write" in outcome.message

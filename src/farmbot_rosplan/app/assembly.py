@@ -11,7 +11,7 @@ from typing import Iterable, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import clip
 from farmbot_rosplan.kb.items import KnowledgeItem
-from farmbot_rosplan.planners import split_route_suffix
+from farmbot_rosplan.planners import PlanStatus, split_route_suffix
 from farmbot_rosplan.planning.interface import PlanningOutcome
 
 from .controller import STOP_REQUESTED, PlanOutcome, RunReport, TransitionRecord
@@ -43,8 +43,9 @@ def plan_outcome(outcome: PlanningOutcome, planner: str, wall_time: float, base_
     seconds, the cost the plan's own (VAL's value counts from the KB's total-cost, ``base_cost``,
     which grows plan after plan)."""
     if not outcome.plan_found:
-        return PlanOutcome(False, planner, wall_time, reason=outcome.failure() or "no plan",
-                           time_limit=outcome.time_limit)
+        io_error = outcome.status == PlanStatus.IO_ERROR.value
+        return PlanOutcome(False, planner, wall_time, reason=(outcome.message if io_error else outcome.failure())
+                           or "no plan", time_limit=outcome.time_limit, io_error=io_error)
     cost = None if outcome.cost is None else outcome.cost - base_cost
     return PlanOutcome(True, planner, wall_time, length=outcome.length, cost=cost,
                        best_plan_time=outcome.best_plan_time, move_saved=outcome.move_saved,

@@ -52,6 +52,7 @@ class PlanOutcome:
     cost: Optional[float] = None
     move_saved: Optional[float] = None      # move cost the route optimiser saved (None: it did not run)
     time_limit: Optional[float] = None      # the limit the planner ran under (None: it never ran)
+    io_error: bool = False                  # a file could not be written (disk full, read-only): no planner's fault
 
 
 @dataclass(frozen=True)
@@ -372,10 +373,17 @@ class AppController:
             if record.succeeded:
                 self.state = transition.end
             self._pending = None
+            save_error = ""
             if self._progress is not None:
-                self._progress.finished(record, self.progress())
+                try:
+                    self._progress.finished(record, self.progress())
+                except Exception as err:     # the store cannot be written (disk full, read-only): stop, say why
+                    save_error = f"the farm store could not save transition {record.name}: {_said(err)}"
             if self._on_transition:
                 self._on_transition(record)
+            if save_error:
+                stop_reason = save_error
+                break
             if not record.succeeded:
                 stop_reason = f"transition {record.name} ({record.start} -> {record.end}) failed: {record.reason}"
                 break
@@ -449,7 +457,7 @@ class AppController:
             planning_time += outcome.wall_time
             planner_limit += _limit(outcome, cfg.time_limit)
             if not outcome.found and cfg.fallback_planner and cfg.fallback_planner != cfg.planner \
-                    and not self._stop_requested:
+                    and not self._stop_requested and not outcome.io_error:
                 log.warning("%s: %s found no plan (%s); retrying with %s",
                             t.name, cfg.planner, outcome.reason, cfg.fallback_planner)
                 first_reason = outcome.reason
@@ -461,7 +469,8 @@ class AppController:
                     outcome = PlanOutcome(False, planner_used, outcome.wall_time,
                                           f"{cfg.planner}: {first_reason}; {planner_used}: {outcome.reason}")
             if not outcome.found:
-                reason = f"no plan found ({outcome.reason})"
+                # a full or read-only disk is said as what it is: another planner would not help
+                reason = outcome.reason if outcome.io_error else f"no plan found ({outcome.reason})"
                 break
             last_plan_time += outcome.best_plan_time if outcome.best_plan_time is not None else outcome.wall_time
             if self._stop_requested:      # it came during planning: no dispatch

@@ -15,6 +15,7 @@ class PlanStatus(enum.Enum):
     TIMEOUT = "timeout"  # the time limit passed before any plan was written
     ERROR = "error"  # the planner failed; PlanResult.message says why
     NOT_INSTALLED = "not-installed"
+    IO_ERROR = "io-error"  # a file the planning needs could not be written (disk full, read-only): no planner's fault
 
 
 @dataclass(frozen=True)

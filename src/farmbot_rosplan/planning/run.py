@@ -14,13 +14,14 @@ from typing import Optional, Tuple
 
 from farmbot_rosplan.dispatch.actions import parse_plan, plan_text
 from farmbot_rosplan.errors import FarmbotRosplanError, PlannerError, RequestError, clip
-from farmbot_rosplan.fileio import atomic_write_text
+from farmbot_rosplan.fileio import FileWriteError, atomic_write_text
 from farmbot_rosplan.names import PROBLEM_INSTANCE
 from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 from farmbot_rosplan.paths import confine
 from farmbot_rosplan.pddl.plan import route_of
 from farmbot_rosplan.pddl.reader import load_domain
 from farmbot_rosplan.planners import PLANNER_NAMES, ROUTE_SUFFIX, command_planner, make_planner
+from farmbot_rosplan.planners.results import PlanStatus
 from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
 from farmbot_rosplan.routes.planning import RoutePlanner
 from farmbot_rosplan.routes.optimizer import GardenDistance
@@ -71,8 +72,11 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
     if Path(config.domain_path).is_file() and is_task_level(_domain(config.domain_path)):
         planner = TaskLevelPlanner(planner)   # issue 20: the planner plans tasks, the moves are written after it
     if problem_text is not None:
-        Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(config.problem_path, problem_text)   # a planner never reads half a problem
+        try:
+            Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(config.problem_path, problem_text)   # a planner never reads half a problem
+        except (FileWriteError, OSError) as err:    # disk full, read-only: said as what it is, not "no plan"
+            return _io_error(err, config.problem_path, planner.name, limit=None)
     limit = config.planner_time_limit
     route = None
     if config.route_optimizer:
@@ -96,14 +100,25 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         return PlanningOutcome(False, "error", f"the plan of {planner.name} does not fit the domain: {err}",
                                planner.name, limit, exit_code=result.exit_code, wall_time=result.wall_time)
     if config.data_path:
-        Path(config.data_path).mkdir(parents=True, exist_ok=True)
-        atomic_write_text(Path(config.data_path) / "plan.pddl", plan_text(best.plan.actions))
+        try:
+            Path(config.data_path).mkdir(parents=True, exist_ok=True)
+            atomic_write_text(Path(config.data_path) / "plan.pddl", plan_text(best.plan.actions))
+        except (FileWriteError, OSError) as err:
+            return _io_error(err, Path(config.data_path) / "plan.pddl", planner.name, limit, result)
     # a changed route is the plan the optimiser appended: the planner's own is the best before it
     planned = replace(result, plans=result.plans[:-1]).best if (report is not None and report.changed) else None
     before = route_of(planned.plan) if planned is not None else ()
     return PlanningOutcome(True, "solved", result.message or "", planner.name, limit, best.plan, actions,
                            result.exit_code, result.wall_time, best.cost, result.best_plan_time, len(result.plans),
                            route, before)
+
+
+def _io_error(err: Exception, path, planner: str, limit, result=None) -> PlanningOutcome:
+    """A file the planning needs could not be written: status io-error, said as the disk's fault."""
+    message = str(err) if isinstance(err, FileWriteError) else str(FileWriteError(path, err))
+    return PlanningOutcome(False, PlanStatus.IO_ERROR.value, message, planner, limit,
+                           exit_code=result.exit_code if result else None,
+                           wall_time=result.wall_time if result else 0.0)
 
 
 class InProcessPlanning:
