@@ -122,3 +122,19 @@ def test_a_missing_report_is_one_line_naming_it(tmp_path, capsys):
     assert farm_report.main([str(missing)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(missing) in err[0]
+
+
+REPORTS = __import__("pathlib").Path(__file__).parent / "data" / "reports"
+
+
+def test_real_reports_of_farm_launch(capsys):
+    # written by `roslaunch farmbot_rosplan farm.launch domain:=classical planner:=ff transitions:=8`,
+    # SIGINT to its process group after 3 transitions, and by the same with transitions:=3 to its end
+    code, out = _run_farm_report(REPORTS / "stopped_by_sigint.json", capsys)
+    assert code == 2
+    assert out[-1] == ("stopped after 3 of 8 transition(s): stopped by a shutdown (SIGINT) before the run ended; "
+                       "interrupted: d3 (p1 -> p3) after 28 action(s) (detect_weed 13, move 14, put_down_tool 1): "
+                       "cancelled before action [28] (move position5 position10); "
+                       "it stays pending, and a resume replans it")
+    code, out = _run_farm_report(REPORTS / "completed_3.json", capsys)
+    assert code == 0 and out[-1] == "completed 3 of 3 transition(s)"
