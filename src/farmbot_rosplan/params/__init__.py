@@ -68,6 +68,8 @@ class Int:
     def __call__(self, value: Any, name: str = "value") -> int:
         if isinstance(value, bool):
             raise ParamError(name, value, self.expected)
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)           # roslaunch makes "2.0" a float
         try:
             number = int(str(value).strip()) if not isinstance(value, int) else value
         except ValueError:
@@ -79,11 +81,12 @@ class Int:
 
 @dataclass(frozen=True)
 class Float:
-    """A finite number; ``minimum`` inclusive, ``above`` exclusive."""
+    """A number, finite unless ``finite`` is false; ``minimum`` inclusive, ``above`` exclusive."""
 
     minimum: Optional[float] = None
     above: Optional[float] = None
     maximum: Optional[float] = None
+    finite: bool = True
 
     @property
     def expected(self) -> str:
@@ -99,7 +102,8 @@ class Float:
             number = float(str(value).strip())
         except ValueError:
             raise ParamError(name, value, self.expected) from None
-        if not math.isfinite(number) or (self.minimum is not None and number < self.minimum) \
+        if math.isnan(number) or (self.finite and math.isinf(number)) \
+                or (self.minimum is not None and number < self.minimum) \
                 or (self.above is not None and number <= self.above) \
                 or (self.maximum is not None and number > self.maximum):
             raise ParamError(name, value, self.expected)

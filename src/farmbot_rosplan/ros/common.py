@@ -13,6 +13,10 @@ from typing import Callable, Optional
 import rospy
 
 from farmbot_rosplan.errors import shorten
+from farmbot_rosplan.params import BOOL, TEXT, Float, Int
+
+_ANY_FLOAT = Float(finite=False)
+_ANY_INT = Int()
 
 
 class RosoutHandler(logging.Handler):
@@ -44,18 +48,18 @@ def route_logging_to_rosout(level=logging.INFO) -> None:
 
 
 def param(name: str, default):
-    """A ~private parameter, converted to the type of ``default``."""
+    """A ~private parameter, parsed as the type of ``default`` by the package's one parser of
+    that type (farmbot_rosplan.params: a bad value is a ParamError naming ``~name``, e.g.
+    ``sim: 'maybe' is not a boolean``, where it used to read as false)."""
     value = rospy.get_param("~" + name, default)
     if isinstance(default, bool):
-        if isinstance(value, str):
-            return value.strip().lower() in ("1", "true", "yes", "on")
-        return bool(value)
+        return BOOL(value, name)
     if isinstance(default, float):
-        return float(value)
+        return _ANY_FLOAT(value, name)
     if isinstance(default, int):
-        return int(value)
+        return _ANY_INT(value, name)
     if isinstance(default, str):
-        return "" if value is None else str(value)
+        return TEXT(value, name)
     return value
 
 
