@@ -275,6 +275,8 @@ def solve_path(matrix: Matrix, end: Optional[int] = None, solver: str = DEFAULT_
     """
     if solver not in SOLVERS:
         raise RouteError(f"unknown route solver {solver!r}; expected one of {', '.join(SOLVERS)}")
+    if not (isinstance(matrix, list) and len(matrix) <= 16):
+        matrix = _array(matrix)     # converted once (a list of a million distances: not three times)
     n = _check(matrix, end)
     started = time.perf_counter()
     order = _trivial(n, end)
