@@ -65,8 +65,10 @@ def test_state_round_trips_with_its_measures_and_old_states_still_restore():
     h = GardenState(MoistureModel(), NO_WEEDS)
     h.restore(state)
     assert h.measures() == g.measures() and h.to_json() == state
-    old = dict(state, plants=[p[:5] for p in state["plants"]])
-    del old["water_ml"], old["runoff_ml"]
+    assert all(len(p) == 5 for p in state["plants"])  # what readers of a stored garden unpack
+    old = dict(state)
+    for key in ("stress_s", "soils", "water_ml", "runoff_ml"):
+        del old[key]
     h.restore(old)
     assert h.measures() == {"stress_plant_s": 0.0, "water_ml": 0.0, "runoff_ml": 0.0}
 

@@ -266,9 +266,11 @@ class GardenState:
         version, internal, gauss = self.rng.getstate()
         return {"time": self.time, "rounds": self._rounds, "next_plant": self._next_plant,
                 "next_weed": self._next_weed, "rng": [version, list(internal), gauss],
-                "plants": [[p.id, p.x, p.y, p.moisture, list(p.weeds), p.stress_s,
-                            p.soil.to_json() if p.soil else None] for p in self.plants.values()],
+                "plants": [[p.id, p.x, p.y, p.moisture, list(p.weeds)] for p in self.plants.values()],
                 "weeds": [[w.id, w.x, w.y, w.radius, w.plant_id] for w in self.weeds.values()],
+                # issue 21, beside "plants" so that its five fields stay what readers unpack
+                "stress_s": [[p.id, p.stress_s] for p in self.plants.values()],
+                "soils": [[p.id, p.soil.to_json()] for p in self.plants.values() if p.soil],
                 "water_ml": self.water_ml, "runoff_ml": self.runoff_ml}
 
     def restore(self, data: dict) -> None:
@@ -278,11 +280,12 @@ class GardenState:
             version, internal, gauss = data["rng"]
             rng = random.Random()
             rng.setstate((int(version), tuple(int(v) for v in internal), gauss))
-            plants = {}
-            for i, x, y, m, weeds, *more in data["plants"]:  # a state from before issue 21 has no more
-                stress = float(more[0]) if more else 0.0
-                soil = Soil(*(float(v) for v in more[1])) if len(more) > 1 and more[1] is not None else None
-                plants[int(i)] = SimPlant(int(i), float(x), float(y), float(m), [int(w) for w in weeds], soil, stress)
+            # a state from before issue 21 has no stress_s, soils, water_ml or runoff_ml
+            stress = {int(i): float(v) for i, v in data.get("stress_s", ())}
+            soils = {int(i): Soil(*(float(v) for v in soil)) for i, soil in data.get("soils", ())}
+            plants = {int(i): SimPlant(int(i), float(x), float(y), float(m), [int(w) for w in weeds],
+                                       soils.get(int(i)), stress.get(int(i), 0.0))
+                      for i, x, y, m, weeds in data["plants"]}
             weeds = {int(i): Weed(int(i), float(x), float(y), float(r), int(p)) for i, x, y, r, p in data["weeds"]}
             values = (float(data["time"]), int(data["rounds"]), int(data["next_plant"]), int(data["next_weed"]))
             water = (float(data.get("water_ml", 0.0)), float(data.get("runoff_ml", 0.0)))
