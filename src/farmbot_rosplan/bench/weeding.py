@@ -139,20 +139,27 @@ def detected_weeds(garden: Garden, rounds: int) -> Tuple[List, int]:
         close_staged(staged)
 
 
-def solve_stages(garden: Garden, planners, updates, found: int, repeats: int, time_limit: float) -> List[Dict]:
+def solve_stages(garden: Garden, planners, updates, found: int, repeats: int, time_limit: float,
+                 progress: bool = False) -> List[Dict]:
     """Solve d3 and d4 (with the detected weeds' ``updates``) with each (planner, domain kind)
-    ``repeats`` times: one row per solve."""
+    ``repeats`` times: one row per solve. ``progress``: a tqdm bar on stderr, one step per solve."""
+    from tqdm import tqdm
+
     from farmbot_rosplan.planners import PlanStatus
 
     rows = []
-    with tempfile.TemporaryDirectory(prefix="bench_weeding-") as tmp:
+    bar = tqdm(total=len(planners) * len(GOALS) * repeats, desc="bench_weeding", unit="solve",
+               disable=not progress, file=sys.stderr)
+    with bar, tempfile.TemporaryDirectory(prefix="bench_weeding-") as tmp:
         for planner, kind in planners:
             texts = problems(garden, kind, updates)
             for stage, (n_objects, n_facts, text) in texts.items():
                 path = Path(tmp) / f"{stage}-{kind}.pddl"
                 path.write_text(text)
                 for rep in range(1, repeats + 1):
+                    bar.set_postfix_str(f"{planner.name} {kind} {stage} #{rep}")
                     result = planner.solve(paths.domain_path(kind), path, time_limit, validate=True)
+                    bar.update()
                     first = result.plans[0] if result.plans else None
                     t = first.time if (planner.anytime and first) else result.wall_time
                     valid = bool(first and first.validation and first.validation.valid)
@@ -162,5 +169,5 @@ def solve_stages(garden: Garden, planners, updates, found: int, repeats: int, ti
                                  "valid": valid, "time": round(t, 4), "wall_time": round(result.wall_time, 4),
                                  "length": len(first.plan.actions) if first else 0})
                     if result.status is not PlanStatus.SOLVED:
-                        print(f"  {planner.name} {stage}: {result.status.value}: {result.message}", file=sys.stderr)
+                        bar.write(f"  {planner.name} {stage}: {result.status.value}: {result.message}", file=sys.stderr)
     return rows

@@ -32,6 +32,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--out", type=Path, help="CSV of every run")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar (on stderr) over the solves")
     args = parser.parse_args(argv)
     try:
         garden = load_garden(args.garden)
@@ -48,9 +49,14 @@ def main(argv=None) -> int:
     except FarmbotRosplanError as err:
         print(f"bench_weeding: {err}", file=sys.stderr)
         return 2
+    solves = len(planners) * len(GOALS) * args.repeats
+    print(f"{garden.name}: growing {args.rounds} weed(s) around each of {len(garden.positions)} plants and "
+          f"detecting them through the simulated FarmBot, then {solves} solves (time limit {args.time_limit:g} s)",
+          flush=True)
     updates, found = detected_weeds(garden, args.rounds)
-    print(f"{garden.name}: {len(garden.positions)} plants, {found} weeds found by detect_weed")
-    rows = solve_stages(garden, planners, updates, found, args.repeats, args.time_limit)
+    print(f"{garden.name}: {len(garden.positions)} plants, {found} weeds found by detect_weed", flush=True)
+    rows = solve_stages(garden, planners, updates, found, args.repeats, args.time_limit,
+                        progress=not args.no_progress)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         with args.out.open("w", newline="") as fh:
