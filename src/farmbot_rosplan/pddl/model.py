@@ -32,7 +32,15 @@ def is_pddl_name(text: object) -> bool:
 _NOT_IN_NAME = re.compile(r"[\s()?;]")
 
 
+@functools.lru_cache(maxsize=65536)
+def _good_name(value: str) -> bool:
+    """Whether ``value`` passes ``_name`` (a plan's names repeat: position5 in a dozen atoms)."""
+    return bool(value) and not _NOT_IN_NAME.search(value) and value == value.lower()
+
+
 def _name(value: object, what: str) -> str:
+    if isinstance(value, str) and _good_name(value):
+        return value
     if not isinstance(value, str) or not value or _NOT_IN_NAME.search(value):
         raise PddlError(f"bad {what} {value!r}: a non-empty PDDL name without spaces, brackets, '?' or ';'")
     if value != value.lower():
