@@ -8,10 +8,13 @@ device moves and ends where the device and the KB say it is; that the current
 action, the program state, the current transition and its goals on the page
 match /api/state and the KB whenever those held still long enough for the page
 to catch up; and that the page logged no error. It saves screenshots (PNG)
-mid-run and at the end under ~output_dir.
+mid-run and at the end under ~output_dir; with FARM_VIEW_SCREENSHOT=PATH in the environment it
+also copies the mid-run one there (the README's picture: FARM_VIEW_SCREENSHOT=$PWD/docs/view.png).
 """
 import json
 import math
+import os
+import shutil
 import sys
 import tempfile
 import time
@@ -95,6 +98,9 @@ class FarmViewTest(RostestCase):
         cls.route_before_seen = 0
         cls.midrun_png = None
         cls._watch_run()
+        if os.environ.get("FARM_VIEW_SCREENSHOT"):
+            shutil.copyfile(cls.midrun_png, os.environ["FARM_VIEW_SCREENSHOT"])
+            print(f"farm_view: mid-run screenshot copied to {os.environ['FARM_VIEW_SCREENSHOT']}", file=sys.stderr)
         # The page catches up with the end of the run (pushes every 0.2 s) ...
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline:
