@@ -21,7 +21,10 @@
   <arg name="broker" default="true" />
   <arg name="garden" default="small" />
   <arg name="domain" default="cost" />
-  <arg name="planner" default="$(eval 'lama' if arg('domain') == 'cost' else 'ff')" />
+  <!-- lama-first on the cost domain (README, "Which planner by default"): the route optimiser replaces LAMA's
+       route in every transition, so LAMA's 5 s of anytime search bought 0.1 % of move time for 2x the wall time;
+       planner:=lama is the thesis's configuration (bench_simulation runs it) -->
+  <arg name="planner" default="$(eval 'lama-first' if arg('domain') == 'cost' else 'ff')" />
   <arg name="fallback_planner" default="lama-first" />
   <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
   <arg name="planner_time_limit" default="" />
