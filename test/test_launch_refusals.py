@@ -116,12 +116,13 @@ def _refused(tmp_path, args, lines, command):
 
 
 def test_event_time_is_read_by_every_node_and_a_completed_run_exits_zero(tmp_path):
-    # time_scale:=event used to kill the APP controller at start ("could not convert string to float")
-    proc, text = _launch(tmp_path, "transitions:=1", "time_scale:=event", "planner:=lama-first",
-                         command=("farm_launch",), timeout=300)
+    # time_scale:=event used to kill the APP controller at start ("could not convert string to float");
+    # no planner given: the cost domain's default is lama-first (issue 24.2, README "Which planner by default")
+    proc, text = _launch(tmp_path, "transitions:=1", "time_scale:=event", command=("farm_launch",), timeout=300)
     report = json.loads((tmp_path / "work" / "report.json").read_text())
     assert proc.returncode == 0, text[-3000:]
     assert report["completed"] is True and report["transition_count"] == 1, report["stop_reason"]
+    assert report["transitions"][0]["planner"] == "lama-first", report["transitions"][0]
     assert proc.stderr.strip().splitlines()[-1].startswith("farm_launch: completed: 1 transition(s)"), text[-2000:]
 
 
