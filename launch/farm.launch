@@ -133,6 +133,9 @@
     <arg name="route" value="$(arg route)" />
     <arg name="route_garden" value="$(arg garden)" />
     <arg name="action_timeout" value="$(arg action_timeout)" />
+    <!-- every node the run needs; the simulated device and the view are not (a device may reboot: the action
+         interface notices and waits for it; issue 22) -->
+    <arg name="required" value="true" />
   </include>
 
   <group if="$(arg sim)">
@@ -155,6 +158,7 @@
   </group>
 
   <include file="$(find farmbot_rosplan)/launch/includes/farmbot_action_interface.launch">
+    <arg name="required" value="true" />
     <arg name="garden" value="$(arg garden)" />
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="device" value="$(arg device)" />

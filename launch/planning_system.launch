@@ -23,19 +23,24 @@
   <!-- the KB's store (farm.launch sets them): "" = none -->
   <arg name="state_db" default="" />
   <arg name="resume" default="false" />
+  <!-- true (farm.launch): a planning node's death ends the launch instead of leaving the run waiting -->
+  <arg name="required" default="false" />
 
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_knowledge_base.launch">
+    <arg name="required" value="$(arg required)" />
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg problem_path)" />
     <arg name="state_db" value="$(arg state_db)" />
     <arg name="resume" value="$(arg resume)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_problem_interface.launch">
+    <arg name="required" value="$(arg required)" />
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg autom_gen_problem_path)" />
     <arg name="data_path" value="$(arg data_path)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_planner_interface.launch">
+    <arg name="required" value="$(arg required)" />
     <arg name="domain_path" value="$(arg domain_path)" />
     <arg name="problem_path" value="$(arg autom_gen_problem_path)" />
     <arg name="data_path" value="$(arg data_path)" />
@@ -48,9 +53,11 @@
     <arg name="route_garden" value="$(arg route_garden)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_parsing_interface.launch">
+    <arg name="required" value="$(arg required)" />
     <arg name="data_path" value="$(arg data_path)" />
   </include>
   <include file="$(find farmbot_rosplan)/launch/includes/rosplan_plan_dispatcher.launch">
+    <arg name="required" value="$(arg required)" />
     <arg name="action_timeout" value="$(arg action_timeout)" />
   </include>
   <include if="$(arg sim_actions)" file="$(find farmbot_rosplan)/launch/includes/sim_action_interface.launch">

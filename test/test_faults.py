@@ -27,13 +27,13 @@ ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit
 
 
 class Launch:
-    def __init__(self, tmp_path, name, work, *extra):
+    def __init__(self, tmp_path, name, work, *extra, command=("roslaunch", "farmbot_rosplan", "farm.launch")):
         self.master = f"http://127.0.0.1:{free_port()}"
         self.env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1",
                         ROS_HOME=str(tmp_path / f"ros_{name}"))
         self.log = tmp_path / f"{name}.log"
         with open(self.log, "wb") as f:
-            self.proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *ARGS,
+            self.proc = subprocess.Popen([*command, f"work_dir:={work}", *ARGS,
                                           *extra], env=self.env, stdout=f, stderr=subprocess.STDOUT,
                                          start_new_session=True)
 
@@ -235,3 +235,20 @@ def test_a_full_disk_keeps_the_last_good_report_and_says_disk_full(tmp_path, sma
     assert "disk full" in text, text[-4000:]
     assert (work / "report.json").read_bytes() == good          # the last good report, whole
     assert not [p.name for p in work.iterdir() if p.name.startswith(".report.json.")]   # no temporary left
+
+
+def test_a_required_node_that_dies_ends_the_run_non_zero_naming_it(tmp_path):
+    """Every node the run needs is required (issue 22): the KB killed mid-run ends the launch at
+    once, and farm_launch's last line names it, even for a run without end (transitions:=0),
+    whose shutdown would otherwise read as the user's Ctrl-C."""
+    work = tmp_path / "work"
+    launch = Launch(tmp_path, "kb_dies", work, "transitions:=0", command=("farm_launch",))
+    try:
+        _wait_for("a dispatch", launch, lambda: _dispatching(work / "farm.db"))
+        os.kill(launch.node_pid("/rosplan_knowledge_base"), signal.SIGKILL)
+        assert launch.wait(150) != 0, launch.text()[-3000:]
+        last = launch.text().strip().splitlines()[-1]
+        assert last.startswith("farm_launch: failed") and "required node(s) died: rosplan_knowledge_base" in last, \
+            launch.text()[-3000:]
+    finally:
+        launch.stop()

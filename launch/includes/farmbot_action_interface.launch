@@ -3,6 +3,8 @@
      sim:=false logs in to a real FarmBot account with credentials from the environment
      (FARMBOT_TOKEN, or FARMBOT_EMAIL + FARMBOT_PASSWORD, or FARMBOT_CREDENTIALS): never here. -->
 <launch>
+  <!-- true (farm.launch): this node's death ends the launch, and farm_launch names it -->
+  <arg name="required" default="false" />
   <arg name="garden" default="small" />
   <arg name="domain_path" default="" />
   <arg name="device" default="device_1" />
@@ -16,7 +18,7 @@
   <arg name="command_timeout" default="60.0" />
   <arg name="state_db" default="" />
   <arg name="resume" default="false" />
-  <node name="farmbot_action_interface" pkg="farmbot_rosplan" type="farmbot_action_interface" respawn="false" output="screen">
+  <node name="farmbot_action_interface" pkg="farmbot_rosplan" type="farmbot_action_interface" respawn="false" required="$(arg required)" output="screen">
     <param name="garden" value="$(arg garden)" />
     <param name="domain_path" value="$(arg domain_path)" />
     <param name="device" value="$(arg device)" />

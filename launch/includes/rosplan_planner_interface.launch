@@ -1,6 +1,8 @@
 <?xml version="1.0"?>
 <!-- The planner interface: a planner adapter by name, or ROSPlan's planner_command (DOMAIN, PROBLEM). -->
 <launch>
+  <!-- true (farm.launch): this node's death ends the launch, and farm_launch names it -->
+  <arg name="required" default="false" />
   <arg name="domain_path" />
   <arg name="problem_path" />
   <arg name="data_path" default="/tmp/farmbot_rosplan/" />
@@ -16,7 +18,7 @@
   <arg name="route_optimizer" default="true" />
   <!-- the garden whose distances it uses on a problem without move-distance values (classical) -->
   <arg name="route_garden" default="" />
-  <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" output="screen">
+  <node name="rosplan_planner_interface" pkg="farmbot_rosplan" type="rosplan_planner_interface" respawn="false" required="$(arg required)" output="screen">
     <param name="domain_path" value="$(arg domain_path)" />
     <param name="problem_path" value="$(arg problem_path)" />
     <param name="data_path" value="$(arg data_path)" />

@@ -25,10 +25,11 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from farmbot_rosplan.app.node_params import APP_CONTROLLER
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError, clip
@@ -267,10 +268,37 @@ class Verdict:
     reason: str
 
 
-def run_verdict(report: Optional[Mapping[str, Any]], report_path: str, roslaunch_code: int = 0) -> Verdict:
+#: roslaunch's line when a node with required="true" ends: ``REQUIRED process [kb-3] has died!``
+REQUIRED_DIED = re.compile(r"REQUIRED process \[([^\]]+?)(?:-\d+)?\] has died")
+
+
+def died_nodes(lines: Iterable[str]) -> Tuple[str, ...]:
+    """The required nodes roslaunch saw die, in order, but the APP controller (its end is the run's end)."""
+    names = []
+    for line in lines:
+        for name in REQUIRED_DIED.findall(line):
+            if name != "app_controller" and name not in names:
+                names.append(name)
+    return tuple(names)
+
+
+def run_verdict(report: Optional[Mapping[str, Any]], report_path: str, roslaunch_code: int = 0,
+                died: Sequence[str] = ()) -> Verdict:
     """0 when the run did what it was asked: every transition done, or (``transitions:=0``)
     a stop the user asked for; non-zero otherwise. ``report``: this launch's report.json
-    (None = none was written by this launch)."""
+    (None = none was written by this launch); ``died``: required nodes that died (died_nodes),
+    named in a failure's reason, since their death is what stopped the run."""
+    verdict = _run_verdict(report, report_path, roslaunch_code)
+    # a run that finished its transitions did what it was asked; any other run that saw a required node
+    # die failed, also one without end (transitions:=0), whose shutdown would otherwise read as the user's
+    finished = bool(report and report.get("completed") and (report.get("config") or {}).get("transitions"))
+    if died and not finished:
+        return Verdict(verdict.code or 1, f"{verdict.reason if verdict.code else 'farm_launch: failed'}; "
+                                          f"required node(s) died: {', '.join(died)} (their log: ROS_HOME/log/latest/)")
+    return verdict
+
+
+def _run_verdict(report: Optional[Mapping[str, Any]], report_path: str, roslaunch_code: int) -> Verdict:
     if report is None:
         why = f"roslaunch exited {roslaunch_code}" if roslaunch_code else "the run did not start or did not end"
         return Verdict(roslaunch_code or 1, f"farm_launch: failed: no report written by this launch "
@@ -301,5 +329,5 @@ def read_fresh_report(path: str, since: float) -> Optional[Mapping[str, Any]]:
 
 
 __all__ = ["FARM_ARGS", "FARM_LAUNCH", "INFO_ENV", "Verdict", "assignments", "check_farm_args",
-           "credentials_missing", "declared_args", "parent_assignments", "read_fresh_report",
+           "credentials_missing", "declared_args", "died_nodes", "parent_assignments", "read_fresh_report",
            "roslaunch_assignments", "run_verdict", "undeclared", "write_info"]

@@ -236,3 +236,20 @@ def test_farm_launchs_verdict_reads_what_the_check_left(tmp_path):
     report.write_text(json.dumps(_report(completed=True, transition_count=2)))
     assert _verdict(info, started, 0).code == 0
     assert _verdict(info, time.time() + 60, 0).code == 1                      # written before this launch
+
+
+def test_a_required_node_that_died_is_named_and_fails_even_a_run_without_end():
+    lines = ["[rosplan_knowledge_base-4] process has died [pid 12, exit code -9, cmd ...]",
+             "================================================================================"
+             "REQUIRED process [rosplan_knowledge_base-4] has died!",
+             "REQUIRED process [app_controller-9] has died!", "REQUIRED process [rosplan_knowledge_base-4] has died!"]
+    died = lc.died_nodes(lines)
+    assert died == ("rosplan_knowledge_base",)
+    sigint = "stopped by a shutdown (SIGINT) before the run ended"
+    early = lc.run_verdict(_report(stop_reason=sigint, transition_count=1), "p", died=died)
+    assert early.code == 1 and early.reason.endswith("required node(s) died: rosplan_knowledge_base "
+                                                      "(their log: ROS_HOME/log/latest/)")
+    endless = lc.run_verdict(_report(config={"transitions": 0}, stop_reason=sigint, completed=True), "p", died=died)
+    assert endless.code == 1 and "rosplan_knowledge_base" in endless.reason
+    done = lc.run_verdict(_report(completed=True, transition_count=2), "p", died=died)
+    assert done.code == 0

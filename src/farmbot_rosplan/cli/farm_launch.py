@@ -31,7 +31,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 from farmbot_rosplan import launchcheck
 from farmbot_rosplan.errors import FarmbotRosplanError
@@ -66,31 +66,37 @@ def main(argv: Optional[List[str]] = None) -> int:
         with CredentialPipe(os.environ) as env:
             env[launchcheck.INFO_ENV] = str(info_path)
             started = time.time()
-            code = _roslaunch(["roslaunch", "farmbot_rosplan", launch, *args], env)
+            code, died = _roslaunch(["roslaunch", "farmbot_rosplan", launch, *args], env)
         if launch != "farm.launch":
             return code
-        verdict = _verdict(info_path, started, code)
+        verdict = _verdict(info_path, started, code, died)
         print(verdict.reason, file=sys.stderr)
         return verdict.code
 
 
-def _roslaunch(argv: List[str], env) -> int:
-    proc = subprocess.Popen(argv, env=env)
+def _roslaunch(argv: List[str], env) -> Tuple[int, Tuple[str, ...]]:
+    """roslaunch's exit status and the required nodes it saw die; its output is passed on line by
+    line (unbuffered: PYTHONUNBUFFERED) and read for roslaunch's "REQUIRED process [...] has died"."""
+    proc = subprocess.Popen(argv, env=dict(env, PYTHONUNBUFFERED="1"), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT)
     # Ctrl-C reaches roslaunch through the terminal's process group; this process
-    # waits for it to shut its nodes down, then removes the socket.
+    # passes its output on until it has shut its nodes down, then removes the socket.
     previous = signal.signal(signal.SIGINT, lambda *_: None)
+    seen: List[str] = []
+    out = sys.stdout.buffer
     try:
-        for _ in range(3):
-            try:
-                return proc.wait()
-            except KeyboardInterrupt:
-                continue
-        return proc.wait()
+        for raw in iter(proc.stdout.readline, b""):
+            out.write(raw)
+            out.flush()
+            if b"REQUIRED process" in raw:
+                seen.append(raw.decode("utf-8", "replace"))
+        return proc.wait(), launchcheck.died_nodes(seen)
     finally:
+        proc.stdout.close()
         signal.signal(signal.SIGINT, previous)
 
 
-def _verdict(info_path: Path, started: float, code: int) -> launchcheck.Verdict:
+def _verdict(info_path: Path, started: float, code: int, died=()) -> launchcheck.Verdict:
     """From what farm.launch's check left (the report's path, its refusals) and the report."""
     try:
         info = json.loads(info_path.read_text())
@@ -100,7 +106,7 @@ def _verdict(info_path: Path, started: float, code: int) -> launchcheck.Verdict:
     if info.get("refusals"):
         return launchcheck.Verdict(2, "; ".join(info["refusals"]))
     path = str(info.get("report_path") or "")
-    return launchcheck.run_verdict(launchcheck.read_fresh_report(path, started), path, code)
+    return launchcheck.run_verdict(launchcheck.read_fresh_report(path, started), path, code, died)
 
 
 if __name__ == "__main__":
