@@ -27,6 +27,7 @@ import sys
 from pathlib import Path
 
 from ..errors import FarmbotRosplanError
+from ..fileio import atomic_write_text
 from ..garden import load_garden
 from ..garden.generator import initial_world_problem
 from ..paths import DOMAIN_FILES, domain_path
@@ -43,14 +44,14 @@ def write_problem(garden: str, domain: str, directory: Path, path: Path = None) 
     dom = load_domain(domain_path(domain))
     problem = initial_world_problem(load_garden(garden), dom)
     path = path or directory / f"{_stem(garden)}-{domain}-initial.pddl"
-    path.write_text(format_problem(problem, dom))
+    atomic_write_text(path, format_problem(problem, dom))   # a KB never reads half a world
     return path
 
 
 def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None,
               domain: str = "classical") -> Path:
     path = path or directory / f"{_stem(garden)}-app.json"
-    path.write_text(json.dumps(build(garden, template, domain), indent=1) + "\n")
+    atomic_write_text(path, json.dumps(build(garden, template, domain), indent=1) + "\n")
     return path
 
 
