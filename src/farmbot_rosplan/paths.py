@@ -12,6 +12,9 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 PDDL_DIR = PACKAGE_ROOT / "pddl"
 COMMON_DIR = PACKAGE_ROOT / "common"
 GARDENS_DIR = COMMON_DIR / "gardens"
+#: the garden when none is named: the thesis's 15 positions (every node and command; farm.launch's own
+#: default repeats it, a launch file cannot import it)
+DEFAULT_GARDEN = "small"
 APPS_DIR = COMMON_DIR / "apps"
 
 DOMAIN_FILES = {

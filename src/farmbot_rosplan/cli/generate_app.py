@@ -18,7 +18,7 @@ from ..app.template import instantiate, load_template
 from ..errors import AppDefinitionError, FarmbotRosplanError
 from ..garden import load_garden
 from ..garden.generator import initial_world_problem
-from ..paths import APPS_DIR, DOMAIN_FILES, domain_path
+from ..paths import APPS_DIR, DEFAULT_GARDEN, DOMAIN_FILES, domain_path
 from ..pddl.reader import load_domain
 
 DEFAULT_TEMPLATE = APPS_DIR / "templates" / "farmbot.json"
@@ -40,7 +40,7 @@ def build(garden_name: str, template_path: Path = DEFAULT_TEMPLATE, domain: str 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="generate_app", description=__doc__.splitlines()[0])
-    parser.add_argument("--garden", default="small", help="small, large or a garden JSON file")
+    parser.add_argument("--garden", default=DEFAULT_GARDEN, help="small, large or a garden JSON file")
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
     parser.add_argument("--domain", choices=sorted(DOMAIN_FILES), default="classical",
                         help="domain whose predicates the APP is checked against")

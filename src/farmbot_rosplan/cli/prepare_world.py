@@ -30,7 +30,7 @@ from ..errors import FarmbotRosplanError
 from ..fileio import atomic_write_text
 from ..garden import load_garden
 from ..garden.generator import initial_world_problem
-from ..paths import DOMAIN_FILES, domain_path
+from ..paths import DEFAULT_GARDEN, DOMAIN_FILES, domain_path
 from ..pddl.reader import load_domain
 from ..pddl.writer import format_problem
 from .generate_app import DEFAULT_TEMPLATE, build
@@ -71,7 +71,7 @@ def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Pa
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="prepare_world", description=__doc__.splitlines()[0])
-    parser.add_argument("--garden", default="small")
+    parser.add_argument("--garden", default=DEFAULT_GARDEN)
     parser.add_argument("--domain", choices=sorted(DOMAIN_FILES), default="cost")
     parser.add_argument("--what", choices=("check", "problem", "app", "store"), required=True)
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)

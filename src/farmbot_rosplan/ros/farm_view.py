@@ -39,6 +39,7 @@ from std_msgs.msg import String
 
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
 from farmbot_rosplan.errors import KnowledgeError
+from farmbot_rosplan.paths import DEFAULT_GARDEN
 from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.farmbot.constants import bot_topic
 from farmbot_rosplan.kb.interface import KnowledgeUnreachable
@@ -153,7 +154,7 @@ def main(argv=None) -> None:
     from farmbot_rosplan.ros.farmbot_action_interface import broker_config
     defaults = FarmbotActionConfig()
     try:
-        garden = load_garden(param("garden", "small"))
+        garden = load_garden(param("garden", DEFAULT_GARDEN))
     except Exception as err:
         rospy.logfatal("farm_view: %s", err)
         raise SystemExit(1)

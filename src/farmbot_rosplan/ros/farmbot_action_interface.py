@@ -28,6 +28,7 @@ from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, Farmbo
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
+from farmbot_rosplan.paths import DEFAULT_GARDEN
 from farmbot_rosplan.ros.action_interface import RosActionInterface
 from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import StoreConfig, stored_action_interface, sync_at_start
@@ -69,7 +70,7 @@ def main(argv=None) -> None:
     route_logging_to_rosout()
     try:
         from farmbot_rosplan.garden import load_garden
-        garden = load_garden(param("garden", "small"))
+        garden = load_garden(param("garden", DEFAULT_GARDEN))
         domain = None
         if param("domain_path", ""):
             from farmbot_rosplan.pddl.reader import load_domain

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Tuple
 
+from farmbot_rosplan.paths import DEFAULT_GARDEN
 from farmbot_rosplan.params import POSITIVE_SECONDS, TEXT, TIME_SCALE, Float, Int, Param
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 
@@ -14,7 +15,7 @@ NON_NEGATIVE = Float(minimum=0.0)
 PROBABILITY = Float(minimum=0.0, maximum=1.0)
 
 FARMBOT_SIM: Tuple[Param, ...] = (
-    Param("garden", "small", TEXT, "small, large, scenarios or a garden file (\"\" = Genesis defaults)"),
+    Param("garden", DEFAULT_GARDEN, TEXT, "small, large, scenarios or a garden file (\"\" = Genesis defaults)"),
     Param("plants", "none", TEXT, "pre-planted positions: all, none or \"posa,posb\""),
     Param("mounted_tool", "", TEXT, "a tool mounted at start (\"\" = none), e.g. \"Weeder\""),
     Param("device", "device_1", TEXT, "the device id on MQTT"),
