@@ -249,3 +249,16 @@ def test_measure_says_in_one_line_which_solver_is_missing(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["measure: solver ortools: the package ortools (not in requirements.txt: pip install "
                    "ortools==9.15.6755) is not installed; measure the others with --solvers fast-tsp"]
+
+
+def test_when_the_plan_of_one_plant_per_class_is_no_plan_every_plant_is_planned(task, tmp_path, monkeypatch):
+    from farmbot_rosplan.routes import tasks
+
+    garden = layout("block", 30)
+    problem = watering_garden_problem(garden, task)
+    path = write_problem(problem, task, tmp_path / "w.pddl")
+    monkeypatch.setattr(tasks.Reduction, "replicate", lambda self, plan: Plan(plan.actions[:1]))  # drops steps
+    result = TaskLevelPlanner(_planner("ff")).solve(paths.domain_path("task"), path, 30, models=(task, problem))
+    assert result.best is not None and result.best.validation.valid, result.message
+    assert "is no plan of all" in result.message and "planned all 31 units" in result.message
+    assert sum(a.name == "water_plant" for a in result.best.plan.actions) == 30
