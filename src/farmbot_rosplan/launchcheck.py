@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
+from farmbot_rosplan.app.controller import USER_STOPS
 from farmbot_rosplan.app.node_params import APP_CONTROLLER
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError, clip
 from farmbot_rosplan.params import BOOL, POSITIVE_SECONDS, TEXT, Float, Param, ParamError
@@ -257,7 +258,6 @@ def write_info(info: Mapping[str, Any], environ: Optional[Mapping[str, str]] = N
 # -- the verdict -----------------------------------------------------------------------
 
 #: how the APP controller's report says the user stopped the run (app_controller, AppController)
-_USER_STOPS = ("stop requested", "stopped by a shutdown")
 
 
 @dataclass(frozen=True)
@@ -307,7 +307,7 @@ def _run_verdict(report: Optional[Mapping[str, Any]], report_path: str, roslaunc
     asked = (report.get("config") or {}).get("transitions")
     stop_reason = str(report.get("stop_reason") or "")
     # a run without end (transitions:=0) that the user stopped reads "completed" too (AppController)
-    if asked == 0 and stop_reason.startswith(_USER_STOPS):
+    if asked == 0 and stop_reason.startswith(USER_STOPS):
         return Verdict(0, f"farm_launch: stopped as asked after {count} transition(s); report {report_path}")
     if report.get("completed"):
         return Verdict(0, f"farm_launch: completed: {count} transition(s); report {report_path}")

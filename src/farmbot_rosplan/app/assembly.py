@@ -14,7 +14,7 @@ from farmbot_rosplan.kb.items import KnowledgeItem
 from farmbot_rosplan.planners import PlanStatus, split_route_suffix
 from farmbot_rosplan.planning.interface import PlanningOutcome
 
-from .controller import STOP_REQUESTED, PlanOutcome, RunReport, TransitionRecord
+from .controller import SHUTDOWN_STOP, STOP_REQUESTED, PlanOutcome, RunReport, TransitionRecord
 
 #: the metric's fluent: VAL's value of a plan counts from its value in the KB when the problem is made
 TOTAL_COST = "total-cost"
@@ -55,7 +55,7 @@ def plan_outcome(outcome: PlanningOutcome, planner: str, wall_time: float, base_
 def after_signal(report: RunReport, signal_name: Optional[str], shut_down: bool) -> RunReport:
     """A run that stopped because the node was signalled or shut down says so, not "stop requested"."""
     if (signal_name or shut_down) and report.stop_reason == STOP_REQUESTED:
-        return replace(report, stop_reason=f"stopped by a shutdown ({signal_name or 'SIGINT'}) before the run ended")
+        return replace(report, stop_reason=f"{SHUTDOWN_STOP} ({signal_name or 'SIGINT'}) before the run ended")
     return report
 
 

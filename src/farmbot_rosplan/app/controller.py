@@ -31,6 +31,14 @@ log = logging.getLogger(__name__)
 NO_PLANNER = "none"
 #: the stop reason of a run stopped by request_stop (app.assembly.after_signal says more)
 STOP_REQUESTED = "stop requested"
+#: how the reason of a run stopped by SIGINT/SIGTERM begins (app.assembly.after_signal)
+SHUTDOWN_STOP = "stopped by a shutdown"
+#: how the reason of a run stopped by a locked (emergency-stopped) device begins
+ESTOP_STOP = "the device is emergency-stopped"
+#: a stop the user asked for (request_stop, a signal): with transitions 0 the run did what it was asked
+USER_STOPS = (STOP_REQUESTED, SHUTDOWN_STOP)
+#: reasons of a run that was stopped rather than failed (farm_report's last line says "stopped")
+STOPS = USER_STOPS + (ESTOP_STOP,)
 
 
 # ---------------------------------------------------------------- ports
@@ -360,7 +368,7 @@ class AppController:
             if not record.succeeded and is_estop(record.reason):
                 # the device is locked: stop at once; the transition stays pending, so a resume
                 # after emergency_unlock replans it from where the KB says the gantry stopped
-                stop_reason = (f"the device is emergency-stopped (locked) during {transition.name}: {record.reason}; "
+                stop_reason = (f"{ESTOP_STOP} (locked) during {transition.name}: {record.reason}; "
                                f"emergency_unlock it, then resume")
                 break
             if not record.succeeded and self._stop_requested:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from typing import Dict, Optional
 
-from .controller import RunReport, TransitionRecord
+from .controller import STOPS, RunReport, TransitionRecord
 from .totals import RunTotals
 
 _RECORD_FIELDS = tuple(TransitionRecord.__dataclass_fields__)
@@ -107,7 +107,6 @@ def table(report: RunReport, limit: Optional[int] = None) -> str:
 
 #: how the stop reasons of a stop (not a failure) begin: the controller's stop request, the node's
 #: shutdown (ros/app_controller.py) and the device's emergency stop (app/controller.py)
-_STOPS = ("stop requested", "stopped by", "the device is emergency-stopped")
 
 
 def ending(report: RunReport, limit: Optional[int] = None) -> str:
@@ -118,7 +117,7 @@ def ending(report: RunReport, limit: Optional[int] = None) -> str:
     without_end = " (a run without end)" if limit == 0 else ""
     if report.completed and not report.stop_reason:
         return f"completed {of} transition(s)"
-    stopped = report.interrupted is not None or report.stop_reason.startswith(_STOPS)
+    stopped = report.interrupted is not None or report.stop_reason.startswith(STOPS)
     # a failed transition is recorded (and counted): the run failed in it, not after it
     failed_in = not stopped and report.transitions and not report.transitions[-1].succeeded
     line = (f"{'stopped' if stopped else 'failed'} {'in transition' if failed_in else 'after'} {of}"
