@@ -176,6 +176,11 @@ def test_no_plan_retries_once_with_the_fallback_planner():
     assert report.completed
     assert report.transitions[0].planner == "ff"
     assert world.calls[:2] == [("plan", "lama"), ("plan", "ff")]
+    # issue 24.1: the record, its line and the report say that the fallback replaced the planner
+    assert report.transitions[0].fallback_from == "lama: unsolvable"
+    assert "fallback after lama: unsolvable" in progress_line(report.transitions[0])
+    assert "fallback planner used in 1 of the 1 listed transition(s): d0 after lama: unsolvable" in table(report)
+    assert '"fallback_from": "lama: unsolvable"' in to_json(report)
 
 
 def test_no_plan_from_either_planner_stops_with_both_reasons():

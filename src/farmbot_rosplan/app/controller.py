@@ -191,6 +191,8 @@ class TransitionRecord:
     weeds_removed: int = 0         # weeds the weeder pulled (remove_weed feedback)
     reason: str = ""
     move_saved: Optional[float] = None   # move cost the route optimiser saved on the plan (None: it did not run)
+    # "PLANNER: why" when the fallback planner found the plan after PLANNER found none ("" = no fallback)
+    fallback_from: str = ""
 
     @property
     def other_wall(self) -> float:
@@ -438,6 +440,7 @@ class AppController:
         replans = fault_replans = 0
         backoff = cfg.backoff_initial
         planner_used = cfg.planner
+        fallback_from = ""
         outcome: Optional[PlanOutcome] = None
         reason = ""
         succeeded = False
@@ -476,6 +479,8 @@ class AppController:
                 if not outcome.found:
                     outcome = PlanOutcome(False, planner_used, outcome.wall_time,
                                           f"{cfg.planner}: {first_reason}; {planner_used}: {outcome.reason}")
+                else:
+                    fallback_from = f"{cfg.planner}: {first_reason}"
             if not outcome.found:
                 # a full or read-only disk is said as what it is: another planner would not help
                 reason = outcome.reason if outcome.io_error else f"no plan found ({outcome.reason})"
@@ -535,7 +540,8 @@ class AppController:
             move_device=sum(a.device for a in moves), move_wall=sum(a.wall for a in moves),
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
-            reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None)
+            reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None,
+            fallback_from=fallback_from)
 
 
 def _limit(outcome: PlanOutcome, asked: float) -> float:

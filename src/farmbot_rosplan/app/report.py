@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from typing import Dict, Optional
 
+from ..errors import clip
 from .controller import STOPS, RunReport, TransitionRecord
 from .totals import RunTotals
 
@@ -33,6 +34,8 @@ def progress_line(r: TransitionRecord) -> str:
         extras.append(f"route saved {r.move_saved:g}")
     if r.replans:
         extras.append(f"replans {r.replans}")
+    if r.fallback_from:
+        extras.append(f"fallback after {clip(r.fallback_from, 160)}")
     return (f"[{r.index + 1:>3}] {r.name} {r.start} -> {r.end}  planner {r.planner} "
             f"{r.planning_time:.2f}s  plan {r.plan_length} actions cost {cost}  "
             f"exec {r.exec_device:.1f}s sim ({r.exec_wall:.2f}s wall)"
@@ -101,6 +104,11 @@ def table(report: RunReport, limit: Optional[int] = None) -> str:
                      f"{b['move_cost_saved'] / plans:.0f} per transition; by transition"
                      + ("" if len(saved) == plans else f" (the last {len(saved)})") + ": "
                      + " ".join(f"{r.name} {r.move_saved:g}" for r in saved))
+    fallbacks = [r for r in report.transitions if r.fallback_from]
+    if fallbacks:      # the planner column then names the fallback: say whose plans they replaced
+        lines.append(f"fallback planner used in {len(fallbacks)} of the {len(report.transitions)} listed "
+                     f"transition(s): " + "; ".join(f"{r.name} after {clip(r.fallback_from, 120)}"
+                                                     for r in fallbacks[-5:]))
     lines.append(ending(report, limit))
     return "\n".join(lines)
 
