@@ -143,7 +143,9 @@
       <arg name="garden" value="$(arg garden)" />
       <arg name="device" value="$(arg device)" />
       <arg name="mqtt_host" value="$(arg mqtt_host)" />
-      <arg name="mqtt_port" value="$(arg mqtt_port)" />
+      <!-- with this launch's own broker: its port as the broker node publishes it, which it does after its
+           per-run credentials, so a client given mqtt_port:= never reads them before they exist -->
+      <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
       <arg name="time_scale" value="$(arg time_scale)" />
       <arg name="seed" value="$(arg seed)" />
       <arg name="moisture_initial" value="$(arg moisture_initial)" />
@@ -164,7 +166,7 @@
     <arg name="device" value="$(arg device)" />
     <arg name="sim" value="$(arg sim)" />
     <arg name="mqtt_host" value="$(arg mqtt_host)" />
-    <arg name="mqtt_port" value="$(arg mqtt_port)" />
+    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
     <arg name="state_db" value="$(arg store)" />
     <arg name="resume" value="$(arg resume)" />
   </include>
@@ -195,7 +197,7 @@
     <arg name="device" value="$(arg device)" />
     <arg name="sim" value="$(arg sim)" />
     <arg name="mqtt_host" value="$(arg mqtt_host)" />
-    <arg name="mqtt_port" value="$(arg mqtt_port)" />
+    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
     <arg name="route_before_topic" value="rosplan_planner_interface/route_before" />
   </include>
   </group>
