@@ -22,6 +22,7 @@ import pytest
 from farmbot_rosplan import paths
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
+from testdata import fill, tmpfs
 
 ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "seed:=1", "view:=false"]
 
@@ -194,28 +195,8 @@ def small_disk(tmp_path):
     """A 64 MB tmpfs (needs root), unmounted at the end."""
     if os.geteuid() != 0:
         pytest.skip("mounting a tmpfs needs root")
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64m", "tmpfs", str(disk)], check=True)
-    try:
+    with tmpfs(tmp_path / "disk", "64m") as disk:
         yield disk
-    finally:
-        subprocess.run(["umount", "-l", str(disk)], check=False)
-
-
-def _fill(disk):
-    """Writes until the file system is full."""
-    with open(disk / "filler", "wb") as f:
-        try:
-            while True:
-                f.write(b"\0" * (1 << 20))
-                f.flush()
-        except OSError:
-            pass
-        try:
-            os.fsync(f.fileno())
-        except OSError:
-            pass
 
 
 def test_a_full_disk_keeps_the_last_good_report_and_says_disk_full(tmp_path, small_disk):
@@ -227,7 +208,7 @@ def test_a_full_disk_keeps_the_last_good_report_and_says_disk_full(tmp_path, sma
     second = Launch(tmp_path, "full", work, "time_scale:=inf", "transitions:=3", f"mqtt_port:={free_port()}")
     try:
         _wait_for("a dispatch", second, lambda: _dispatching(work / "farm.db"))
-        _fill(small_disk)
+        fill(small_disk)
         second.wait(300)
     finally:
         second.stop()

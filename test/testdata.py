@@ -3,6 +3,9 @@
 A helper module, not a test. pytest finds it through test/conftest.py (its directory is on
 sys.path); the rostest nodes through test/rostest/rostest_base.py.
 """
+import contextlib
+import os
+import subprocess
 from pathlib import Path
 from typing import List, Optional, Tuple
 
@@ -25,3 +28,31 @@ def plan_text(name: str, first: Optional[int] = None) -> str:
 def plan_steps(name: str, first: Optional[int] = None) -> List[Tuple[str, ...]]:
     """The plan as ``(op, arg, ...)`` tuples, for ``Plan.from_steps``."""
     return [tuple(line.strip("()").split()) for line in plan_lines(name, first)]
+
+
+@contextlib.contextmanager
+def tmpfs(path: Path, size: str):
+    """A tmpfs of ``size`` (mount's -o size=) mounted at the new directory ``path`` for the
+    block, unmounted after it (lazily: a node of a stopped launch may still hold a file).
+    Mounting needs root: the caller skips without it (``pytest.skip``)."""
+    path.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)], check=True)
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", "-l", str(path)], check=False)
+
+
+def fill(directory: Path) -> None:
+    """Writes ``directory/filler`` until its file system is full."""
+    with open(directory / "filler", "wb") as f:
+        try:
+            while True:
+                f.write(b"\0" * 65536)
+                f.flush()
+        except OSError:
+            pass
+        try:
+            os.fsync(f.fileno())
+        except OSError:
+            pass

@@ -7,6 +7,7 @@ import subprocess
 import pytest
 
 from farmbot_rosplan.store import FarmStore, StoreError, StoreIdentity, fresh_store
+from testdata import fill, tmpfs
 
 
 @pytest.fixture
@@ -14,15 +15,10 @@ def read_only_dir(tmp_path):
     """A small tmpfs holding a fresh store, then remounted read-only (needs root)."""
     if os.geteuid() != 0:
         pytest.skip("mounting a tmpfs needs root")
-    mnt = tmp_path / "ro"
-    mnt.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)], check=True)
-    try:
+    with tmpfs(tmp_path / "ro", "2m") as mnt:
         fresh_store(mnt / "farm.db", StoreIdentity("g")).close()
         subprocess.run(["mount", "-o", "remount,ro", str(mnt)], check=True)
         yield mnt
-    finally:
-        subprocess.run(["umount", str(mnt)], check=True)
 
 
 def test_a_read_only_store_is_refused_at_start(read_only_dir):
@@ -58,22 +54,11 @@ def test_a_store_sqlite_cannot_write_is_refused_by_the_checked_open(tmp_path, mo
 def test_a_full_disk_under_a_running_store_is_said_as_disk_full(tmp_path):
     if os.geteuid() != 0:
         pytest.skip("mounting a tmpfs needs root")
-    mnt = tmp_path / "small"
-    mnt.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mnt)], check=True)
-    try:
+    with tmpfs(tmp_path / "small", "1m") as mnt:
         store = fresh_store(mnt / "farm.db", StoreIdentity("g"))
         try:
-            with open(mnt / "filler", "wb") as f:     # the disk fills up under the running store
-                try:
-                    while True:
-                        f.write(b"\0" * 65536)
-                        f.flush()
-                except OSError:
-                    pass
+            fill(mnt)                                  # the disk fills up under the running store
             with pytest.raises(StoreError, match=r"cannot write part 'kb': disk full \(database or disk is full\)"):
                 store.put("kb", {"facts": ["x" * 1000] * 2000})
         finally:
             store.close()
-    finally:
-        subprocess.run(["umount", str(mnt)], check=True)
