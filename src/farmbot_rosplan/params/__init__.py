@@ -135,6 +135,22 @@ class Text:
         return "" if value is None else str(value)
 
 
+@dataclass(frozen=True)
+class Names:
+    """A list of names, or one comma-separated string of them, as a tuple (blank ones left out;
+    lower-cased when ``lower``): a node's ``~action_names``, ``~fail_on``."""
+
+    lower: bool = True
+    expected: str = "a list of names or a comma-separated string"
+
+    def __call__(self, value: Any, name: str = "value") -> tuple:
+        if isinstance(value, str):
+            value = value.split(",")
+        if not isinstance(value, (list, tuple)):
+            raise ParamError(name, value, self.expected)
+        return tuple(str(v).strip().lower() if self.lower else str(v).strip() for v in value if str(v).strip())
+
+
 #: The planner's time limit (seconds) when none is given, for every node and launch file
 #: (the thesis's limit on the small garden); the launch files leave it to the nodes.
 PLANNER_TIME_LIMIT = 5.0
@@ -176,10 +192,17 @@ def read_params(specs: Sequence[Param], get: Callable[[str, Any], Any]) -> Dict[
     return values
 
 
+def read_config(cls: Callable[..., Any], specs: Sequence[Param], get: Callable[[str, Any], Any], **extra: Any) -> Any:
+    """A node's frozen config: ``cls(**values, **extra)`` of ``read_params(specs, get)``, so the
+    table's names are the config's fields (``extra``: fields that are not parameters)."""
+    return cls(**read_params(specs, get), **extra)
+
+
 def parse_time_scale(text: Any) -> float:
     """``TIME_SCALE`` as a plain function (argparse ``type=``)."""
     return TIME_SCALE(text)
 
 
 __all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "PLANNER_TIME_LIMIT", "POSITIVE_SECONDS",
-           "Param", "ParamError", "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_params"]
+           "Names", "Param", "ParamError", "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_config",
+           "read_params"]

@@ -20,7 +20,6 @@ On SIGINT/SIGTERM it dispatches no further action and stays up while the APP run
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
 from typing import Optional, Tuple
 
 import actionlib
@@ -31,27 +30,17 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import DispatchAction
 from farmbot_rosplan.dispatch.dispatcher import DispatchResult, DispatchStatus, SimpleDispatcher
-from farmbot_rosplan.names import COMPLETE_PLAN, KNOWLEDGE_BASE_NODE
+from farmbot_rosplan.dispatch.node_params import PLAN_DISPATCHER, DispatcherConfig
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import StopAfterRun, await_subscriber, guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, await_subscriber, guarded, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+from farmbot_rosplan.ros.params import node_config
 
 
 #: seconds dispatch_plan waits for a plan still on its way from the parsing interface
 PLAN_GRACE = 3.0
 
 
-@dataclass(frozen=True)
-class DispatcherConfig:
-    knowledge_base: str = KNOWLEDGE_BASE_NODE
-    plan_topic: str = COMPLETE_PLAN
-    action_timeout: float = 120.0
-
-    @staticmethod
-    def from_params() -> "DispatcherConfig":
-        d = DispatcherConfig()
-        return DispatcherConfig(param("knowledge_base", d.knowledge_base), param("plan_topic", d.plan_topic),
-                                param("action_timeout", d.action_timeout))
 
 
 class PlanDispatcherNode:
@@ -143,7 +132,7 @@ class PlanDispatcherNode:
 def main(argv=None) -> None:
     rospy.init_node("rosplan_plan_dispatcher", argv=argv, disable_signals=True)
     route_logging_to_rosout()
-    config = DispatcherConfig.from_params()
+    config = node_config("rosplan_plan_dispatcher", DispatcherConfig, PLAN_DISPATCHER)
     node = PlanDispatcherNode(config, KnowledgeServiceClient(config.knowledge_base))
     node.setup()
     StopAfterRun(on_signal=lambda: node.dispatcher.cancel(after_current=True)).install()

@@ -18,44 +18,13 @@ ros.knowledge_client.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Tuple
-
 import rospy
 
-from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
+from farmbot_rosplan.dispatch.node_params import SIM_ACTION_INTERFACE, SimActionInterfaceConfig
 from farmbot_rosplan.ros.action_interface import RosActionInterface
-from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
-
-
-@dataclass(frozen=True)
-class SimActionInterfaceConfig:
-    """The sim_action_interface node's parameters (the simulated FarmBot's are ``sim.config.SimConfig``)."""
-    knowledge_base: str = KNOWLEDGE_BASE_NODE
-    action_dispatch_topic: str = ACTION_DISPATCH
-    action_feedback_topic: str = ACTION_FEEDBACK
-    action_names: Tuple[str, ...] = ()
-    duration: float = 0.0
-    failure_probability: float = 0.0
-    seed: int = 0
-    fail_on: Tuple[str, ...] = ()
-
-    @staticmethod
-    def from_params() -> "SimActionInterfaceConfig":
-        d = SimActionInterfaceConfig()
-        return SimActionInterfaceConfig(param("knowledge_base", d.knowledge_base),
-                                        param("action_dispatch_topic", d.action_dispatch_topic),
-                                        param("action_feedback_topic", d.action_feedback_topic),
-                                        _names(rospy.get_param("~action_names", [])), param("duration", d.duration),
-                                        param("failure_probability", d.failure_probability), param("seed", d.seed),
-                                        _names(rospy.get_param("~fail_on", []), lower=True))
-
-
-def _names(value, lower=True) -> Tuple[str, ...]:
-    if isinstance(value, str):
-        value = value.split(",")
-    return tuple(v.strip().lower() if lower else v.strip() for v in value or () if str(v).strip())
+from farmbot_rosplan.ros.params import node_config
 
 
 def main(argv=None) -> None:
@@ -64,7 +33,7 @@ def main(argv=None) -> None:
     rospy.init_node("sim_action_interface", argv=argv, disable_signals=True)
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
-    config = SimActionInterfaceConfig.from_params()
+    config = node_config("sim_action_interface", SimActionInterfaceConfig, SIM_ACTION_INTERFACE)
     kb = KnowledgeServiceClient(config.knowledge_base)
     if not kb.wait(60.0):
         rospy.logfatal("sim_action_interface: no knowledge base at %s", kb.prefix)

@@ -1,0 +1,54 @@
+"""Each node's table of ``~`` parameters (one home per parameter, issue 19.3): its names are
+its config's fields, its defaults are the config's, unset parameters give the config's
+defaults, and a bad value is refused naming the parameter. No master."""
+import dataclasses
+
+import pytest
+
+from farmbot_rosplan.params import ParamError, read_config
+
+from farmbot_rosplan.dispatch.node_params import (PLAN_DISPATCHER, SIM_ACTION_INTERFACE, DispatcherConfig,
+                                                  SimActionInterfaceConfig)
+
+#: (config class, its table, a parameter and a value no reader accepts, fields that are no parameter)
+NODES = [
+    (DispatcherConfig, PLAN_DISPATCHER, ("action_timeout", "soon"), {}),
+    (SimActionInterfaceConfig, SIM_ACTION_INTERFACE, ("failure_probability", "2"), {}),
+]
+
+
+def _ids(node):
+    return node[0].__name__
+
+
+@pytest.mark.parametrize("node", NODES, ids=_ids)
+def test_the_table_is_the_configs_fields_with_its_defaults(node):
+    cls, specs, _, extra = node
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    names = [s.name for s in specs]
+    assert len(names) == len(set(names)), "a parameter twice in one table"
+    assert set(names) | set(extra) == set(fields)
+    for spec in specs:
+        field = fields[spec.name]
+        if spec.default is not None and field.default is not dataclasses.MISSING:
+            assert spec.default == field.default, spec.name
+
+
+@pytest.mark.parametrize("node", NODES, ids=_ids)
+def test_unset_parameters_read_as_the_defaults_and_a_bad_value_names_its_parameter(node):
+    cls, specs, (bad_name, bad_value), extra = node
+    required = {s.name: "x" for s in specs if s.default is None}
+    config = read_config(cls, specs, lambda name, default: required.get(name, default), **extra)
+    for spec in specs:
+        if spec.default is not None:
+            assert getattr(config, spec.name) == spec.parse(spec.default, spec.name)
+    given = dict(required, **{bad_name: bad_value})
+    with pytest.raises(ParamError, match=f"^{bad_name}: "):
+        read_config(cls, specs, lambda name, default: given.get(name, default), **extra)
+
+
+def test_names_read_a_list_or_a_comma_separated_string():
+    from farmbot_rosplan.dispatch.node_params import SIM_ACTION_INTERFACE
+    given = {"fail_on": "Water_Plant, #3,", "action_names": ["move", " water "]}
+    config = read_config(SimActionInterfaceConfig, SIM_ACTION_INTERFACE, lambda n, d: given.get(n, d))
+    assert config.fail_on == ("water_plant", "#3") and config.action_names == ("move", "water")
