@@ -9,11 +9,15 @@ from farmbot_rosplan.params import ParamError, read_config
 
 from farmbot_rosplan.dispatch.node_params import (PLAN_DISPATCHER, SIM_ACTION_INTERFACE, DispatcherConfig,
                                                   SimActionInterfaceConfig)
+from farmbot_rosplan.kb.node_params import (KNOWLEDGE_BASE, PROBLEM_INTERFACE, KnowledgeBaseConfig,
+                                            ProblemInterfaceConfig)
 
-#: (config class, its table, a parameter and a value no reader accepts, fields that are no parameter)
+#: (config class, its table, (a parameter, a value no reader accepts) or None, fields that are no parameter)
 NODES = [
     (DispatcherConfig, PLAN_DISPATCHER, ("action_timeout", "soon"), {}),
     (SimActionInterfaceConfig, SIM_ACTION_INTERFACE, ("failure_probability", "2"), {}),
+    (KnowledgeBaseConfig, KNOWLEDGE_BASE, ("resume", "maybe"), {}),
+    (ProblemInterfaceConfig, PROBLEM_INTERFACE, None, {}),          # text only: nothing to refuse
 ]
 
 
@@ -36,12 +40,15 @@ def test_the_table_is_the_configs_fields_with_its_defaults(node):
 
 @pytest.mark.parametrize("node", NODES, ids=_ids)
 def test_unset_parameters_read_as_the_defaults_and_a_bad_value_names_its_parameter(node):
-    cls, specs, (bad_name, bad_value), extra = node
+    cls, specs, bad, extra = node
     required = {s.name: "x" for s in specs if s.default is None}
     config = read_config(cls, specs, lambda name, default: required.get(name, default), **extra)
     for spec in specs:
         if spec.default is not None:
             assert getattr(config, spec.name) == spec.parse(spec.default, spec.name)
+    if bad is None:
+        return
+    bad_name, bad_value = bad
     given = dict(required, **{bad_name: bad_value})
     with pytest.raises(ParamError, match=f"^{bad_name}: "):
         read_config(cls, specs, lambda name, default: given.get(name, default), **extra)

@@ -26,7 +26,6 @@ name fail the call with the reason (as ROSPlan's fail, but with a reason).
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
 
 import rospy
 from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
@@ -34,22 +33,11 @@ from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, KnowledgeError
 from farmbot_rosplan.kb import KnowledgeBase
+from farmbot_rosplan.kb.node_params import KNOWLEDGE_BASE, KnowledgeBaseConfig
 from farmbot_rosplan.msg import StatusUpdate
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import StopAfterRun, caller_of, guarded, param, route_logging_to_rosout
-
-
-@dataclass(frozen=True)
-class KnowledgeBaseConfig:
-    domain_path: str
-    problem_path: str = ""
-    state_db: str = ""
-    resume: bool = False
-
-    @staticmethod
-    def from_params() -> "KnowledgeBaseConfig":
-        return KnowledgeBaseConfig(param("domain_path", ""), param("problem_path", ""), param("state_db", ""),
-                                   bool(param("resume", False)))
+from farmbot_rosplan.ros.common import StopAfterRun, caller_of, guarded, route_logging_to_rosout
+from farmbot_rosplan.ros.params import node_config
 
 
 def build_knowledge_base(config: KnowledgeBaseConfig) -> KnowledgeBase:
@@ -250,13 +238,13 @@ def main(argv=None) -> None:
     rospy.init_node("rosplan_knowledge_base", argv=argv, disable_signals=True)
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
-    config = KnowledgeBaseConfig.from_params()
+    config = node_config("rosplan_knowledge_base", KnowledgeBaseConfig, KNOWLEDGE_BASE)
     # one run per work_dir (store/lock.py): held, an open file, until this process ends
     run_lock = None
-    if param("work_dir", ""):
+    if config.work_dir:
         from farmbot_rosplan.store.lock import RunLock
         try:
-            run_lock = RunLock(param("work_dir", ""), what="rosplan_knowledge_base").acquire()
+            run_lock = RunLock(config.work_dir, what="rosplan_knowledge_base").acquire()
         except (FarmbotRosplanError, OSError) as err:
             rospy.logfatal("cannot start the knowledge base: %s", err)
             raise SystemExit(1)
