@@ -16,7 +16,6 @@ Uses:     the KB's state/problem when it offers it (looked for at start, 5 s), e
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import rospy
@@ -26,31 +25,12 @@ from std_srvs.srv import Empty, EmptyResponse
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError, clip
 from farmbot_rosplan.fileio import atomic_write_text
-from farmbot_rosplan.paths import confine, request_root
+from farmbot_rosplan.kb.node_params import PROBLEM_INTERFACE, ProblemInterfaceConfig
 from farmbot_rosplan.kb.problem import ProblemGenerator
-from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE
-from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+from farmbot_rosplan.paths import confine
+from farmbot_rosplan.ros.common import guarded, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
-
-
-@dataclass(frozen=True)
-class ProblemInterfaceConfig:
-    domain_path: str
-    problem_path: str
-    knowledge_base: str = KNOWLEDGE_BASE_NODE
-    problem_name: str = "task"
-    data_path: str = ""
-
-    @property
-    def write_root(self) -> str:
-        """Where a request may have the problem written: data_path, else problem_path's directory."""
-        return request_root(self.data_path, self.problem_path)
-
-    @staticmethod
-    def from_params() -> "ProblemInterfaceConfig":
-        return ProblemInterfaceConfig(param("domain_path", ""), param("problem_path", "/tmp/problem.pddl"),
-                                      param("knowledge_base", KNOWLEDGE_BASE_NODE),
-                                      param("problem_name", "task"), param("data_path", ""))
+from farmbot_rosplan.ros.params import node_config
 
 
 class ProblemInterfaceNode:
@@ -102,7 +82,7 @@ class ProblemInterfaceNode:
 def main(argv=None) -> None:
     rospy.init_node("rosplan_problem_interface", argv=argv)
     route_logging_to_rosout()
-    config = ProblemInterfaceConfig.from_params()
+    config = node_config("rosplan_problem_interface", ProblemInterfaceConfig, PROBLEM_INTERFACE)
     from farmbot_rosplan.pddl.reader import load_domain
     try:
         domain = load_domain(config.domain_path)
