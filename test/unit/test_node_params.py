@@ -11,6 +11,8 @@ from farmbot_rosplan.dispatch.node_params import (PLAN_DISPATCHER, SIM_ACTION_IN
                                                   SimActionInterfaceConfig)
 from farmbot_rosplan.kb.node_params import (KNOWLEDGE_BASE, PROBLEM_INTERFACE, KnowledgeBaseConfig,
                                             ProblemInterfaceConfig)
+from farmbot_rosplan.planning import PlannerConfig
+from farmbot_rosplan.planning.node_params import PARSING_INTERFACE, PLANNER_INTERFACE, ParsingConfig
 
 #: (config class, its table, (a parameter, a value no reader accepts) or None, fields that are no parameter)
 NODES = [
@@ -18,6 +20,8 @@ NODES = [
     (SimActionInterfaceConfig, SIM_ACTION_INTERFACE, ("failure_probability", "2"), {}),
     (KnowledgeBaseConfig, KNOWLEDGE_BASE, ("resume", "maybe"), {}),
     (ProblemInterfaceConfig, PROBLEM_INTERFACE, None, {}),          # text only: nothing to refuse
+    (PlannerConfig, PLANNER_INTERFACE, ("planner_commands", ["ff"]), {}),
+    (ParsingConfig, PARSING_INTERFACE, None, {}),
 ]
 
 
@@ -59,3 +63,12 @@ def test_names_read_a_list_or_a_comma_separated_string():
     given = {"fail_on": "Water_Plant, #3,", "action_names": ["move", " water "]}
     config = read_config(SimActionInterfaceConfig, SIM_ACTION_INTERFACE, lambda n, d: given.get(n, d))
     assert config.fail_on == ("water_plant", "#3") and config.action_names == ("move", "water")
+
+
+def test_the_planner_interface_reads_its_limit_and_named_commands():
+    given = {"planner_time_limit": 2, "planner_commands": {"mine": "mine DOMAIN PROBLEM"}}
+    config = read_config(PlannerConfig, PLANNER_INTERFACE, lambda n, d: given.get(n, d))
+    assert config.planner_time_limit == 2.0 and config.planner_commands == (("mine", "mine DOMAIN PROBLEM"),)
+    given["planner_time_limit"] = "0"
+    with pytest.raises(ParamError, match="^planner_time_limit: '0' is not a number > 0"):
+        read_config(PlannerConfig, PLANNER_INTERFACE, lambda n, d: given.get(n, d))

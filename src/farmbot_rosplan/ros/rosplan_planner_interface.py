@@ -54,22 +54,12 @@ from std_srvs.srv import Empty, EmptyResponse
 from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.planning import (NoProblem, PlannerConfig, PlanningOutcome, check_planners, named_commands,
-                                      problem_from_topic, request_config, run_planner)
+from farmbot_rosplan.planning import (NoProblem, PlannerConfig, PlanningOutcome, check_planners, problem_from_topic,
+                                      request_config, run_planner)
+from farmbot_rosplan.planning.node_params import PLANNER_INTERFACE
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
-
-
-def config_from_params() -> PlannerConfig:
-    d = PlannerConfig()
-    return PlannerConfig(param("planner", d.planner), param("planner_command", d.planner_command),
-                         param("planner_time_limit", d.planner_time_limit), param("domain_path", ""),
-                         param("problem_path", ""), param("data_path", d.data_path),
-                         param("use_problem_topic", d.use_problem_topic),
-                         param("problem_topic", d.problem_topic), param("validate", d.validate),
-                         planner_commands=named_commands(param("planner_commands", {})),
-                         route_optimizer=bool(param("route_optimizer", d.route_optimizer)),
-                         route_garden=str(param("route_garden", d.route_garden)))
+from farmbot_rosplan.ros.common import guarded, route_logging_to_rosout
+from farmbot_rosplan.ros.params import read_private_config
 
 
 class PlannerInterfaceNode:
@@ -173,7 +163,7 @@ def main(argv=None) -> None:
     rospy.init_node("rosplan_planner_interface", argv=argv)
     route_logging_to_rosout()
     try:
-        config = config_from_params()
+        config = read_private_config(PlannerConfig, PLANNER_INTERFACE)
         check_planners(config)
     except (FarmbotRosplanError, TypeError, ValueError) as err:
         rospy.logfatal("cannot start the planner interface: %s", err)
