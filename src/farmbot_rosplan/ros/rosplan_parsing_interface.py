@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass
 from typing import Optional
 
 import rospy
@@ -30,31 +29,13 @@ from farmbot_rosplan import msg as fm
 from farmbot_rosplan import srv as fs
 from farmbot_rosplan.dispatch.actions import parse_plan
 from farmbot_rosplan.errors import FarmbotRosplanError, RequestError, clip
-from farmbot_rosplan.names import KNOWLEDGE_BASE_NODE, PLANNER_OUTPUT
-from farmbot_rosplan.paths import confine, request_root
+from farmbot_rosplan.paths import confine
 from farmbot_rosplan.planning import newer_than, plan_from_output, read_plan_file
+from farmbot_rosplan.planning.node_params import PARSING_INTERFACE, ParsingConfig
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import guarded, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import guarded, route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
-
-
-@dataclass(frozen=True)
-class ParsingConfig:
-    knowledge_base: str = KNOWLEDGE_BASE_NODE
-    planner_topic: str = PLANNER_OUTPUT
-    plan_path: str = ""
-    data_path: str = ""
-
-    @property
-    def plan_root(self) -> str:
-        """Where parse_plan_from_file may read: data_path, else plan_path's directory."""
-        return request_root(self.data_path, self.plan_path)
-
-    @staticmethod
-    def from_params() -> "ParsingConfig":
-        d = ParsingConfig()
-        return ParsingConfig(param("knowledge_base", d.knowledge_base), param("planner_topic", d.planner_topic),
-                             param("plan_path", d.plan_path), param("data_path", d.data_path))
+from farmbot_rosplan.ros.params import node_config
 
 
 class ParsingInterfaceNode:
@@ -115,6 +96,6 @@ class ParsingInterfaceNode:
 def main(argv=None) -> None:
     rospy.init_node("rosplan_parsing_interface", argv=argv)
     route_logging_to_rosout()
-    config = ParsingConfig.from_params()
+    config = node_config("rosplan_parsing_interface", ParsingConfig, PARSING_INTERFACE)
     ParsingInterfaceNode(config, KnowledgeServiceClient(config.knowledge_base)).setup()
     rospy.spin()
