@@ -16,7 +16,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+from farmbot_rosplan.dispatch.actions import INFO_MOVE_MM, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
@@ -193,6 +193,8 @@ class TransitionRecord:
     move_saved: Optional[float] = None   # move cost the route optimiser saved on the plan (None: it did not run)
     # "PLANNER: why" when the fallback planner found the plan after PLANNER found none ("" = no fallback)
     fallback_from: str = ""
+    # the route it executed, mm: the executed moves' lengths their feedback gave (None: none said)
+    move_mm: Optional[float] = None
 
     @property
     def other_wall(self) -> float:
@@ -460,7 +462,7 @@ class AppController:
                 index=index, name=t.name, start=t.start, end=t.end, succeeded=True, planner=NO_PLANNER,
                 planning_time=0.0, planner_limit=0.0, last_plan_time=0.0, plan_length=0, plan_cost=None,
                 exec_wall=0.0, exec_device=0.0, move_device=0.0, move_wall=0.0,
-                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0)
+                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0, move_mm=0.0)
 
         while True:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
@@ -541,7 +543,16 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None,
-            fallback_from=fallback_from)
+            fallback_from=fallback_from, move_mm=_move_mm(moves))
+
+
+def _move_mm(moves: Sequence[ActionRecord]) -> Optional[float]:
+    """The executed moves' lengths (INFO_MOVE_MM); 0 without moves, None when a move did not say."""
+    lengths = [dict(a.info).get(INFO_MOVE_MM) for a in moves if a.succeeded]
+    try:
+        return None if None in lengths else sum(float(v) for v in lengths)
+    except (TypeError, ValueError):
+        return None
 
 
 def _limit(outcome: PlanOutcome, asked: float) -> float:

@@ -30,6 +30,8 @@ def progress_line(r: TransitionRecord) -> str:
         extras.append(f"weeds found {r.weeds_found}")
     if r.count("remove_weed") or r.count("skip_removing_weed"):
         extras.append(f"weeds removed {r.weeds_removed} at {r.count('remove_weed')} plant(s)")
+    if r.move_mm:
+        extras.append(f"route {r.move_mm:.0f} mm")
     if r.move_saved:
         extras.append(f"route saved {r.move_saved:g}")
     if r.replans:

@@ -69,6 +69,7 @@ INFO_DEVICE_SECONDS = "device_seconds"   # the action's duration on the device's
 INFO_WALL_SECONDS = "wall_seconds"
 INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
 INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
+INFO_MOVE_MM = "move_mm"                 # move: the length of the move in the bed's plane, mm (from the garden)
 
 
 @dataclass(frozen=True)

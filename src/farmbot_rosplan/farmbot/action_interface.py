@@ -41,7 +41,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
-from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
+from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_MOVE_MM, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
                                               INFO_WEEDS_REMOVED)
 from farmbot_rosplan.errors import (E_STOP, DeviceError, FarmbotRosplanError, InputError, KnowledgeError, PddlError,
                                     is_fault)
@@ -318,8 +318,10 @@ class FarmbotActionInterface(ActionInterface):
         if len(positions) < 2:
             raise ActionFailed(f"move needs two positions, got {args.values}")
         origin, target = positions[0], positions[1]
-        self.point(origin)  # an unknown origin is a model error too
+        x0, y0, _ = self.point(origin)  # an unknown origin is a model error too
         x, y, z = self.point(target)
+        # the route's length as the garden's coordinates give it (the report's move_mm; z is not travel)
+        done = _Done((), ((INFO_MOVE_MM, f"{math.hypot(x - x0, y - y0):.1f}"),))
         cfg = self.config
         slot = self._slot_of(target)
         if slot is not None:  # wait in front of the slot, high; mount_tool/dismount_tool dock
@@ -339,7 +341,7 @@ class FarmbotActionInterface(ActionInterface):
             commands = [celery.move_absolute(x, y, z, cfg.speed)]
             bound = self._move_bound((x, y, z))
         self._send(*commands, timeout=bound)
-        return []
+        return done
 
     def _lua_errors(self, since: int) -> List[str]:
         """Error logs since ``since``: a failing Lua tool helper still answers
