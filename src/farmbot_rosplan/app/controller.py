@@ -6,6 +6,11 @@ is applicable it says which conditions failed and stops cleanly (or waits and
 retries); when no plan is found it retries once with a fallback planner; when
 an action fails it replans from the current knowledge, a bounded number of
 times. A stop always says where and why.
+
+On a calendar (docs/calendar.md; ``calendar`` and ``garden_clock`` given) it asks
+``Calendar.next`` between runs instead of selecting at once: a due run, a follow-up, a run
+asked by hand, or the time to wait for; it parks the gantry and lets the garden's time pass
+until then. A program without schedules is given no calendar and runs as the thesis's.
 """
 from __future__ import annotations
 
@@ -13,10 +18,10 @@ import logging
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
-from typing import Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.actions import INFO_MOVE_MM, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
@@ -24,6 +29,9 @@ from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 
 from .model import Program, Proposition, Transition
 from .totals import KEPT_RECORDS, RunTotals
+
+if TYPE_CHECKING:      # app.calendar imports this module: the controller takes its objects as given
+    from .calendar import Calendar, Dropped, GardenClock, Run
 
 log = logging.getLogger(__name__)
 
@@ -193,8 +201,13 @@ class TransitionRecord:
     move_saved: Optional[float] = None   # move cost the route optimiser saved on the plan (None: it did not run)
     # "PLANNER: why" when the fallback planner found the plan after PLANNER found none ("" = no fallback)
     fallback_from: str = ""
-    # the route it executed, mm: the executed moves' lengths their feedback gave (None: none said)
-    move_mm: Optional[float] = None
+    # on a calendar (docs/calendar.md), ISO 8601 in the garden's timezone: the due time it ran for
+    # ("" for a follow-up), when it was taken, how it came about (Calendar SCHEDULED, FOLLOW_UP,
+    # BY_HAND; "" = no calendar) and how many missed due times it ran once for
+    due: str = ""
+    started: str = ""
+    kind: str = ""
+    missed_count: int = 0
 
     @property
     def other_wall(self) -> float:
@@ -243,6 +256,9 @@ class Progress:
     records: Tuple[TransitionRecord, ...] = ()
     wall: float = 0.0
     totals: Optional[RunTotals] = None
+    # on a calendar: {"state": CalendarState.to_json(), "run": the pending run's Calendar.fields}
+    # (saved with ``pending`` before it is realized, so a resume never takes a due run twice)
+    calendar: Optional[dict] = None
 
 
 class ProgressPort(Protocol):
@@ -275,7 +291,15 @@ class AppController:
                  dispatch: DispatchPort, config: ControllerConfig = ControllerConfig(),
                  clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep,
                  on_transition: Optional[Callable[[TransitionRecord], None]] = None,
-                 progress: Optional[ProgressPort] = None, resume: Optional[Progress] = None):
+                 progress: Optional[ProgressPort] = None, resume: Optional[Progress] = None,
+                 calendar: Optional["Calendar"] = None, garden_clock: Optional["GardenClock"] = None,
+                 park: Optional[Callable[[str], Transition]] = None,
+                 on_wait: Optional[Callable[[str, object], None]] = None):
+        """``calendar`` and ``garden_clock`` (both or neither): run on the calendar; ``park(state)``,
+        what to realize before waiting (app.calendar.parking; None: wait where the gantry is);
+        ``on_wait(why, until)`` is told what the controller waits for (the view, the log)."""
+        if (calendar is None) != (garden_clock is None):
+            raise InputError("a calendar needs a garden clock, and a garden clock a calendar")
         self.program = program
         self.knowledge = knowledge
         self.planning = planning
@@ -291,14 +315,44 @@ class AppController:
         self._resume = resume
         self._pending: Optional[str] = None
         self._wall_before = 0.0
+        self.calendar = calendar
+        self.garden_clock = garden_clock
+        self._park = park
+        self._on_wait = on_wait
+        self._run_fields: dict = {}        # Calendar.fields of the run being realized
+        #: due runs not taken (windows passed, requests refused), the last KEPT_RECORDS of them
+        self.dropped: Deque["Dropped"] = deque(maxlen=KEPT_RECORDS)
+        #: the last runs taken from the calendar: (Run, started), for the view
+        self.recent: Deque[Tuple["Run", object]] = deque(maxlen=20)
+        # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
+        self.wake = threading.Event()
+        self._calendar_lock = threading.Lock()   # ask comes from a service thread; the calendar is not thread-safe
         if resume is not None:
             self.state = resume.state
             self.history.update({n: c for n, c in resume.history if n in self.history})
             self._wall_before = resume.wall
+            if resume.pending and resume.calendar:
+                self._run_fields = dict(resume.calendar.get("run") or {})
 
     def request_stop(self) -> None:
         """Asks the run to stop after the current transition (e.g. on shutdown)."""
         self._stop_requested = True
+        self.wake.set()
+
+    @property
+    def stop_requested(self) -> bool:
+        return self._stop_requested
+
+    def ask(self, name: str) -> None:
+        """A run of ``name`` asked by hand (the node's ~ask): it goes after the running one;
+        InputError naming the transitions there are when the program has no such one."""
+        if self.calendar is None:
+            raise InputError("this program has no schedule: its transitions run back to back, "
+                             "none can be asked for")
+        now = self.garden_clock.now()
+        with self._calendar_lock:
+            self.calendar.ask(name, now)
+        self.wake.set()
 
     # Algorithm 3 -------------------------------------------------------
 
@@ -326,8 +380,13 @@ class AppController:
 
     def progress(self, phase: str = "") -> Progress:
         """The run's state now, without the records (what the store keeps at each step)."""
+        calendar = None
+        if self.calendar is not None:
+            with self._calendar_lock:
+                state = self.calendar.state.to_json()
+            calendar = {"state": state, "run": dict(self._run_fields) if self._pending else {}}
         return Progress(self.state, tuple(self.history.items()), self._pending, phase if self._pending else "",
-                        (), self._wall_before)
+                        (), self._wall_before, calendar=calendar)
 
     def run(self) -> RunReport:
         start = self._clock()
@@ -352,13 +411,18 @@ class AppController:
                          transition.name, transition.start, transition.end)
             else:
                 try:
-                    transition = self._select_or_wait()
+                    transition = self._select_or_wait() if self.calendar is None else self._next_on_calendar()
                 except ApplicabilityFailure as err:
+                    stop_reason = str(err)
+                    break
+                except CalendarStop as err:
                     stop_reason = str(err)
                     break
                 except Exception as err:     # a port gone (a service at shutdown): stop and say why
                     stop_reason = "" if self._stop_requested else f"choosing a transition failed: {_said(err)}"
                     break
+                if transition is None:       # stopped while waiting
+                    continue
                 self.history[transition.name] += 1
             self._pending = transition.name
             self._save_phase("planning")
@@ -380,11 +444,16 @@ class AppController:
                 log.warning("%s interrupted by the stop request: %s", transition.name, record.reason)
                 interrupted = record
                 break
+            if self._run_fields:
+                record = replace(record, due=self._run_fields.get("due", ""),
+                                 started=self._run_fields.get("started", ""), kind=self._run_fields.get("kind", ""),
+                                 missed_count=int(self._run_fields.get("missed_count", 0)))
             records.append(record)
             totals = totals.plus(record)
             if record.succeeded:
                 self.state = transition.end
             self._pending = None
+            self._run_fields = {}
             save_error = ""
             if self._progress is not None:
                 try:
@@ -420,6 +489,56 @@ class AppController:
             if left <= 0:
                 return
             self._sleep(min(0.5, left))
+
+    def _next_on_calendar(self) -> Optional[Transition]:
+        """The calendar's next run (docs/calendar.md); with none due, parks once and lets the
+        garden's time pass until the next due time. None: a stop came while waiting. Raises
+        CalendarStop when nothing from the program's state is ever due again."""
+        parked = False
+        while not self._stop_requested:
+            self.wake.clear()      # before asking: a request that comes after it ends the wait below
+            now = self.garden_clock.now()
+            with self._calendar_lock:
+                decision = self.calendar.next(now, self.state, self.history, self.knowledge.false_of)
+            self.dropped.extend(decision.dropped)
+            if decision.run is not None:
+                run = decision.run
+                self._run_fields = {k: v for k, v in self.calendar.fields(run, now).items() if k != "missed"}
+                self.recent.append((run, now))
+                log.info("%s (%s)%s, started %s", run.name, run.kind,
+                         f" for due {self._run_fields['due']}" if run.due is not None else "",
+                         self._run_fields["started"])
+                return run.transition
+            if decision.wait_until is None:
+                raise CalendarStop(decision.why_not)
+            if not parked and self._park is not None:
+                parked = True
+                self._park_now()
+                continue           # the garden's time went on while parking: ask again
+            until = decision.wait_until
+            log.info("waiting until %s: %s", self.calendar.show(self.program.transitions[0].name, until),
+                     decision.why_not)
+            if self._on_wait is not None:
+                self._on_wait(decision.why_not, until)
+            if self._stop_requested:
+                break
+            self.garden_clock.wait_until(until)
+        return None
+
+    def _park_now(self) -> None:
+        """Tools away, gantry home (app.calendar.parking), before a wait; not a transition of the
+        program (no history count, no record); a failure is logged and the wait goes on."""
+        t = self._park(self.state)
+        try:
+            record = self._realize(t, -1)
+        except Exception as err:      # a port gone: the next run will say so; the wait still holds
+            log.warning("parking failed: %s", _said(err))
+            return
+        if record.succeeded:
+            log.info("parked: %s", ", ".join(map(str, t.achievement)) + (
+                f" ({record.plan_length} action(s))" if record.plan_length else " (already)"))
+        else:
+            log.warning("parking failed: %s", record.reason)
 
     def _select_or_wait(self) -> Transition:
         deadline = self._clock() + self.config.wait_for_applicable
@@ -462,7 +581,7 @@ class AppController:
                 index=index, name=t.name, start=t.start, end=t.end, succeeded=True, planner=NO_PLANNER,
                 planning_time=0.0, planner_limit=0.0, last_plan_time=0.0, plan_length=0, plan_cost=None,
                 exec_wall=0.0, exec_device=0.0, move_device=0.0, move_wall=0.0,
-                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0, move_mm=0.0)
+                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0)
 
         while True:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
@@ -543,16 +662,11 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None,
-            fallback_from=fallback_from, move_mm=_move_mm(moves))
+            fallback_from=fallback_from)
 
 
-def _move_mm(moves: Sequence[ActionRecord]) -> Optional[float]:
-    """The executed moves' lengths (INFO_MOVE_MM); 0 without moves, None when a move did not say."""
-    lengths = [dict(a.info).get(INFO_MOVE_MM) for a in moves if a.succeeded]
-    try:
-        return None if None in lengths else sum(float(v) for v in lengths)
-    except (TypeError, ValueError):
-        return None
+class CalendarStop(Exception):
+    """Nothing from the program's state is ever due again (the calendar's why_not)."""
 
 
 def _limit(outcome: PlanOutcome, asked: float) -> float:

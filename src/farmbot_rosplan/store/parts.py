@@ -67,8 +67,11 @@ def restore_kb(store: FarmStore, kb) -> bool:
 
 
 def _progress_json(p: Progress) -> dict:
-    return {"state": p.state, "history": [list(h) for h in p.history], "pending": p.pending, "phase": p.phase,
-            "wall": p.wall}
+    out = {"state": p.state, "history": [list(h) for h in p.history], "pending": p.pending, "phase": p.phase,
+           "wall": p.wall}
+    if p.calendar is not None:      # the calendar's state and the pending run's times (docs/calendar.md)
+        out["calendar"] = p.calendar
+    return out
 
 
 class StoreProgress:
@@ -109,9 +112,17 @@ def load_progress(store: FarmStore, keep: Optional[int] = None) -> Optional[Prog
     try:
         return Progress(str(data["state"]), tuple((str(n), int(c)) for n, c in data["history"]),
                         data.get("pending") or None, str(data.get("phase", "")), tuple(kept),
-                        float(data.get("wall", 0.0)), totals)
+                        float(data.get("wall", 0.0)), totals, calendar=_calendar_json(data.get("calendar")))
     except (KeyError, TypeError, ValueError) as err:
         raise StoreError(f"part 'program' is malformed: {err!r}", str(store.path)) from None
+
+
+def _calendar_json(data) -> Optional[dict]:
+    if data is None:
+        return None
+    if not isinstance(data, dict) or not isinstance(data.get("state"), dict):
+        raise TypeError(f"the calendar is not an object with a state: {data!r:.200}")
+    return data
 
 
 def stored_records(store: FarmStore) -> Iterator[TransitionRecord]:
