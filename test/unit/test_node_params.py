@@ -12,6 +12,7 @@ from farmbot_rosplan.dispatch.node_params import (PLAN_DISPATCHER, SIM_ACTION_IN
 from farmbot_rosplan.kb.node_params import (KNOWLEDGE_BASE, PROBLEM_INTERFACE, KnowledgeBaseConfig,
                                             ProblemInterfaceConfig)
 from farmbot_rosplan.planning import PlannerConfig
+from farmbot_rosplan.sim.node_params import MQTT_BROKER, BrokerNodeConfig
 from farmbot_rosplan.planning.node_params import PARSING_INTERFACE, PLANNER_INTERFACE, ParsingConfig
 
 #: (config class, its table, (a parameter, a value no reader accepts) or None, fields that are no parameter)
@@ -22,6 +23,7 @@ NODES = [
     (ProblemInterfaceConfig, PROBLEM_INTERFACE, None, {}),          # text only: nothing to refuse
     (PlannerConfig, PLANNER_INTERFACE, ("planner_commands", ["ff"]), {}),
     (ParsingConfig, PARSING_INTERFACE, None, {}),
+    (BrokerNodeConfig, MQTT_BROKER, ("port", "-1"), {}),
 ]
 
 

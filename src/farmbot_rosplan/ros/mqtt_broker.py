@@ -18,29 +18,14 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
 from typing import Optional, Tuple
 
 import rospy
 
-from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, route_logging_to_rosout
+from farmbot_rosplan.ros.params import node_config
 from farmbot_rosplan.sim.broker import MosquittoBroker
-
-DEFAULT_PORT_PARAM = "/mqtt_broker/port"
-
-
-@dataclass(frozen=True)
-class BrokerNodeConfig:
-    host: str = "127.0.0.1"
-    port: int = 0
-    users_file: str = ""
-    per_run_credentials: bool = True
-
-    @staticmethod
-    def from_params() -> "BrokerNodeConfig":
-        d = BrokerNodeConfig()
-        return BrokerNodeConfig(param("host", d.host), param("port", d.port), param("users_file", d.users_file),
-                                bool(param("per_run_credentials", d.per_run_credentials)))
+from farmbot_rosplan.sim.node_params import DEFAULT_PORT_PARAM, MQTT_BROKER, BrokerNodeConfig
 
 
 def broker_port(port: int, port_param: str = DEFAULT_PORT_PARAM, timeout: float = 60.0) -> int:
@@ -71,7 +56,7 @@ def main(argv=None) -> None:
     rospy.init_node("mqtt_broker", argv=argv, disable_signals=True)
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
-    cfg = BrokerNodeConfig.from_params()
+    cfg = node_config("mqtt_broker", BrokerNodeConfig, MQTT_BROKER)
     users, acl, secret = None, "", None
     if cfg.users_file:
         with open(cfg.users_file) as f:
