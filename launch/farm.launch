@@ -24,8 +24,10 @@
   <!-- lama-first on the cost domain (README, "Which planner by default"): the route optimiser replaces LAMA's
        route in every transition, so LAMA's 5 s of anytime search bought 0.1 % of move time for 2x the wall time;
        planner:=lama is the thesis's configuration (bench_simulation runs it) -->
-  <arg name="planner" default="$(eval 'lama-first' if arg('domain') == 'cost' else 'ff')" />
-  <arg name="fallback_planner" default="lama-first" />
+  <!-- domain:=numeric: ENHSP, the one numeric planner, and no fallback (no other planner reads :numeric-fluents,
+       and a run never falls back to another domain; issue 21) -->
+  <arg name="planner" default="$(eval {'cost': 'lama-first', 'numeric': 'enhsp'}.get(arg('domain'), 'ff'))" />
+  <arg name="fallback_planner" default="$(eval '' if arg('domain') == 'numeric' else 'lama-first')" />
   <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
   <arg name="planner_time_limit" default="" />
   <!-- the route optimiser after every planner (docs/routes.md): a plan is replaced only by a valid, cheaper one -->

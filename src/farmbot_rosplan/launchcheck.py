@@ -191,6 +191,11 @@ def _planner_lines(values: Mapping[str, str]) -> List[str]:
     except FarmbotRosplanError as err:
         return lines + [f"farm.launch: domain:={domain_kind}: cannot read it: {clip(err, 300)}"]
     for arg, name in known:
+        try:       # a planner that cannot start (ENHSP without Java) is said now, never found out mid-run
+            make_planner(name).check_installed()
+        except FarmbotRosplanError as err:
+            lines.append(f"farm.launch: {arg}:={name} cannot start: {clip(err, 400)}")
+            continue
         unread = make_planner(name).unread_requirements(requirements)
         if not unread:
             continue

@@ -22,6 +22,8 @@ DOMAIN_FILES = {
     "cost": PDDL_DIR / "domain-cost.pddl",
     # issue 20: planned at task level, the route optimiser writes the moves (routes/tasks.py)
     "task": PDDL_DIR / "domain-task.pddl",
+    # issue 21: moisture as a number, watering by the deficit in ml (planned by enhsp)
+    "numeric": PDDL_DIR / "domain-numeric.pddl",
 }
 
 
