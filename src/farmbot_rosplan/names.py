@@ -28,3 +28,7 @@ PLANNER_STATUS = PLANNER_INTERFACE + "/planner_status"
 COMPLETE_PLAN = PARSING_INTERFACE + "/complete_plan"
 ACTION_DISPATCH = PLAN_DISPATCHER + "/action_dispatch"
 ACTION_FEEDBACK = PLAN_DISPATCHER + "/action_feedback"
+
+#: where the mqtt_broker node publishes the port it listens on (its ~port; its ~credentials beside it):
+#: absolute, since the broker is shared by every namespace (farm.launch starts it outside ``ns``)
+BROKER_PORT_PARAM = "/mqtt_broker/port"

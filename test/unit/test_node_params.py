@@ -13,6 +13,8 @@ from farmbot_rosplan.kb.node_params import (KNOWLEDGE_BASE, PROBLEM_INTERFACE, K
                                             ProblemInterfaceConfig)
 from farmbot_rosplan.planning import PlannerConfig
 from farmbot_rosplan.sim.node_params import MQTT_BROKER, BrokerNodeConfig
+from farmbot_rosplan.farmbot.node_params import FARMBOT_ACTION_INTERFACE, ActionInterfaceNodeConfig
+from farmbot_rosplan.view.node_params import FARM_VIEW, FarmViewConfig
 from farmbot_rosplan.planning.node_params import PARSING_INTERFACE, PLANNER_INTERFACE, ParsingConfig
 
 #: (config class, its table, (a parameter, a value no reader accepts) or None, fields that are no parameter)
@@ -24,6 +26,8 @@ NODES = [
     (PlannerConfig, PLANNER_INTERFACE, ("planner_commands", ["ff"]), {}),
     (ParsingConfig, PARSING_INTERFACE, None, {}),
     (BrokerNodeConfig, MQTT_BROKER, ("port", "-1"), {}),
+    (ActionInterfaceNodeConfig, FARMBOT_ACTION_INTERFACE, ("sim", "maybe"), {}),
+    (FarmViewConfig, FARM_VIEW, ("port", "http"), {}),
 ]
 
 
@@ -74,3 +78,11 @@ def test_the_planner_interface_reads_its_limit_and_named_commands():
     given["planner_time_limit"] = "0"
     with pytest.raises(ParamError, match="^planner_time_limit: '0' is not a number > 0"):
         read_config(PlannerConfig, PLANNER_INTERFACE, lambda n, d: given.get(n, d))
+
+
+def test_the_action_interface_and_the_view_read_the_broker_alike():
+    given = {"sim": "false", "mqtt_port": "1884", "device": "bed_b", "watering_ms": 1500, "state_db": "/x/farm.db"}
+    node = read_config(ActionInterfaceNodeConfig, FARMBOT_ACTION_INTERFACE, lambda n, d: given.get(n, d))
+    view = read_config(FarmViewConfig, FARM_VIEW, lambda n, d: given.get(n, d))
+    assert node.mqtt == view.mqtt and (node.mqtt.sim, node.mqtt.mqtt_port, node.mqtt.device) == (False, 1884, "bed_b")
+    assert node.interface.watering_ms == 1500 and (node.state_db, node.resume) == ("/x/farm.db", False)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Optional, Sequence
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import InputError, clip
 
@@ -160,6 +160,8 @@ TIME_SCALE = TimeScale()
 TEXT = Text()
 #: a count of transitions, replans, ...: 0 and up
 COUNT = Int(minimum=0)
+#: a TCP port; 0 = a free one, or (a client) the port the mqtt_broker node published
+PORT = Int(minimum=0)
 #: seconds that may be zero (a grace, a wait)
 SECONDS = Float(minimum=0.0)
 #: seconds that must be more than zero (a planner's time limit, a timeout)
@@ -175,6 +177,12 @@ class Param:
     default: Any
     parse: Callable[[Any, str], Any]
     doc: str = ""
+
+
+#: the farm store's parameters, in every node that keeps part of the farm in it (the KB, the
+#: simulator, the action interface, the APP controller): "" = no store; resume: go on from it
+STORE: Tuple[Param, ...] = (Param("state_db", "", TEXT, "the farm store (\"\" = none)"),
+                            Param("resume", False, BOOL, "go on from the stored state"))
 
 
 def read_params(specs: Sequence[Param], get: Callable[[str, Any], Any]) -> Dict[str, Any]:
@@ -203,6 +211,6 @@ def parse_time_scale(text: Any) -> float:
     return TIME_SCALE(text)
 
 
-__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "PLANNER_TIME_LIMIT", "POSITIVE_SECONDS",
-           "Names", "Param", "ParamError", "SECONDS", "TEXT", "TIME_SCALE", "Text", "TimeScale", "parse_time_scale", "read_config",
-           "read_params"]
+__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "Names", "PLANNER_TIME_LIMIT",
+           "PORT", "POSITIVE_SECONDS", "Param", "ParamError", "SECONDS", "STORE", "TEXT", "TIME_SCALE", "Text", "TimeScale",
+           "parse_time_scale", "read_config", "read_params"]

@@ -1,8 +1,8 @@
 """The farm store in the device-side nodes: the action interface's kept world, the device
 sync at every start, and the simulated FarmBot's state (store/, farmbot/device_sync.py).
 
-Parameters (of the node that calls these, read once by the node's main into a StoreConfig,
-``StoreConfig.from_params``): ``~state_db`` (the store; "" = none) and ``~resume``. After
+Parameters (of the node that calls these, in its table as ``params.STORE``, read once by the
+node's main; ``StoreConfig.of(values)``): ``~state_db`` (the store; "" = none) and ``~resume``. After
 the sync the action interface sets ``~synced`` to this launch's ``/run_id``; the APP controller waits for it before it plans (its ``~sync_param``).
 """
 from __future__ import annotations
@@ -13,23 +13,22 @@ from dataclasses import dataclass
 import rospy
 
 from farmbot_rosplan.errors import FarmbotRosplanError
-from farmbot_rosplan.params import BOOL, TEXT, Param
-from farmbot_rosplan.ros.params import read_private
+from farmbot_rosplan.params import STORE
 
-#: the store's parameters, in every node that keeps part of the farm in it
-STORE: tuple = (Param("state_db", "", TEXT, "the farm store (\"\" = none)"),
-                Param("resume", False, BOOL, "go on from the stored state"))
+__all__ = ["STORE", "StoreConfig", "attach_sim_store", "stored_action_interface", "sync_at_start"]
 
 
 @dataclass(frozen=True)
 class StoreConfig:
+    """The store's parameters (``params.STORE``), read with the node's own table."""
     state_db: str = ""
     resume: bool = False
 
     @classmethod
-    def from_params(cls) -> "StoreConfig":
-        v = read_private(STORE)
-        return cls(v["state_db"], v["resume"])
+    def of(cls, values) -> "StoreConfig":
+        """From a node's parameter values (a dict or a config with ``state_db`` and ``resume``)."""
+        get = values.get if isinstance(values, dict) else lambda name: getattr(values, name)
+        return cls(get("state_db"), get("resume"))
 
 
 def _open(config: StoreConfig, garden, device: str):

@@ -24,70 +24,61 @@ from __future__ import annotations
 
 import rospy
 
-from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig, FarmbotActionInterface
+from farmbot_rosplan.farmbot.action_interface import FarmbotActionInterface
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
-from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, KNOWLEDGE_BASE_NODE
-from farmbot_rosplan.paths import DEFAULT_GARDEN
+from farmbot_rosplan.farmbot.node_params import FARMBOT_ACTION_INTERFACE, ActionInterfaceNodeConfig, MqttClientConfig
 from farmbot_rosplan.ros.action_interface import RosActionInterface
-from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import StopAfterRun, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import StoreConfig, stored_action_interface, sync_at_start
-from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
+from farmbot_rosplan.ros.mqtt_broker import broker_login, broker_port
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+from farmbot_rosplan.ros.params import node_config
 
 
-def broker_config(role: str = CLIENT_ROLE) -> BrokerConfig:
-    """The device's broker: ``~mqtt_username`` (password from the environment), else ``role``'s
-    per-run login on the farm's mqtt_broker (``broker_login``), else anonymous."""
-    device = param("device", "device_1")
-    if param("sim", True):
-        port_param = param("broker_port_param", DEFAULT_PORT_PARAM)
-        port = broker_port(param("mqtt_port", 0), port_param)
-        username = param("mqtt_username", "") or None
+def broker_config(mqtt: MqttClientConfig, role: str = CLIENT_ROLE) -> BrokerConfig:
+    """The device's broker: ``mqtt_username`` (password from the environment), else ``role``'s
+    per-run login on the farm's mqtt_broker (``broker_login``), else anonymous; ``sim`` false:
+    a real FarmBot account's, credentials from the environment."""
+    if mqtt.sim:
+        port = broker_port(mqtt.mqtt_port, mqtt.broker_port_param)
+        username = mqtt.mqtt_username or None
         if username:
             from farmbot_rosplan.farmbot.account import mqtt_password_from_env
             password = mqtt_password_from_env()
         else:
-            username, password = broker_login(role, port_param)
-        return BrokerConfig(host=param("mqtt_host", "127.0.0.1"), port=port, device=device, username=username,
+            username, password = broker_login(role, mqtt.broker_port_param)
+        return BrokerConfig(host=mqtt.mqtt_host, port=port, device=mqtt.device, username=username,
                             password=password)
     from farmbot_rosplan.farmbot.account import credentials_from_env, login
     return BrokerConfig.from_token(login(credentials_from_env()))
-
-
-def interface_config() -> FarmbotActionConfig:
-    d = FarmbotActionConfig()
-    return FarmbotActionConfig(safe_z=param("safe_z", d.safe_z),
-                               moisture_threshold=param("moisture_threshold", d.moisture_threshold),
-                               watering_ms=param("watering_ms", d.watering_ms),
-                               move_timeout=param("move_timeout", d.move_timeout),
-                               command_timeout=param("command_timeout", d.command_timeout))
 
 
 def main(argv=None) -> None:
     rospy.init_node("farmbot_action_interface", argv=argv, disable_signals=True)
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
+    cfg = node_config("farmbot_action_interface", ActionInterfaceNodeConfig, FARMBOT_ACTION_INTERFACE)
     try:
         from farmbot_rosplan.garden import load_garden
-        garden = load_garden(param("garden", DEFAULT_GARDEN))
+        garden = load_garden(cfg.garden)
         domain = None
-        if param("domain_path", ""):
+        if cfg.domain_path:
             from farmbot_rosplan.pddl.reader import load_domain
-            domain = load_domain(param("domain_path", ""))
+            domain = load_domain(cfg.domain_path)
         # per-command timeouts from the gantry's motion (Genesis defaults: the simulator's and a stock kit's)
         from dataclasses import replace
         from farmbot_rosplan.sim.motion import MotionModel
-        config = replace(interface_config(), motion=MotionModel())
-        client = FarmbotClient(broker_config(), request_timeout=config.command_timeout).connect(timeout=60)
+        config = replace(cfg.interface, motion=MotionModel())
+        client = FarmbotClient(broker_config(cfg.mqtt), request_timeout=config.command_timeout).connect(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: %s", err)
         raise SystemExit(1)
     rospy.on_shutdown(client.close)
     device = FarmbotActionInterface(client, garden, domain, config)
-    kb = KnowledgeServiceClient(param("knowledge_base", KNOWLEDGE_BASE_NODE))
+    kb = KnowledgeServiceClient(cfg.knowledge_base)
     try:   # the farm store (~state_db, ~resume): kept weeds saved, and back on resume
-        core = stored_action_interface(StoreConfig.from_params(), device, kb, garden, domain,
+        core = stored_action_interface(StoreConfig.of(cfg), device, kb, garden, domain,
                                       device=client.config.device)
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: farm store: %s", err)
@@ -97,8 +88,8 @@ def main(argv=None) -> None:
     except Exception as err:
         rospy.logfatal("farmbot_action_interface: %s", err)
         raise SystemExit(1)
-    node = RosActionInterface(core, dispatch_topic=param("action_dispatch_topic", ACTION_DISPATCH),
-                              feedback_topic=param("action_feedback_topic", ACTION_FEEDBACK), kb=kb)
+    node = RosActionInterface(core, dispatch_topic=cfg.action_dispatch_topic,
+                              feedback_topic=cfg.action_feedback_topic, kb=kb)
     if not node.setup(timeout=60.0):
         rospy.logfatal("farmbot_action_interface: no knowledge base")
         raise SystemExit(1)

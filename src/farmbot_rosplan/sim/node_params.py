@@ -6,16 +6,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Tuple
 
+from farmbot_rosplan.names import BROKER_PORT_PARAM as DEFAULT_PORT_PARAM
 from farmbot_rosplan.paths import DEFAULT_GARDEN
-from farmbot_rosplan.params import BOOL, POSITIVE_SECONDS, TEXT, TIME_SCALE, Float, Int, Param
+from farmbot_rosplan.params import BOOL, PORT, POSITIVE_SECONDS, TEXT, TIME_SCALE, Float, Int, Param
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 
-PORT = Int(minimum=0)            # 0 = the port the mqtt_broker node published
 PERCENT = Float(minimum=0.0, maximum=100.0)
 NON_NEGATIVE = Float(minimum=0.0)
 PROBABILITY = Float(minimum=0.0, maximum=1.0)
-#: where the mqtt_broker node publishes its port (its ~port), and its ~credentials beside it
-DEFAULT_PORT_PARAM = "/mqtt_broker/port"
 
 FARMBOT_SIM: Tuple[Param, ...] = (
     Param("garden", DEFAULT_GARDEN, TEXT, "small, large, scenarios or a garden file (\"\" = Genesis defaults)"),
@@ -53,4 +51,4 @@ MQTT_BROKER: Tuple[Param, ...] = (
     Param("per_run_credentials", BrokerNodeConfig.per_run_credentials, BOOL, "one generated password per party"),
 )
 
-__all__ = ["BrokerNodeConfig", "DEFAULT_PORT_PARAM", "FARMBOT_SIM", "MQTT_BROKER"]
+__all__ = ["BrokerNodeConfig", "DEFAULT_PORT_PARAM", "FARMBOT_SIM", "MQTT_BROKER", "PORT"]
