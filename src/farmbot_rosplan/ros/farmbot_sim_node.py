@@ -25,10 +25,11 @@ import os
 
 import rospy
 
-from farmbot_rosplan.ros.common import StopAfterRun, param, route_logging_to_rosout
+from farmbot_rosplan.params import STORE
+from farmbot_rosplan.ros.common import StopAfterRun, route_logging_to_rosout
 from farmbot_rosplan.ros.farm_store import StoreConfig, attach_sim_store
 from farmbot_rosplan.farmbot.constants import DEVICE_ROLE
-from farmbot_rosplan.ros.mqtt_broker import DEFAULT_PORT_PARAM, broker_login, broker_port
+from farmbot_rosplan.ros.mqtt_broker import broker_login, broker_port
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.ros.params import read_private
 from farmbot_rosplan.sim.config import build_config
@@ -37,10 +38,10 @@ from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.sim.garden_state import MoistureModel, WeedModel
 
 
-def config_from_params():
+def config_from_params(v=None):
     """The device's garden (None = Genesis defaults), loaded once, and SimConfig from the node's
-    parameters (sim/node_params.py: defaults and parsers)."""
-    v = read_private(FARMBOT_SIM)
+    parameters (``v``: read_private(FARMBOT_SIM); sim/node_params.py: defaults and parsers)."""
+    v = read_private(FARMBOT_SIM) if v is None else v
     garden = load_garden(v["garden"]) if v["garden"] else None
     return garden, build_config(
         garden or "", v["plants"], device=v["device"], mounted_tool=v["mounted_tool"] or None,
@@ -56,16 +57,16 @@ def main(argv=None) -> None:
     StopAfterRun().install()   # on SIGINT/SIGTERM: up until the APP run has stopped
     route_logging_to_rosout()
     try:
-        garden, config = config_from_params()
-        host = param("mqtt_host", "127.0.0.1")
-        port_param = param("broker_port_param", DEFAULT_PORT_PARAM)
-        port = broker_port(param("mqtt_port", 0), port_param)
-        username = param("mqtt_username", "") or None
+        v = read_private(FARMBOT_SIM + STORE)   # every parameter once, with its one parser
+        garden, config = config_from_params(v)
+        host, port_param = v["mqtt_host"], v["broker_port_param"]
+        port = broker_port(v["mqtt_port"], port_param)
+        username = v["mqtt_username"] or None
         password = os.environ.get("FARMBOT_SIM_MQTT_PASSWORD")
         if not username:        # the device's per-run login on the farm's broker (None: anonymous)
             username, password = broker_login(DEVICE_ROLE, port_param)
         sim = SimulatedFarmbot(config, host, port, username, password)
-        attach_sim_store(StoreConfig.from_params(), sim, garden)   # ~state_db, ~resume: the same garden again
+        attach_sim_store(StoreConfig.of(v), sim, garden)   # ~state_db, ~resume: the same garden again
         sim.start(timeout=60)
     except Exception as err:
         rospy.logfatal("farmbot_sim: %s", err)
