@@ -39,14 +39,14 @@ from std_msgs.msg import String
 
 from farmbot_rosplan.msg import ActionDispatch, ActionFeedback, CompletePlan, PlannerStatus
 from farmbot_rosplan.errors import KnowledgeError
-from farmbot_rosplan.paths import DEFAULT_GARDEN
-from farmbot_rosplan.farmbot.action_interface import FarmbotActionConfig
 from farmbot_rosplan.farmbot.constants import bot_topic
 from farmbot_rosplan.kb.interface import KnowledgeUnreachable
 from farmbot_rosplan.names import ACTION_DISPATCH, ACTION_FEEDBACK, COMPLETE_PLAN, PLANNER_STATUS
 from farmbot_rosplan.ros import convert
-from farmbot_rosplan.ros.common import param, route_logging_to_rosout
+from farmbot_rosplan.ros.common import route_logging_to_rosout
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
+from farmbot_rosplan.ros.params import node_config
+from farmbot_rosplan.view.node_params import FARM_VIEW, FarmViewConfig
 from farmbot_rosplan.view.server import ViewServer
 from farmbot_rosplan.view.state import ViewState
 
@@ -152,16 +152,15 @@ def main(argv=None) -> None:
     route_logging_to_rosout()
     from farmbot_rosplan.garden import load_garden
     from farmbot_rosplan.ros.farmbot_action_interface import broker_config
-    defaults = FarmbotActionConfig()
+    cfg = node_config("farm_view", FarmViewConfig, FARM_VIEW)
     try:
-        garden = load_garden(param("garden", DEFAULT_GARDEN))
+        garden = load_garden(cfg.garden)
     except Exception as err:
         rospy.logfatal("farm_view: %s", err)
         raise SystemExit(1)
-    state = ViewState(garden, moisture_threshold=param("moisture_threshold", defaults.moisture_threshold),
-                      weed_match_radius=param("weed_match_radius", defaults.weed_match_radius))
+    state = ViewState(garden, moisture_threshold=cfg.moisture_threshold, weed_match_radius=cfg.weed_match_radius)
 
-    host, port = param("host", "127.0.0.1"), param("port", 8080)
+    host, port = cfg.host, cfg.port
     server = ViewServer(state, host=host, port=port)
     try:
         url = server.start()
@@ -178,7 +177,7 @@ def main(argv=None) -> None:
     rospy.loginfo("farm_view: serving %s", url)
     rospy.on_shutdown(server.stop)
 
-    kb = KnowledgePoll(state, param("knowledge_base", "rosplan_knowledge_base"), param("kb_poll_interval", 1.0))
+    kb = KnowledgePoll(state, cfg.knowledge_base, cfg.kb_poll_interval)
 
     def on_plan(msg: CompletePlan):
         state.on_plan([(a.action_id, a.name, [kv.value for kv in a.parameters]) for a in msg.plan])
@@ -218,13 +217,13 @@ def main(argv=None) -> None:
     rospy.Subscriber(PLANNER_STATUS, PlannerStatus, on_planner_status, queue_size=5)
     rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, on_dispatch, queue_size=200)
     rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, on_feedback, queue_size=200)
-    rospy.Subscriber(param("app_state_topic", "app_controller/state"), String, on_app, queue_size=5)
-    if param("route_before_topic", ""):
-        rospy.Subscriber(param("route_before_topic", ""), String, on_route_before, queue_size=5)
+    rospy.Subscriber(cfg.app_state_topic, String, on_app, queue_size=5)
+    if cfg.route_before_topic:
+        rospy.Subscriber(cfg.route_before_topic, String, on_route_before, queue_size=5)
     kb.start()
 
     try:
-        device = DeviceWatch(broker_config(), state)
+        device = DeviceWatch(broker_config(cfg.mqtt), state)
         device.start()
         rospy.on_shutdown(device.stop)
     except Exception as err:  # no device (yet): the rest of the view still works
