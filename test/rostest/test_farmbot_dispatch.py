@@ -19,6 +19,7 @@ import rospy
 import rostest
 
 from farmbot_rosplan import srv as fs
+from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
 from farmbot_rosplan.ros.mqtt_broker import broker_login
@@ -101,9 +102,8 @@ class FarmbotDispatchTest(RostestCase):
         for pos, waterings in (("posb", 5), ("posd", 4)):
             x, y = PLANTS[pos]
             c.move_absolute(x, y, 0, timeout=TIMEOUT)
-            for _ in range(waterings):
-                c.write_pin(8, 1)
-                c.write_pin(8, 0)
+            for _ in range(waterings):     # the valve meters its open time (issue 21): 2 s, +10 %
+                c.request(celery.write_pin(8, 1), celery.wait(2000), celery.write_pin(8, 0), timeout=TIMEOUT)
         c.dismount_tool(timeout=TIMEOUT)
         c.mount_tool("Weeder", timeout=TIMEOUT)
         c.move_absolute(0, 0, 0, timeout=TIMEOUT)

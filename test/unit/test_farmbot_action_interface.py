@@ -61,7 +61,7 @@ class Rig:
                                     device=device, **sim)
         self.sim = SimulatedFarmbot(cfg, port=broker.port).start()
         self.client = FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=60).connect()
-        self.interface = FarmbotActionInterface(self.client, garden, domain, FarmbotActionConfig(watering_ms=1000))
+        self.interface = FarmbotActionInterface(self.client, garden, domain, FarmbotActionConfig())
         self.feedback = []
         self.dispatcher = SimpleDispatcher(self.kb, self._run, self._record, action_timeout=300)
 

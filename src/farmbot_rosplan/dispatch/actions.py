@@ -70,6 +70,11 @@ INFO_WALL_SECONDS = "wall_seconds"
 INFO_WEEDS_FOUND = "weeds_found"         # detect_weed: weeds not seen before
 INFO_WEEDS_REMOVED = "weeds_removed"     # remove_weed: weeds pulled
 INFO_MOVE_MM = "move_mm"                 # move: the length of the move in the bed's plane, mm (from the garden)
+INFO_PLANNED_ML = "planned_ml"           # water_plant: the millilitres the plan asked for (numeric domain)
+#: the simulated garden's measures since the previous action, from the device's status (issue 21):
+#: plant-seconds below threshold, millilitres dispensed and of them run off; absent for a real FarmBot
+INFO_STRESS_PLANT_S, INFO_WATER_ML, INFO_RUNOFF_ML = "stress_plant_s", "water_ml", "runoff_ml"
+INFO_MEASURES = (INFO_STRESS_PLANT_S, INFO_WATER_ML, INFO_RUNOFF_ML)
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,11 @@ device's move time + ``command_timeout``, at most ``move_timeout``) instead of o
 | pick_up_seed ?x ?s ?c | vacuum (pin 9) on over the tray, lower by seed_dip, lift |
 | place_seed ?x ?s ?p | lower by planting_depth, vacuum off (releases the seed), lift |
 | drop_seed ?x ?s | vacuum off over the bin |
-| check_need_water ?x ?p | read_pin 59 (analog) -> moisture % = value * 100 / 1023; below moisture_threshold adds (need-water ?x ?p), else (not-need-water ?x ?p), removing the other |
-| water_plant ?x ?p | pin 8 on, wait watering_ms, pin 8 off (one request) |
+| check_need_water ?x ?p | read_pin 59 (analog) -> moisture % = value * 100 / 1023; below the threshold (the position's crop's, else moisture_threshold) adds (need-water ?x ?p), else (not-need-water ?x ?p), removing the other; a domain with (moisture ?p) also gets the reading as (= (moisture ?p) X) |
+| water_plant ?x ?p | pin 8 on, wait watering_ms, pin 8 off (one request). The numeric domain: the millilitres the plan dispenses, its (increase (water-used) ML) evaluated in the KB before the action, as FarmBot OS's dispense: pin 8 on, wait ML / flow_rate_ml_per_s (the garden's watering nozzle), off; feedback `planned_ml` |
+
+Each action's feedback also carries what the simulated device measured since the previous action
+(its status ``sim.measures``): `stress_plant_s`, `water_ml`, `runoff_ml` (issue 21).
 | detect_weed ?x ?p | execute_script plant-detection; the weeds within weed_match_radius of ?x are kept as the plant's weeds: (weed-at ?x), else (no-weed-at ?x); feedback `weeds_found` = weeds not seen before |
 | remove_weed ?x | visits each kept weed of ?x in a short order (nearest neighbour, then 2-opt) with the weeder at working height (?x's z): across, down by weeding_depth, up; one request per weed, all queued at once, so each reply says whether that weed was pulled; any failure fails the action with the weeds still standing, which a replan removes; feedback `weeds_removed` |
 | skip_watering_plant, skip_removing_weed | nothing is sent (thesis VII-B) |
@@ -41,18 +44,20 @@ from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.dispatch.action_interface import ActionInterface, ActionOutcome
-from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_MOVE_MM, INFO_WALL_SECONDS, INFO_WEEDS_FOUND,
-                                              INFO_WEEDS_REMOVED)
+from farmbot_rosplan.dispatch.actions import (INFO_DEVICE_SECONDS, INFO_MEASURES, INFO_MOVE_MM, INFO_PLANNED_ML,
+                                              INFO_WALL_SECONDS, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED)
 from farmbot_rosplan.errors import (E_STOP, DeviceError, FarmbotRosplanError, InputError, KnowledgeError, PddlError,
                                     is_fault)
 from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import FarmbotClient, WeedPoint
-from farmbot_rosplan.farmbot.constants import (LOCKED_PHRASES, SOIL_PIN, TOOL_PIN, VACUUM_PIN, WATER_PIN,
+from farmbot_rosplan.farmbot.constants import (DEFAULT_FLOW_RATE_ML_PER_S, LOCKED_PHRASES, MAX_DISPENSE_ML,
+                                              SOIL_PIN, THESIS_WATERING_MS, TOOL_PIN, VACUUM_PIN, WATER_PIN,
                                               analog_to_moisture)
 from farmbot_rosplan.farmbot.device_sync import (MOVE_DISTANCE, STOP_POSITION, SyncResult, read_device,
                                                  stop_updates, sync_updates)
 from farmbot_rosplan.kb.interface import KnowledgeInterface, KnowledgeUnreachable
-from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.kb.items import AssignOp, ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.pddl.model import FunctionTerm, evaluate
 
 LOG = logging.getLogger(__name__)
 Vec = Tuple[float, float, float]
@@ -72,7 +77,7 @@ class FarmbotActionConfig:
     pull_out: float = 100.0            # mm in front of a tool slot (+X) where the gantry waits
     speed: int = 100                   # % of each axis's maximum
     moisture_threshold: float = 50.0   # % (thesis VIII-B3): below it the plant needs water
-    watering_ms: int = 2000            # water pin on-time
+    watering_ms: int = THESIS_WATERING_MS   # water pin on-time of the thesis's fixed watering
     seed_dip: float = 20.0             # mm lowered into the seed tray to pick a seed
     planting_depth: float = 20.0       # mm lowered to place a seed
     weeding_depth: float = 20.0        # mm the weeder goes into the soil
@@ -113,6 +118,9 @@ class FarmbotActionInterface(ActionInterface):
         #: position objects added for where an e-stop left the gantry -> (x, y, z)
         self._stops: Dict[str, Vec] = {}
         self.device_commands = 0   # requests sent, for tests and benchmarks
+        #: the simulated device's measures (status sim.measures) at the end of the last action: each
+        #: action's feedback carries the change since (None: not read yet; a real FarmBot has none)
+        self._measures: Optional[Dict[str, float]] = None
         self._reboots_seen = getattr(client, "reboots", 0)   # the device's reboots the KB has been synced after
 
     # --- lookup table -------------------------------------------------------------
@@ -174,6 +182,7 @@ class FarmbotActionInterface(ActionInterface):
             self._stops[STOP_POSITION] = view.position
         self._tool_mounted = view.tool_mounted
         self._reboots_seen = reboots
+        self._measures = _device_measures(self.client.status())
         return result
 
     def _after_fault(self, action, err: Exception, kb: KnowledgeInterface) -> ActionOutcome:
@@ -227,7 +236,7 @@ class FarmbotActionInterface(ActionInterface):
             if is_fault(str(err)):
                 return self._after_fault(action, err, kb)
             return ActionOutcome(False, f"{_show(action)}: {err}")
-        return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info)
+        return ActionOutcome(True, "", done.updates, self._timing(wall0, clock0) + done.info + self._measured())
 
     def _estopped(self, action, args: "Args", err: Exception) -> ActionOutcome:
         """The failure of an e-stopped action, with the KB updates that record where the gantry
@@ -268,6 +277,15 @@ class FarmbotActionInterface(ActionInterface):
         clock1 = self._device_clock(fresh=True) if clock0 is not None else None
         device = clock1 - clock0 if clock1 is not None else wall
         return ((INFO_DEVICE_SECONDS, f"{max(0.0, device):.3f}"), (INFO_WALL_SECONDS, f"{wall:.4f}"))
+
+    def _measured(self) -> Tuple[Tuple[str, str], ...]:
+        """What the simulated device measured since the last action (its latest status, which
+        ``_timing`` has just read); () for a device that does not say (a real FarmBot)."""
+        now = _device_measures(self.client.status())
+        if now is None:
+            return ()
+        before, self._measures = self._measures, now
+        return tuple((k, f"{max(0.0, now[k] - (before or {}).get(k, 0.0)):.3f}") for k in INFO_MEASURES)
 
     def _typed_args(self, action, kb: KnowledgeInterface) -> "Args":
         try:
@@ -405,19 +423,88 @@ class FarmbotActionInterface(ActionInterface):
         value = self.client.read_pin(SOIL_PIN, celery.ANALOG, timeout=self.config.command_timeout)
         self.device_commands += 1
         moisture = analog_to_moisture(value)
-        needs = moisture < self.config.moisture_threshold
+        needs = moisture < self._threshold(position)
         LOG.info("soil at %s (%s): pin 59 = %g -> %.1f %% moisture: %s", position, plant, value, moisture,
                  "needs water" if needs else "no water needed")
         sensed, other = ("need-water", "not-need-water") if needs else ("not-need-water", "need-water")
-        return [(UpdateKind.REMOVE_KNOWLEDGE, self._fact(other, position, plant)),
-                (UpdateKind.ADD_KNOWLEDGE, self._fact(sensed, position, plant))]
+        updates = [(UpdateKind.REMOVE_KNOWLEDGE, self._fact(other, position, plant)),
+                   (UpdateKind.ADD_KNOWLEDGE, self._fact(sensed, position, plant))]
+        if self._has_function("moisture"):     # the numeric domain: the reading itself (issue 21)
+            updates.append((UpdateKind.ADD_KNOWLEDGE, KnowledgeItem(
+                ItemKind.FUNCTION, name="moisture", values=tuple(zip(self._function_keys("moisture", 1), (plant,))),
+                function_value=round(moisture, 2), assign_op=int(AssignOp.ASSIGN))))
+        return updates
 
-    def _do_water_plant(self, args: "Args", kb) -> List:
-        self.point(args.first("position"))
-        ms = self.config.watering_ms
-        self._send(celery.write_pin(WATER_PIN, 1), celery.wait(ms), celery.write_pin(WATER_PIN, 0),
-                   timeout=self.config.command_timeout + ms / 1000.0)
-        return []
+    def _threshold(self, position: str) -> float:
+        """Below it the plant at ``position`` needs water: its crop's (common/crops.json) where the
+        garden names one, else moisture_threshold (the thesis's 50 %)."""
+        crop = getattr(self.garden, "crop_of", lambda _p: None)(position)
+        if crop is None:
+            return self.config.moisture_threshold
+        from farmbot_rosplan.garden.crops import load_crops
+        return load_crops().crop(crop).threshold
+
+    def _do_water_plant(self, args: "Args", kb) -> "_Done":
+        position = args.first("position")
+        self.point(position)
+        ml = self._planned_ml(args, kb)
+        if ml is None:         # the thesis's fixed watering
+            ms = self.config.watering_ms
+            self._send(celery.write_pin(WATER_PIN, 1), celery.wait(ms), celery.write_pin(WATER_PIN, 0),
+                       timeout=self.config.command_timeout + ms / 1000.0)
+            return _Done()
+        commands, seconds = dispense_commands(ml, self.flow_rate())
+        LOG.info("water_plant at %s: %.1f ml at %g ml/s: valve open %.2f s", position, ml, self.flow_rate(), seconds)
+        self._send(*commands, timeout=self.config.command_timeout + seconds)
+        return _Done((), ((INFO_PLANNED_ML, f"{ml:.3f}"),))
+
+    def flow_rate(self) -> float:
+        """ml/s of the garden's watering nozzle (its flow_rate_ml_per_s; DEFAULT_FLOW_RATE_ML_PER_S if none)."""
+        for tool in getattr(self.garden, "tools", ()):
+            if tool.name == "wateringnozzle" and getattr(tool, "flow_rate_ml_per_s", None):
+                return float(tool.flow_rate_ml_per_s)
+        return DEFAULT_FLOW_RATE_ML_PER_S
+
+    def _planned_ml(self, args: "Args", kb) -> Optional[float]:
+        """The millilitres the plan dispenses with this water_plant: its operator's
+        ``(increase (water-used) X)`` evaluated over the KB's function values before the action
+        (PDDL 2.1); None for a domain without (water-used) (the thesis's fixed watering)."""
+        if self.domain is None:
+            return None
+        try:
+            op = self.domain.operator("water_plant")
+        except PddlError:
+            return None
+        effects = [e for e in op.ground(args.values).numeric_effects
+                   if e.fluent.name == "water-used" and e.op == "increase"]
+        if not effects:
+            return None
+        tables: Dict[str, Dict[Tuple[str, ...], float]] = {}
+
+        def lookup(term: FunctionTerm) -> float:
+            if term.name not in tables:
+                tables[term.name] = {i.args: i.function_value for i in kb.functions(term.name)}
+            try:
+                return tables[term.name][term.args]
+            except KeyError:
+                raise ActionFailed(f"the KB has no value of {term}: the amount to water is unknown") from None
+        try:
+            ml = evaluate(effects[0].value, lookup)
+        except (PddlError, KnowledgeError, KnowledgeUnreachable) as err:
+            raise ActionFailed(f"cannot compute the amount to water: {err}") from None
+        return ml
+
+    def _has_function(self, name: str) -> bool:
+        return self.domain is not None and any(f.name == name for f in self.domain.functions)
+
+    def _function_keys(self, name: str, n: int) -> Sequence[str]:
+        try:
+            params = self.domain.function(name).parameters
+            if len(params) == n:
+                return [p.name.lstrip("?").lower() for p in params]
+        except (PddlError, AttributeError):
+            pass
+        return [""] * n
 
     def _do_detect_weed(self, args: "Args", kb) -> "_Done":
         position, plant = args.first("position"), args.first("plant")
@@ -512,6 +599,33 @@ class FarmbotActionInterface(ActionInterface):
     def _fact(self, predicate: str, *args: str) -> KnowledgeItem:
         return KnowledgeItem(ItemKind.FACT, name=predicate,
                              values=tuple(zip(self._keys(predicate, len(args)), args)))
+
+
+def dispense_commands(ml: float, flow_rate_ml_per_s: float) -> Tuple[Tuple[dict, ...], float]:
+    """``ml`` millilitres as FarmBot OS's ``dispense`` gives them (priv/lua/dispense.lua): the water
+    valve (pin 8, digital) on, wait ``ml / flow_rate`` seconds, off. Returns the CeleryScript and the
+    seconds the valve is open. ActionFailed for an amount that is not finite, negative, or over the
+    10 L one dispense allows, and for a flow that is not > 0."""
+    if isinstance(ml, bool) or not isinstance(ml, (int, float)) or not math.isfinite(ml) or ml < 0:
+        raise ActionFailed(f"cannot dispense {ml!r} ml: not a finite amount >= 0")
+    if ml > MAX_DISPENSE_ML:
+        raise ActionFailed(f"cannot dispense {ml:g} ml: FarmBot's dispense gives at most {MAX_DISPENSE_ML:g} ml "
+                           f"in one call")
+    if isinstance(flow_rate_ml_per_s, bool) or not isinstance(flow_rate_ml_per_s, (int, float)) \
+            or not math.isfinite(flow_rate_ml_per_s) or flow_rate_ml_per_s <= 0:
+        raise ActionFailed(f"flow_rate_ml_per_s {flow_rate_ml_per_s!r} is not a flow > 0")
+    ms = int(round(ml / flow_rate_ml_per_s * 1000.0))
+    return ((celery.write_pin(WATER_PIN, 1, celery.DIGITAL), celery.wait(ms),
+             celery.write_pin(WATER_PIN, 0, celery.DIGITAL)), ms / 1000.0)
+
+
+def _device_measures(status) -> Optional[Dict[str, float]]:
+    """The simulated device's measures in its status (``sim.measures``); None when it gives none."""
+    measures = ((status or {}).get("sim") or {}).get("measures")
+    try:
+        return {k: float(measures[k]) for k in INFO_MEASURES} if measures else None
+    except (KeyError, TypeError, ValueError):
+        return None
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,13 @@ SOIL_PIN = 59
 TOOL_PIN = 63
 #: full scale of an analog reading
 ANALOG_MAX = 1023
+#: the thesis's watering (the cost and classical domains' water_plant): the valve open this long
+THESIS_WATERING_MS = 2000
+#: a watering nozzle's flow when the garden's tool names no flow_rate_ml_per_s: the thesis's watering,
+#: 2 s for 100 ml (+10 % of the default soil at 10 ml per %; sim MoistureModel), is 50 ml/s
+DEFAULT_FLOW_RATE_ML_PER_S = 50.0
+#: FarmBot OS's dispense refuses more than this in one call (priv/lua/dispense.lua: 10 L)
+MAX_DISPENSE_ML = 10_000.0
 #: the broker's MQTT ports: plain, and TLS (a FarmBot account's broker)
 MQTT_PORT, MQTT_TLS_PORT = 1883, 8883
 

@@ -174,6 +174,7 @@ def _tool(fields: _Fields) -> Tool:
             display_name=fields.get("display_name", str),
             slot=fields.sub("slot").location(),
             rack=fields.name("rack"),
+            flow_rate_ml_per_s=fields.get("flow_rate_ml_per_s", float, None, required=False),
         )
     except GardenError as exc:
         if exc.reason.startswith(fields.where):
@@ -199,7 +200,10 @@ def garden_to_dict(garden: Garden) -> Dict[str, Any]:
     out["bed"] = point(garden.bed)
     out["home"] = loc(garden.home)
     out["tools"] = [
-        {"name": t.name, "display_name": t.display_name, "rack": t.rack, "slot": loc(t.slot)} for t in garden.tools
+        dict({"name": t.name, "display_name": t.display_name, "rack": t.rack, "slot": loc(t.slot)},
+             **({"flow_rate_ml_per_s": _num(t.flow_rate_ml_per_s)}
+                if t.flow_rate_ml_per_s is not None else {}))
+        for t in garden.tools
     ]
     out["seed_tray"] = loc(garden.seed_tray)
     out["seed_bin"] = loc(garden.seed_bin)

@@ -61,9 +61,17 @@ class Tool:
     display_name: str  # FarmBot's tool name, e.g. "Watering Nozzle"
     slot: Location  # its PDDL position, e.g. "wateringnozzlepos"
     rack: str  # its PDDL toolholder, e.g. "wateringnozzlerack"
+    #: a watering tool's flow (FarmBot's tool field of that name): the action interface opens the
+    #: valve ml / flow seconds (as FarmBot OS's dispense), the simulator meters the open time by it;
+    #: None = not measured: farmbot.constants.DEFAULT_FLOW_RATE_ML_PER_S, the thesis's watering
+    flow_rate_ml_per_s: Optional[float] = None
 
     def __post_init__(self):
         _check_name(self.name, "tool name")
+        flow = self.flow_rate_ml_per_s
+        if flow is not None and (isinstance(flow, bool) or not isinstance(flow, (int, float))
+                                 or not math.isfinite(flow) or flow <= 0):
+            raise GardenError(f"tool {self.name}: flow_rate_ml_per_s must be a finite number > 0, not {flow!r}")
         _check_name(self.rack, f"tool {self.name} rack")
         if not isinstance(self.display_name, str) or not self.display_name.strip():
             raise GardenError(f"tool {self.name}: display_name must be a non-empty string")

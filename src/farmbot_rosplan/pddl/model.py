@@ -203,6 +203,31 @@ class Expression:
         return "(" + " ".join([self.op] + [_operand_text(a) for a in self.args]) + ")"
 
 
+def evaluate(value, lookup) -> float:
+    """A numeric operand's value: a number, a FunctionTerm (``lookup(term) -> float``, which raises
+    for a term without a value) or an Expression, evaluated left to right; PddlError on division by 0."""
+    if isinstance(value, FunctionTerm):
+        return float(lookup(value))
+    if not isinstance(value, Expression):
+        return float(value)
+    args = [evaluate(a, lookup) for a in value.args]
+    if value.op == "-" and len(args) == 1:
+        return -args[0]
+    result = args[0]
+    for b in args[1:]:
+        if value.op == "+":
+            result += b
+        elif value.op == "-":
+            result -= b
+        elif value.op == "*":
+            result *= b
+        elif b == 0:
+            raise PddlError(f"division by zero in {value}")
+        else:
+            result /= b
+    return result
+
+
 @dataclass(frozen=True)
 class Comparison:
     """A numeric condition: ``(<= (+ (moisture ?p) 10) (maximum ?p))``."""

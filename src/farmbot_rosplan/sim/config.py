@@ -5,6 +5,7 @@ from dataclasses import dataclass, replace
 from typing import Iterable, Optional, Tuple
 
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError
+from farmbot_rosplan.farmbot.constants import THESIS_WATERING_MS
 from farmbot_rosplan.params import parse_time_scale as _parse_time_scale
 from farmbot_rosplan.sim.garden_state import MoistureModel, Soil, WeedModel
 from farmbot_rosplan.sim.motion import MotionModel
@@ -29,6 +30,8 @@ class SimTool:
     display_name: str       # what Lua mount_tool("…") names, e.g. "Watering Nozzle"
     name: str               # PDDL constant, e.g. "wateringnozzle"; also accepted by mount_tool
     slot: Vec
+    #: a watering tool's flow as the garden gives it (None: SimConfig.flow_rate's default)
+    flow_rate_ml_per_s: Optional[float] = None
 
     def matches(self, text: str) -> bool:
         t = text.strip().lower()
@@ -100,6 +103,16 @@ class SimConfig:
     def tool(self, name: str) -> Optional[SimTool]:
         return next((t for t in self.tools if t.matches(name)), None)
 
+    @property
+    def flow_rate(self) -> float:
+        """ml/s the open water valve lets out: the watering nozzle's flow_rate_ml_per_s, else the
+        thesis's watering (``moisture.watering_ml`` in THESIS_WATERING_MS; 100 ml in 2 s = 50 ml/s,
+        so moisture_per_watering keeps its meaning for a garden that names no flow)."""
+        nozzle = self.tool("wateringnozzle")
+        if nozzle is not None and nozzle.flow_rate_ml_per_s:
+            return float(nozzle.flow_rate_ml_per_s)
+        return self.moisture.watering_ml / (THESIS_WATERING_MS / 1000.0)
+
     def with_(self, **changes) -> "SimConfig":
         return replace(self, **changes)
 
@@ -124,7 +137,7 @@ class SimConfig:
             soils = tuple((pt(garden.location(p).point)[:2], Soil.of(table.crop(c))) for p, c in garden.crops)
         values = dict(
             bed=bed, home=pt(garden.home.point),
-            tools=tuple(SimTool(t.display_name, t.name, pt(t.slot.point)) for t in garden.tools),
+            tools=tuple(SimTool(t.display_name, t.name, pt(t.slot.point), t.flow_rate_ml_per_s) for t in garden.tools),
             seed_tray=pt(garden.seed_tray.point), seed_bin=pt(garden.seed_bin.point), plants=planted,
             soil_z=(zs[len(zs) // 2] if zs else None), soils=soils,
         )

@@ -94,6 +94,9 @@ class SimulatedFarmbot:
         self._mounted: Optional[SimTool] = config.tool(config.mounted_tool) if config.mounted_tool else None
         self._pins: Dict[int, Dict[str, float]] = {p: {"mode": 0, "value": 0.0} for p in (7, WATER_PIN, VACUUM_PIN)}
         self._pins[SOIL_PIN] = {"mode": 1, "value": 0.0}
+        #: while the water valve is open with the nozzle mounted: (clock when it opened, x, y); the
+        #: millilitres it let out (open seconds x the nozzle's flow) reach the soil when it closes
+        self._valve: Optional[Tuple[float, float, float]] = None
         self._locked = False
         self._busy = False
         self._holding_seed = False
@@ -385,6 +388,7 @@ class SimulatedFarmbot:
             self._abort.set()
             for pin in (WATER_PIN, VACUUM_PIN):
                 self._pins[pin]["value"] = 0.0
+            self._close_valve()
         self._log("Emergency locked", "error")
         self._publish_status()
 
@@ -583,11 +587,11 @@ class SimulatedFarmbot:
             x, y, z = self._position
             if pin == WATER_PIN and value and not old:
                 if self._is_mounted("wateringnozzle"):
-                    plant = self.garden.water(x, y, self.config.reach)
-                    if plant is not None:
-                        self._log_locked(f"Watered plant {plant.id}: moisture {plant.moisture:.1f} %", "info")
+                    self._valve = (self.clock.now(), x, y)
                 else:
                     self._log_locked("Water on without the watering nozzle mounted", "warn")
+            elif pin == WATER_PIN and not value:
+                self._close_valve()
             if pin == VACUUM_PIN:
                 if value and self._is_mounted("seeder") and not self._holding_seed \
                         and _near(self._position, self.config.seed_tray, self.config.reach):
@@ -602,6 +606,23 @@ class SimulatedFarmbot:
                         plant = self.garden.add_plant(x, y)
                         self._log_locked(f"Seed planted at ({x:.0f}, {y:.0f}): plant {plant.id}", "success")
         self._publish_status()
+
+    def _close_valve(self) -> None:
+        """The water of the valve's open time (the nozzle's flow, SimConfig.flow_rate) into the
+        soil where it opened: the plant there takes what its soil holds, the rest runs off (lock held)."""
+        if self._valve is None:
+            return
+        opened, x, y = self._valve
+        self._valve = None
+        self._advance()
+        ml = max(0.0, self.clock.now() - opened) * self.config.flow_rate
+        plant = self.garden.water_ml_at(x, y, self.config.reach, ml)
+        if plant is not None:
+            self._log_locked(f"Watered plant {plant.id}: {ml:.0f} ml, moisture {plant.moisture:.1f} %", "info",
+                             meta={"water_ml": round(ml, 3)})
+        else:
+            self._log_locked(f"Water dispensed where no plant is: {ml:.0f} ml ran off", "warn",
+                             meta={"water_ml": round(ml, 3)})
 
     def _mount(self, name: str) -> None:
         cfg = self.config
@@ -690,7 +711,9 @@ class SimulatedFarmbot:
             "sim": {"clock": round(self.clock.now(), 3), "time_scale": self.clock.time_scale,
                     "mounted_tool": self._mounted.display_name if self._mounted else None,
                     "holding_seed": self._holding_seed, "detected_weeds": list(self._detected),
-                    "seeds_in_bin": self._seeds_dropped, **self.garden.snapshot(weeds=full)},
+                    "seeds_in_bin": self._seeds_dropped, **self.garden.snapshot(weeds=full),
+                    # issue 21: the run's water stress and water so far (stress_plant_s, water_ml, runoff_ml)
+                    "measures": {k: round(v, 3) for k, v in self.garden.measures().items()}},
         }
 
     # --- publishing ----------------------------------------------------------------
