@@ -7,7 +7,7 @@ import pytest
 rospy = pytest.importorskip("rospy")
 
 from farmbot_rosplan.params import ParamError  # noqa: E402
-from farmbot_rosplan.ros import common, params  # noqa: E402
+from farmbot_rosplan.ros import params  # noqa: E402
 
 
 @pytest.fixture
@@ -17,17 +17,31 @@ def given(monkeypatch):
     return values
 
 
-def test_param_parses_by_the_defaults_type_and_names_a_bad_value(given):
-    given.update({"~sim": "False", "~port": 8080.0, "~limit": "inf", "~name": 3, "~flag": 1})
-    assert common.param("sim", True) is False and common.param("flag", False) is True
-    assert common.param("port", 0) == 8080 and common.param("limit", 1.0) == math.inf
-    assert common.param("name", "") == "3" and common.param("unset", 2.5) == 2.5
+def test_a_nodes_config_is_read_with_its_tables_parsers_and_names_a_bad_value(given):
+    # (ros.common.param, the per-default-type reader, is gone: every node reads its table)
+    from farmbot_rosplan.farmbot.node_params import FARMBOT_ACTION_INTERFACE, ActionInterfaceNodeConfig
+    from farmbot_rosplan.view.node_params import FARM_VIEW, FarmViewConfig
+    given.update({"~sim": "False", "~port": 8080.0, "~kb_poll_interval": "2", "~device": 3})
+    view = params.read_private_config(FarmViewConfig, FARM_VIEW)
+    assert view.sim is False and view.port == 8080 and view.kb_poll_interval == 2.0 and view.device == "3"
+    assert view.garden == FarmViewConfig.garden
     given["~sim"] = "maybe"          # used to read as false
     with pytest.raises(ParamError, match="sim: 'maybe' is not a boolean"):
-        common.param("sim", True)
-    given["~port"] = "eighty"
+        params.read_private_config(ActionInterfaceNodeConfig, FARMBOT_ACTION_INTERFACE)
+    given["~sim"], given["~port"] = "true", "eighty"
     with pytest.raises(ValueError, match="port: 'eighty' is not an integer"):
-        common.param("port", 0)
+        params.read_private_config(FarmViewConfig, FARM_VIEW)
+
+
+def test_node_config_ends_a_node_with_one_fatal_line_naming_the_parameter(given, monkeypatch):
+    from farmbot_rosplan.dispatch.node_params import PLAN_DISPATCHER, DispatcherConfig
+    lines = []
+    monkeypatch.setattr(rospy, "logfatal", lambda fmt, *args: lines.append(fmt % args))
+    given["~action_timeout"] = "soon"
+    with pytest.raises(SystemExit) as stop:
+        params.node_config("rosplan_plan_dispatcher", DispatcherConfig, PLAN_DISPATCHER)
+    assert stop.value.code == 1
+    assert lines == ["rosplan_plan_dispatcher: bad parameters: ~action_timeout: 'soon' is not a number > 0"]
 
 
 def test_read_private_reads_a_nodes_table(given):

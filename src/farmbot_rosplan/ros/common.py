@@ -1,5 +1,5 @@
 """Small helpers the planning-system nodes share: logging to rosout, guarded
-service handlers (a node never dies on a bad request), reading ~params, the
+service handlers (a node never dies on a bad request), the
 persistent service proxy, and stopping after the APP run on SIGINT/SIGTERM."""
 from __future__ import annotations
 
@@ -13,10 +13,6 @@ from typing import Callable, Optional
 import rospy
 
 from farmbot_rosplan.errors import shorten
-from farmbot_rosplan.params import BOOL, TEXT, Float, Int
-
-_ANY_FLOAT = Float(finite=False)
-_ANY_INT = Int()
 
 
 class RosoutHandler(logging.Handler):
@@ -45,22 +41,6 @@ def route_logging_to_rosout(level=logging.INFO) -> None:
         logger.addHandler(handler)
     logger.setLevel(level)
     logger.propagate = False
-
-
-def param(name: str, default):
-    """A ~private parameter, parsed as the type of ``default`` by the package's one parser of
-    that type (farmbot_rosplan.params: a bad value is a ParamError naming ``~name``, e.g.
-    ``sim: 'maybe' is not a boolean``, where it used to read as false)."""
-    value = rospy.get_param("~" + name, default)
-    if isinstance(default, bool):
-        return BOOL(value, name)
-    if isinstance(default, float):
-        return _ANY_FLOAT(value, name)
-    if isinstance(default, int):
-        return _ANY_INT(value, name)
-    if isinstance(default, str):
-        return TEXT(value, name)
-    return value
 
 
 def guarded(failure):
