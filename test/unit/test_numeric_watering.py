@@ -173,3 +173,39 @@ def test_water_plant_without_a_moisture_value_fails_naming_it(rig):
     out = interface.execute(DispatchAction(0, 0, "water_plant", (("x", "position5"), ("p", "plant5"))), kb)
     assert not out.success and "(moisture plant5)" in out.reason and "amount to water is unknown" in out.reason
     assert sim.state_tree()["sim"]["measures"]["water_ml"] == before
+
+
+# --- the measures in records, totals and the report -----------------------------------------
+
+def test_a_transition_sums_its_actions_measures_and_the_report_prints_them():
+    from dataclasses import replace
+
+    from farmbot_rosplan.app.controller import RunReport, TransitionRecord
+    from farmbot_rosplan.app.report import from_json, progress_line, table, to_json
+    from farmbot_rosplan.app.totals import RunTotals, measured
+    from farmbot_rosplan.dispatch.actions import INFO_MEASURES
+
+    class Action:
+        def __init__(self, **info):
+            self.info = tuple((k, str(v)) for k, v in info.items())
+
+    actions = [Action(stress_plant_s=10.5, water_ml=0, runoff_ml=0), Action(),
+               Action(stress_plant_s=1.5, water_ml=225.0, runoff_ml=25.0)]
+    assert measured(actions) == {"stress_plant_s": 12.0, "water_ml": 225.0, "runoff_ml": 25.0}
+    assert measured([Action()]) == dict.fromkeys(INFO_MEASURES)       # a real FarmBot says nothing
+    base = TransitionRecord(index=0, name="d2", start="p2", end="p1", succeeded=True, planner="enhsp",
+                            planning_time=1.0, planner_limit=5.0, last_plan_time=1.0, plan_length=3, plan_cost=9.0,
+                            exec_wall=1.0, exec_device=10.0, move_device=5.0, move_wall=0.5, total_wall=2.0,
+                            replans=0, action_counts=(("water_plant", 1),), weeds_found=0, **measured(actions))
+    second = replace(base, index=1, stress_plant_s=3.0, water_ml=100.0, runoff_ml=0.0)
+    totals = RunTotals.of([base, second])
+    assert (totals.stress_plant_s, totals.water_ml, totals.runoff_ml) == (15.0, 325.0, 25.0)
+    assert RunTotals.from_json(totals.to_json()) == totals
+    assert "water 225 ml (runoff 25) stress 12 plant-s" in progress_line(base)
+    report = RunReport((base, second), True, "", "p1", 4.0, (("d2", 2),), totals=totals)
+    back = from_json(to_json(report))
+    assert back.transitions[0].water_ml == 225.0 and back.totals.runoff_ml == 25.0
+    assert ("water stress: 15 plant-s below threshold; water: 325 ml dispensed, 25 ml of it ran off"
+            in table(back))
+    # a record without measures (an older report, a real FarmBot) prints none
+    assert " ml (runoff" not in progress_line(replace(base, stress_plant_s=None, water_ml=None, runoff_ml=None))

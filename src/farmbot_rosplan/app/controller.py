@@ -28,7 +28,7 @@ from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 
 from .model import Program, Proposition, Transition
-from .totals import KEPT_RECORDS, RunTotals
+from .totals import KEPT_RECORDS, RunTotals, measured
 
 if TYPE_CHECKING:      # app.calendar imports this module: the controller takes its objects as given
     from .calendar import Calendar, Dropped, GardenClock, Run
@@ -208,6 +208,11 @@ class TransitionRecord:
     started: str = ""
     kind: str = ""
     missed_count: int = 0
+    # issue 21, measured by the simulated device (None: it said nothing, a real FarmBot): plant-seconds
+    # below threshold, millilitres dispensed and of them run off (app.totals.measured)
+    stress_plant_s: Optional[float] = None
+    water_ml: Optional[float] = None
+    runoff_ml: Optional[float] = None
 
     @property
     def other_wall(self) -> float:
@@ -662,7 +667,7 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None,
-            fallback_from=fallback_from)
+            fallback_from=fallback_from, **measured(actions))
 
 
 class CalendarStop(Exception):

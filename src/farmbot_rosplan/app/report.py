@@ -34,6 +34,8 @@ def progress_line(r: TransitionRecord) -> str:
         extras.append(f"route {r.move_mm:.0f} mm")
     if r.move_saved:
         extras.append(f"route saved {r.move_saved:g}")
+    if r.water_ml is not None:     # measured by the simulated device (issue 21)
+        extras.append(f"water {r.water_ml:.0f} ml (runoff {r.runoff_ml or 0:.0f}) stress {r.stress_plant_s or 0:.0f} plant-s")
     if r.replans:
         extras.append(f"replans {r.replans}")
     if r.fallback_from:
@@ -99,6 +101,9 @@ def table(report: RunReport, limit: Optional[int] = None) -> str:
     lines.append(f"{n} transition(s){listed}: {' '.join(report.sequence)}; other time per transition "
                  f"{1000 * b['other_per_transition']:.1f} ms")
     lines.append(f"weeds: {b['weeds_found']:g} found, {b['weeds_removed']:g} removed")
+    if any(r.water_ml is not None for r in report.transitions) or b["water_ml"] or b["stress_plant_s"]:
+        lines.append(f"water stress: {b['stress_plant_s']:.0f} plant-s below threshold; water: {b['water_ml']:.0f} ml "
+                     f"dispensed, {b['runoff_ml']:.0f} ml of it ran off (measured by the simulated device)")
     if b["route_optimised_plans"]:
         saved = [r for r in report.transitions if r.move_saved is not None][-SHOWN_SAVINGS:]
         plans = b["route_optimised_plans"]

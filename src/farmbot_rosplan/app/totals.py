@@ -8,7 +8,9 @@ that a running controller still changes.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import Dict, Iterable, Mapping
+from typing import Dict, Iterable, Mapping, Optional, Sequence
+
+from farmbot_rosplan.dispatch.actions import INFO_MEASURES
 
 #: how many of its most recent records a run without end keeps for its report (the store has them all)
 KEPT_RECORDS = 100
@@ -28,6 +30,11 @@ class RunTotals:
     weeds_removed: int = 0
     move_saved: float = 0.0        # over the plans the route optimiser ran on
     route_optimised: int = 0       # how many those were
+    # issue 21, as the simulated device measured them (0 for a device that does not say): plant-seconds
+    # below their threshold, millilitres dispensed and of them run off
+    stress_plant_s: float = 0.0
+    water_ml: float = 0.0
+    runoff_ml: float = 0.0
 
     def plus(self, r) -> "RunTotals":
         """These totals with the TransitionRecord ``r`` added."""
@@ -38,7 +45,10 @@ class RunTotals:
             planner_limit=self.planner_limit + r.planner_limit, last_plan=self.last_plan + r.last_plan_time,
             weeds_found=self.weeds_found + r.weeds_found, weeds_removed=self.weeds_removed + r.weeds_removed,
             move_saved=self.move_saved + (r.move_saved or 0.0),
-            route_optimised=self.route_optimised + (r.move_saved is not None))
+            route_optimised=self.route_optimised + (r.move_saved is not None),
+            stress_plant_s=self.stress_plant_s + (getattr(r, "stress_plant_s", None) or 0.0),
+            water_ml=self.water_ml + (getattr(r, "water_ml", None) or 0.0),
+            runoff_ml=self.runoff_ml + (getattr(r, "runoff_ml", None) or 0.0))
 
     @classmethod
     def of(cls, records: Iterable) -> "RunTotals":
@@ -78,4 +88,21 @@ class RunTotals:
             # the route optimiser: move cost (move-distance units, mm) saved, over the plans it optimised
             "move_cost_saved": self.move_saved,
             "route_optimised_plans": self.route_optimised,
+            "stress_plant_s": self.stress_plant_s,
+            "water_ml": self.water_ml,
+            "runoff_ml": self.runoff_ml,
         }
+
+
+def measured(actions: Sequence) -> Dict[str, Optional[float]]:
+    """A transition's stress_plant_s, water_ml and runoff_ml: the sums of what its actions' feedback
+    says the device measured (INFO_MEASURES); each None when no action said (a real FarmBot)."""
+    out: Dict[str, Optional[float]] = {}
+    for key in INFO_MEASURES:
+        values = [dict(a.info).get(key) for a in actions]
+        try:
+            said = [float(v) for v in values if v is not None]
+        except (TypeError, ValueError):
+            said = []
+        out[key] = sum(said) if said else None
+    return out
