@@ -39,6 +39,9 @@
   <arg name="time_scale" default="inf" />
   <arg name="seed" default="1" />
   <arg name="sim" default="true" />
+  <!-- A program with a Schedule (docs/calendar.md): the simulated garden's date and time at start,
+       ISO 8601 with an offset (2026-06-01T05:00:00+02:00); "" = now -->
+  <arg name="start_time" default="" />
   <arg name="device" default="device_1" />
   <arg name="mqtt_host" default="127.0.0.1" />
   <arg name="mqtt_port" default="0" />
@@ -93,7 +96,7 @@
        command line) names farm.launch does not declare; a refusal is one line and stops roslaunch
        before any node starts (farmbot_rosplan.launchcheck). Every settable argument is passed. -->
   <group ns="$(eval arg('ns') or '/')">
-    <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
+    <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' start_time:='$(arg start_time)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
   </group>
 
   <!-- rospy asks the master for this parameter at every log line while it is unset (its cache keeps
@@ -193,6 +196,11 @@
   </include>
 
   <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">
+    <arg name="start_time" value="$(arg start_time)" />
+    <arg name="sim" value="$(arg sim)" />
+    <arg name="device" value="$(arg device)" />
+    <arg name="mqtt_host" value="$(arg mqtt_host)" />
+    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
     <arg name="host" value="$(arg view_host)" />
     <arg name="port" value="$(arg view_port)" />
     <arg name="garden" value="$(arg garden)" />

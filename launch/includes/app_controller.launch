@@ -21,6 +21,14 @@
   <arg name="sync_param" default="" />
   <!-- on SIGINT/SIGTERM: seconds the action in progress has to finish (README, "Runs without end") -->
   <arg name="stop_grace" default="8" />
+  <!-- a program with a Schedule (docs/calendar.md): the garden's clock at start (ISO 8601 with an
+       offset, "" = now), read from the simulated FarmBot (sim, device, mqtt_*: as the action
+       interface's) or, sim:=false, the wall clock -->
+  <arg name="start_time" default="" />
+  <arg name="sim" default="true" />
+  <arg name="device" default="device_1" />
+  <arg name="mqtt_host" default="127.0.0.1" />
+  <arg name="mqtt_port" default="0" />
   <node name="app_controller" pkg="farmbot_rosplan" type="app_controller" output="screen" required="true">
     <param name="app_path" value="$(arg app_path)" />
     <param name="domain_path" value="$(arg domain_path)" />
@@ -38,5 +46,10 @@
     <param name="resume" value="$(arg resume)" />
     <param name="sync_param" value="$(arg sync_param)" />
     <param name="stop_grace" value="$(arg stop_grace)" />
+    <param name="start_time" value="$(arg start_time)" type="str" />
+    <param name="sim" value="$(arg sim)" />
+    <param name="device" value="$(arg device)" />
+    <param name="mqtt_host" value="$(arg mqtt_host)" />
+    <param name="mqtt_port" value="$(arg mqtt_port)" />
   </node>
 </launch>

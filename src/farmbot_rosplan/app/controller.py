@@ -299,10 +299,12 @@ class AppController:
                  progress: Optional[ProgressPort] = None, resume: Optional[Progress] = None,
                  calendar: Optional["Calendar"] = None, garden_clock: Optional["GardenClock"] = None,
                  park: Optional[Callable[[str], Transition]] = None,
-                 on_wait: Optional[Callable[[str, object], None]] = None):
+                 on_wait: Optional[Callable[[str, object], None]] = None,
+                 wake: Optional[threading.Event] = None):
         """``calendar`` and ``garden_clock`` (both or neither): run on the calendar; ``park(state)``,
         what to realize before waiting (app.calendar.parking; None: wait where the gantry is);
-        ``on_wait(why, until)`` is told what the controller waits for (the view, the log)."""
+        ``on_wait(why, until)`` is told what the controller waits for (the view, the log);
+        ``wake`` is set by request_stop and ask (a wall-clock wait may wait on it)."""
         if (calendar is None) != (garden_clock is None):
             raise InputError("a calendar needs a garden clock, and a garden clock a calendar")
         self.program = program
@@ -330,7 +332,9 @@ class AppController:
         #: the last runs taken from the calendar: (Run, started), for the view
         self.recent: Deque[Tuple["Run", object]] = deque(maxlen=20)
         # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
-        self.wake = threading.Event()
+        self.wake = wake if wake is not None else threading.Event()
+        self._garden_now = None            # the garden's time when the calendar was last asked
+        self._waiting = ""                 # what the controller waits for ("" = it is not waiting)
         self._calendar_lock = threading.Lock()   # ask comes from a service thread; the calendar is not thread-safe
         if resume is not None:
             self.state = resume.state
@@ -502,11 +506,12 @@ class AppController:
         parked = False
         while not self._stop_requested:
             self.wake.clear()      # before asking: a request that comes after it ends the wait below
-            now = self.garden_clock.now()
+            now = self._garden_now = self.garden_clock.now()
             with self._calendar_lock:
                 decision = self.calendar.next(now, self.state, self.history, self.knowledge.false_of)
             self.dropped.extend(decision.dropped)
             if decision.run is not None:
+            self._waiting = ""
                 run = decision.run
                 self._run_fields = {k: v for k, v in self.calendar.fields(run, now).items() if k != "missed"}
                 self.recent.append((run, now))
@@ -521,8 +526,9 @@ class AppController:
                 self._park_now()
                 continue           # the garden's time went on while parking: ask again
             until = decision.wait_until
-            log.info("waiting until %s: %s", self.calendar.show(self.program.transitions[0].name, until),
-                     decision.why_not)
+            shown = self.calendar.show(self.program.transitions[0].name, until)
+            log.info("waiting until %s: %s", shown, decision.why_not)
+            self._waiting = f"until {shown}: {decision.why_not}"
             if self._on_wait is not None:
                 self._on_wait(decision.why_not, until)
             if self._stop_requested:
@@ -532,6 +538,24 @@ class AppController:
 
     def _park_now(self) -> None:
         """Tools away, gantry home (app.calendar.parking), before a wait; not a transition of the
+    def calendar_view(self, limit: int = 5) -> Optional[dict]:
+        """What the live view shows of the calendar (None: no calendar): the garden's time, the
+        next due runs, the last runs taken (due and started), the runs asked by hand and what the
+        controller waits for; times ISO 8601 in the garden's timezone."""
+        if self.calendar is None or self._garden_now is None:
+            return None
+        cal, now = self.calendar, self._garden_now
+        with self._calendar_lock:
+            upcoming, queued = cal.upcoming(now, limit), cal.queued
+        return {"now": cal.show(self.program.transitions[0].name, now),
+                "next": [{"name": n, "due": cal.show(n, at)} for at, n in upcoming],
+                "last": [{"name": r.name, "kind": r.kind, "due": cal.show(r.name, r.due) if r.due else "",
+                          "started": cal.show(r.name, started)} for r, started in list(self.recent)[-limit:]],
+                "asked": [{"name": n, "asked": cal.show(n, at)} for n, at in queued],
+                "waiting": self._waiting,
+                "dropped": [{"name": d.transition, "due": cal.show(d.transition, d.due), "reason": d.reason}
+                            for d in list(self.dropped)[-limit:]]}
+
         program (no history count, no record); a failure is logged and the wait goes on."""
         t = self._park(self.state)
         try:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Tuple
 
 from farmbot_rosplan.app.controller import ControllerConfig
+from farmbot_rosplan.app.schedule import START_TIME
 from farmbot_rosplan.params import BOOL, COUNT, POSITIVE_SECONDS, SECONDS, TEXT, TIME_SCALE, Param
 
 APP_CONTROLLER: Tuple[Param, ...] = (
@@ -28,6 +29,9 @@ APP_CONTROLLER: Tuple[Param, ...] = (
     Param("resume", False, BOOL, "go on from the stored progress"),
     Param("sync_param", "", TEXT, "before the first plan, wait until this parameter holds /run_id"),
     Param("stop_grace", 8.0, SECONDS, "on SIGINT/SIGTERM, seconds the action in progress has to finish"),
+    # the calendar (docs/calendar.md): used only by a program with a Schedule
+    # (with farmbot.node_params.MQTT_CLIENT: sim true, the simulated FarmBot's clock is the garden's)
+    Param("start_time", "", START_TIME, "the garden's clock at start, ISO 8601 with an offset (\"\" = now)"),
 )
 
 __all__ = ["APP_CONTROLLER"]

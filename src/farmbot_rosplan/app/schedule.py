@@ -32,6 +32,7 @@ from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 from dateutil.relativedelta import relativedelta
 
 from ..errors import AppDefinitionError, InputError, clip
+from ..params import ParamError
 
 #: FarmBot's units (Farmbot-Web-App FarmEvent::UNITS_OF_TIME), in its order
 TIME_UNITS = ("never", "minutely", "hourly", "daily", "weekly", "monthly", "yearly")
@@ -83,6 +84,36 @@ def zone_of(name: str):
     except (ZoneInfoNotFoundError, ValueError, TypeError):
         raise ValueError(f"unknown timezone {clip(repr(name), 60)} (this machine's tz database "
                          f"has no such zone; e.g. Europe/Berlin, UTC)") from None
+
+
+@dataclass(frozen=True)
+class StartTime:
+    """The garden's clock at start (farm.launch ``start_time:=``): ISO 8601 with an offset
+    (``2026-06-01T05:00:00+02:00``, ``...Z``); "" = now. Parses to the text itself (or "")."""
+
+    expected: str = "ISO 8601 with an offset, e.g. 2026-06-01T05:00:00+02:00 (\"\" = now)"
+
+    def __call__(self, value, name: str = "value") -> str:
+        text = "" if value is None else str(value).strip()
+        if text == "":
+            return ""
+        try:
+            at = datetime.fromisoformat(text[:-1] + "+00:00" if text.endswith(("Z", "z")) else text)
+        except ValueError:
+            raise ParamError(name, value, self.expected) from None
+        if at.utcoffset() is None:
+            raise ParamError(name, value, self.expected + "; this one has no offset")
+        return text
+
+    @staticmethod
+    def at(text: str, now: Callable[[], datetime]) -> datetime:
+        """The aware datetime of a parsed value ("" = ``now()``)."""
+        if not text:
+            return now()
+        return datetime.fromisoformat(text[:-1] + "+00:00" if text.endswith(("Z", "z")) else text)
+
+
+START_TIME = StartTime()
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,15 @@ Parameters (read once at start, ``~``):
   sync_param (str, "")          before the first plan, wait until this parameter holds /run_id (the device sync is done)
   stop_grace (float, 8)         on SIGINT/SIGTERM, seconds the action in progress has to finish before it is
                                 cancelled (no new plan or action either way); see ros.common.StopAfterRun
+  start_time (str, "")          a program with a Schedule (docs/calendar.md): the garden's clock at start,
+                                ISO 8601 with an offset ("" = now)
+  sim (bool, true), device, mqtt_host, mqtt_port, broker_port_param, mqtt_username
+                                (farmbot.node_params.MQTT_CLIENT, as the action interface's)
+                                with a Schedule: the garden's clock is the simulated FarmBot's (the client's
+                                per-run login); in event
+                                time a wait for the next due time is a CeleryScript ``wait`` sent to it (the
+                                garden ages over it), at a time scale a wall-clock wait; false: a real
+                                FarmBot, the wall clock
 Sets ros.common.RUN_PARAM (its ~running) to stop_grace while the run goes on and deletes it once the run has
 stopped and its report is written: after a SIGINT/SIGTERM the nodes the run needs stay up until then.
 
@@ -30,14 +39,19 @@ read back), rosplan_parsing_interface/parse_plan (which hands the plan to the di
 rosplan_plan_dispatcher/dispatch_plan_action, action_dispatch, action_feedback, cancel_dispatch.
 Publishes ~progress (std_msgs/String), one line per transition, and ~report (latched) at the end;
 ~state (std_msgs/String JSON, latched): the program graph, the current state, the history counts, the
-current transition and its goals, the figures so far (view/app_state.py), at each transition's start and end.
+current transition and its goals, the figures so far (view/app_state.py), at each transition's start and end;
+with a Schedule also the calendar: the next due runs and the last ones (due and started), and what it waits for.
+Service ~ask (farmbot_rosplan/AskTransition, with a Schedule): a transition asked for by hand goes after the
+running one; an unknown name is refused with the names there are.
 """
 from __future__ import annotations
 
 import json
+import math
 import threading
 import time
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable, Dict, Optional, Sequence
 
@@ -62,7 +76,8 @@ from ..planning.interface import PlanningInterface, PlanningRequest, PlanningUnr
 from ..view.app_state import AppStateTracker, KnowledgeWatch
 from .common import RUN_PARAM, STOP_MARGIN, PersistentService, StopAfterRun, route_logging_to_rosout
 from .knowledge_client import KnowledgeServiceClient
-from .params import read_private
+from .params import read_private, read_private_config
+from ..farmbot.node_params import MQTT_CLIENT, MqttClientConfig
 from ..app.node_params import APP_CONTROLLER
 from .planning_client import PlanningServiceClient
 
@@ -85,6 +100,8 @@ class NodeConfig:
     resume: bool = False
     sync_param: str = ""
     stop_grace: float = 8.0
+    start_time: str = ""
+    mqtt: MqttClientConfig = MqttClientConfig()    # with a Schedule and sim: the garden's clock is the device's
 
     @classmethod
     def from_params(cls) -> "NodeConfig":
@@ -99,6 +116,7 @@ class NodeConfig:
             time_scale=v["time_scale"], report_path=v["report_path"], shutdown_on_finish=v["shutdown_on_finish"],
             service_timeout=v["service_timeout"], state_db=v["state_db"], resume=v["resume"],
             sync_param=v["sync_param"], stop_grace=v["stop_grace"],
+            start_time=v["start_time"], mqtt=read_private_config(MqttClientConfig, MQTT_CLIENT),
         )
 
 
@@ -323,6 +341,87 @@ def _wait_for_sync(cfg: "NodeConfig") -> None:
         time.sleep(0.1)
 
 
+def _garden_clock(cfg: "NodeConfig", wake: threading.Event):
+    """The garden's clock for a program with a Schedule, and what closes it (docs/calendar.md):
+    from ``start_time`` on, by the simulated FarmBot's clock (its state tree's ``sim.clock``), a
+    wait sent to it as a CeleryScript ``wait`` in event time (its clock jumps; the garden ages over
+    it) or waited on the wall clock at a time scale; a real FarmBot's is the wall clock. A wall-clock
+    wait ends early on ``wake`` (a stop, a run asked by hand)."""
+    from ..app.calendar import GardenClock
+    from ..app.schedule import StartTime
+    start = StartTime.at(cfg.start_time, lambda: datetime.now(timezone.utc))
+    if not cfg.mqtt.sim:
+        return GardenClock(start, time.monotonic, wake.wait), lambda: None
+    from ..farmbot.client import FarmbotClient
+    from .farmbot_action_interface import broker_config
+    client = FarmbotClient(broker_config(cfg.mqtt), request_timeout=60.0).connect(timeout=cfg.service_timeout)
+
+    def elapsed() -> float:
+        return float(client.read_status()["sim"]["clock"])
+
+    if math.isinf(cfg.time_scale):
+        def wait(seconds: float) -> None:
+            client.wait(max(1, round(1000 * seconds)), timeout=120.0)
+    else:
+        def wait(seconds: float) -> None:
+            wake.wait(seconds / cfg.time_scale)
+    return GardenClock(start, elapsed, wait), client.close
+
+
+def _home_of(world, domain) -> str:
+    """Where the gantry parks: where the initial world has it (the garden's home), if the domain
+    can say so (farmbot-at, tool-mount-free); "" = no parking."""
+    predicates = {p.name for p in getattr(domain, "predicates", ())}
+    if world is None or not {"farmbot-at", "tool-mount-free"} <= predicates:
+        return ""
+    at = [a.args[0] for a in world.init if a.predicate == "farmbot-at" and a.args]
+    return at[0] if at else ""
+
+
+def _calendar_of(cfg: "NodeConfig", program, domain, world, resumed):
+    """(calendar, garden clock, park, wake, close) for a program with a Schedule, all None (and a
+    no-op close) for one without; a str says why the run cannot start."""
+    wake = threading.Event()
+    if not any(t.schedules for t in program.transitions):
+        return None, None, None, wake, lambda: None
+    from ..app.calendar import Calendar, CalendarState, parking
+    try:
+        clock, close = _garden_clock(cfg, wake)
+    except (FarmbotRosplanError, OSError) as err:
+        return f"the garden's clock (the simulated FarmBot's) is not readable: {clip(err, 2000)}"
+    try:
+        state = None
+        if resumed is not None and resumed.calendar:
+            state = CalendarState.from_json(resumed.calendar.get("state"))
+        now = clock.now()
+        calendar = Calendar(program, now, state)
+    except (FarmbotRosplanError, OSError, KeyError, TypeError, ValueError) as err:
+        close()
+        return f"the calendar cannot start: {clip(err, 2000)}"
+    home = _home_of(world, domain)
+    park = (lambda state: parking(state, home)) if home else None
+    coming = calendar.upcoming(now, 3)
+    rospy.loginfo(f"app_controller: on a calendar from {calendar.show(program.transitions[0].name, now)}"
+                  f" ({'event time' if math.isinf(cfg.time_scale) and cfg.mqtt.sim else 'wall clock'}"
+                  f"{', parking at ' + home if home else ', no parking'}); next due: "
+                  + (", ".join(f"{n} at {calendar.show(n, at)}" for at, n in coming) or "none"))
+    return calendar, clock, park, wake, close
+
+
+def _serve_ask(controller) -> None:
+    """~ask: a transition asked for by hand (docs/calendar.md, "What runs when")."""
+    from farmbot_rosplan.srv import AskTransition, AskTransitionResponse
+
+    def handle(req):
+        name = req.transition.strip()
+        try:
+            controller.ask(name)
+        except (FarmbotRosplanError, OSError) as err:
+            return AskTransitionResponse(False, clip(str(err), 2000))
+        return AskTransitionResponse(True, f"{name} queued: it goes after the running one, in its start state")
+    rospy.Service("~ask", AskTransition, handle)
+
+
 def main() -> None:
     # SIGINT/SIGTERM stop the run after the action in progress (StopAfterRun below), not at once
     rospy.init_node("app_controller", disable_signals=True)
@@ -397,10 +496,20 @@ def main() -> None:
         except FarmbotRosplanError as err:
             _refuse_start(cfg, report_pub, f"cannot use the farm store: {clip(err, 2000)}")
             return
+    on_calendar = _calendar_of(cfg, program, domain, world, resumed)
+    if isinstance(on_calendar, str):
+        _refuse_start(cfg, report_pub, on_calendar)
+        return
+    calendar, garden_clock, park, wake, close_clock = on_calendar
     kb = KnowledgeServiceClient(KB)
     planning = RosPlanning(kb)
     controller = AppController(program, KnowledgeWatch(KbKnowledge(kb), tracker.on_goals), planning, dispatch,
-                               cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed)
+                               cfg.controller, on_transition=on_transition, progress=store_port, resume=resumed,
+                               calendar=calendar, garden_clock=garden_clock, park=park, wake=wake,
+                               on_wait=lambda why, until: tracker.on_wait())
+    rospy.on_shutdown(close_clock)
+    if calendar is not None:
+        _serve_ask(controller)
     tracker.attach(controller)
     rospy.on_shutdown(controller.request_stop)
     stop_run.extend((controller.request_stop, planning.stopping.set, lambda: dispatch.stop(cfg.stop_grace)))

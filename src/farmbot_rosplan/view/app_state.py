@@ -134,7 +134,17 @@ class AppStateTracker:
                 "transition_count": self._totals.count,
                 "records": [record_figures(r) for r in self._records],
                 "breakdown": self._totals.breakdown(total) if self._totals.count else None,
+                # on a calendar (docs/calendar.md): the next due runs, the last ones, what it waits for
+                "calendar": self._calendar(),
             }
+
+    def _calendar(self) -> Optional[Dict[str, Any]]:
+        view = getattr(self.controller, "calendar_view", None)
+        return view() if callable(view) else None
+
+    def on_wait(self) -> None:
+        """The controller waits for the next due time (on a calendar): the view says so."""
+        self._emit()
 
     def _emit(self) -> None:
         try:
