@@ -12,6 +12,8 @@ from farmbot_rosplan.dispatch.actions import ActionFeedback, DispatchAction, Fee
 from farmbot_rosplan.errors import KnowledgeError, RequestError
 from farmbot_rosplan.kb.items import Comparison, Expression, ExprToken, Inequality, ItemKind, KnowledgeItem
 from farmbot_rosplan.pddl.model import Atom, FunctionTerm, Literal, NumericEffect, Operator, TypedName
+from farmbot_rosplan.pddl.model import Comparison as PddlComparison
+from farmbot_rosplan.pddl.model import Expression as PddlExpression
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
 from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
 
@@ -23,6 +25,10 @@ _ASSIGN = {"assign": fm.DomainAssignment.ASSIGN, "increase": fm.DomainAssignment
            "scale-down": fm.DomainAssignment.SCALE_DOWN}
 _ASSIGN_BACK = {v: k for k, v in _ASSIGN.items()}
 _ASSIGN_BACK[fm.DomainAssignment.ASSIGN_CTS] = "assign"
+#: a PDDL comparison <-> DomainInequality.comparison_type
+_COMPARE = {">": fm.DomainInequality.GREATER, ">=": fm.DomainInequality.GREATEREQ, "<": fm.DomainInequality.LESS,
+            "<=": fm.DomainInequality.LESSEQ, "=": fm.DomainInequality.EQUALS}
+_COMPARE_BACK = {v: k for k, v in _COMPARE.items()}
 
 
 def kv(pairs: Iterable) -> List[KeyValue]:
@@ -65,6 +71,56 @@ def expr_to_msg(expr: Expression) -> fm.ExprComposite:
             base.expr_type, base.op = fm.ExprBase.OPERATOR, _OPS_BACK[t.op]
         out.tokens.append(base)
     return out
+
+
+# A domain's numeric expressions (pddl.model: numbers, FunctionTerms, Expressions) as ROSPlan's prefix
+# ExprComposite, the keys of a function's parameters being the operator's parameter names (issue 21:
+# the numeric domain's water_plant pours (* (- (target ?p) (moisture ?p)) (ml-per-percent ?p))).
+
+def _operand_tokens(value, types: dict) -> List[fm.ExprBase]:
+    if isinstance(value, FunctionTerm):
+        return [fm.ExprBase(expr_type=fm.ExprBase.FUNCTION, function=_atom_formula(value.name, value.args, types))]
+    if isinstance(value, PddlExpression):
+        if value.op == "-" and len(value.args) == 1:
+            return [fm.ExprBase(expr_type=fm.ExprBase.OPERATOR, op=fm.ExprBase.UMINUS)] + \
+                _operand_tokens(value.args[0], types)
+        # (+ a b c) = (+ (+ a b) c): n-1 operators, then the operands
+        operators = [fm.ExprBase(expr_type=fm.ExprBase.OPERATOR, op=_OPS_BACK[value.op])
+                     for _ in range(len(value.args) - 1)]
+        tokens = operators + _operand_tokens(value.args[0], types)
+        for a in value.args[1:]:
+            tokens += _operand_tokens(a, types)
+        return tokens
+    return [fm.ExprBase(expr_type=fm.ExprBase.CONSTANT, constant=float(value))]
+
+
+def domain_expr_to_msg(value, types: dict) -> fm.ExprComposite:
+    return fm.ExprComposite(_operand_tokens(value, types))
+
+
+def domain_expr_from_msg(msg: fm.ExprComposite, where: str):
+    """The inverse of domain_expr_to_msg: a number, a FunctionTerm or an Expression; KnowledgeError
+    naming ``where`` for tokens that are not one prefix expression."""
+    tokens = list(msg.tokens)
+
+    def take():
+        if not tokens:
+            raise KnowledgeError(f"{where}: the numeric expression ends before its operands")
+        t = tokens.pop(0)
+        if t.expr_type == fm.ExprBase.CONSTANT:
+            return float(t.constant)
+        if t.expr_type == fm.ExprBase.FUNCTION:
+            return FunctionTerm(t.function.name.lower(), tuple(p.key.lower() for p in t.function.typed_parameters))
+        if t.expr_type == fm.ExprBase.OPERATOR and t.op in _OPS:
+            if _OPS[t.op] == "uminus":
+                return PddlExpression("-", (take(),))
+            lhs = take()
+            return PddlExpression(_OPS[t.op], (lhs, take()))
+        raise KnowledgeError(f"{where}: expression token type {t.expr_type} op {t.op} is not supported")
+    value = take()
+    if tokens:
+        raise KnowledgeError(f"{where}: {len(tokens)} token(s) left over after the numeric expression")
+    return value
 
 
 # ---------------------------------------------------------------- knowledge items
@@ -136,14 +192,13 @@ def operator_to_msg(op: Operator, constants: dict) -> fm.DomainOperator:
         assignment = fm.DomainAssignment()
         assignment.assign_type = _ASSIGN[effect.op]
         assignment.LHS = _atom_formula(effect.fluent.name, effect.fluent.args, types)
-        if isinstance(effect.value, (int, float)):
-            assignment.RHS = expr_to_msg(Expression.constant(effect.value))
-        else:
-            base = fm.ExprBase(expr_type=fm.ExprBase.FUNCTION,
-                               function=_atom_formula(effect.value.name, effect.value.args, types))
-            assignment.RHS = fm.ExprComposite([base])
+        assignment.RHS = domain_expr_to_msg(effect.value, types)
         assignment.grounded = False
         msg.at_end_assign_effects.append(assignment)
+    # numeric conditions (ROSPlan #84: missing from its operator details) as at-start comparisons
+    msg.at_start_comparison = [fm.DomainInequality(_COMPARE[c.op], domain_expr_to_msg(c.lhs, types),
+                                                   domain_expr_to_msg(c.rhs, types), False)
+                               for c in op.numeric_precondition]
     return msg
 
 
@@ -157,23 +212,22 @@ def operator_from_msg(msg: fm.DomainOperator) -> Operator:
     numeric = []
     for a in msg.at_end_assign_effects:
         fluent = FunctionTerm(a.LHS.name.lower(), tuple(p.key.lower() for p in a.LHS.typed_parameters))
-        tokens = a.RHS.tokens
-        if len(tokens) == 1 and tokens[0].expr_type == fm.ExprBase.FUNCTION:
-            f = tokens[0].function
-            value = FunctionTerm(f.name.lower(), tuple(p.key.lower() for p in f.typed_parameters))
-        elif len(tokens) == 1 and tokens[0].expr_type == fm.ExprBase.CONSTANT:
-            value = float(tokens[0].constant)
-        else:
-            raise KnowledgeError(f"operator {msg.formula.name}: only a function or a constant on the "
-                                 f"right of a numeric effect is supported")
+        value = domain_expr_from_msg(a.RHS, f"operator {msg.formula.name}: the value of {fluent}")
         numeric.append(NumericEffect(_ASSIGN_BACK.get(a.assign_type, "assign"), fluent, value))
+    comparisons = []
+    for c in msg.at_start_comparison:
+        where = f"operator {msg.formula.name}: a numeric condition"
+        if c.comparison_type not in _COMPARE_BACK:
+            raise KnowledgeError(f"{where}: comparison_type {c.comparison_type} is not one of 0-4")
+        comparisons.append(PddlComparison(_COMPARE_BACK[c.comparison_type], domain_expr_from_msg(c.LHS, where),
+                                          domain_expr_from_msg(c.RHS, where)))
     return Operator(
         name=msg.formula.name.lower(),
         parameters=tuple(TypedName(p.key.lower(), p.value.lower()) for p in msg.formula.typed_parameters),
         precondition=precondition,
         add_effects=tuple(atom(f) for f in msg.at_end_add_effects + msg.at_start_add_effects),
         del_effects=tuple(atom(f) for f in msg.at_end_del_effects + msg.at_start_del_effects),
-        numeric_effects=tuple(numeric))
+        numeric_effects=tuple(numeric), numeric_precondition=tuple(comparisons))
 
 
 # ---------------------------------------------------------------- dispatch
