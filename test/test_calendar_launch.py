@@ -1,0 +1,142 @@
+"""Issue 23: a farm on a calendar, through farm.launch. The thesis's program on a daily calendar
+(common/apps/thesis_daily.json) on the small garden in event time, the garden's clock set by
+start_time:= to 1 June 2026 05:00 in Berlin: one simulated day, then the same day killed with
+SIGKILL during the 07:00 check and resumed six simulated hours later. Each launch has its own
+master, broker and work dir; a launch that runs too long is stopped by its PIDs."""
+import json
+import os
+import signal
+import subprocess
+import time
+from datetime import datetime, timedelta
+
+import pytest
+
+from farmbot_rosplan.paths import APPS_DIR
+from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.store.db import peek
+
+from test_resume import _kill_all
+
+START = "2026-06-01T05:00:00+02:00"
+#: one day: sowing, the 07:00 check and its watering, the 09:00 look for weeds and the pulling,
+#: the 19:00 check and its watering
+DAY = 7
+ARGS = ["garden:=small", "domain:=cost", "time_scale:=inf", "seed:=1", "view:=false",
+        f"app:={APPS_DIR / 'thesis_daily.json'}"]
+
+
+def berlin(hour, minute=0):
+    return datetime.fromisoformat(f"2026-06-01T{hour:02d}:{minute:02d}:00+02:00")
+
+
+class Launch:
+    def __init__(self, tmp_path, name, work, *extra):
+        self.master = f"http://127.0.0.1:{free_port()}"
+        env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / f"ros_{name}"))
+        self.log = tmp_path / f"{name}.log"
+        with open(self.log, "wb") as f:
+            self.proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *ARGS,
+                                          *extra], env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def text(self):
+        return self.log.read_text(errors="replace")
+
+    def wait(self, timeout=420):
+        try:
+            self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f"the launch took over {timeout} s:\n{self.text()[-3000:]}") from None
+        finally:
+            self.stop()
+        return self.proc.returncode
+
+    def stop(self):
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGINT)
+            try:
+                self.proc.wait(60)
+            except subprocess.TimeoutExpired:
+                pass
+        _kill_all(self.master)
+
+
+def _records(work):
+    report = json.loads((work / "report.json").read_text())
+    return report, report["transitions"]
+
+
+def _check_times(records):
+    """Every scheduled run within 1 simulated minute of its due time, none twice, none overlapping."""
+    dues = [(r["name"], r["due"]) for r in records if r["kind"] == "scheduled"]
+    assert len(dues) == len(set(dues)), dues
+    for r in records:
+        assert r["started"], r
+        if r["kind"] == "scheduled":
+            late = datetime.fromisoformat(r["started"]) - datetime.fromisoformat(r["due"])
+            assert timedelta(0) <= late <= timedelta(minutes=1), r
+    for before, after in zip(records, records[1:]):
+        ends = datetime.fromisoformat(before["started"]) + timedelta(seconds=before["exec_device"])
+        assert ends <= datetime.fromisoformat(after["started"]) + timedelta(seconds=1), (before, after)
+
+
+def test_a_simulated_day_on_the_calendar_runs_each_due_run_at_its_time_once(tmp_path):
+    work = tmp_path / "day"
+    launch = Launch(tmp_path, "day", work, f"start_time:={START}", f"transitions:={DAY}")
+    assert launch.wait() == 0, launch.text()[-3000:]
+    report, records = _records(work)
+    assert report["completed"], report["stop_reason"]
+    assert [(r["name"], r["kind"], r["due"]) for r in records] == [
+        ("d0", "follow-up", ""),
+        ("d1", "scheduled", "2026-06-01T07:00:00+02:00"), ("d2", "follow-up", ""),
+        ("d3", "scheduled", "2026-06-01T09:00:00+02:00"), ("d4", "follow-up", ""),
+        ("d1", "scheduled", "2026-06-01T19:00:00+02:00"), ("d2", "follow-up", "")]
+    assert records[0]["started"] == START and all(r["succeeded"] for r in records)
+    _check_times(records)
+    # the gantry parked before each wait, and the wait was the device's (event time)
+    text = launch.text()
+    assert text.count("parked: (tool-mount-free), (farmbot-at home)") >= 3, text[-3000:]
+    assert "waiting until 2026-06-01T19:00:00+02:00" in text
+
+
+def _kill_during(launch, db, name, timeout=300):
+    """SIGKILL the whole launch while ``name`` is pending in its dispatch."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.text()[-3000:]}"
+        program, done = peek(db)
+        if program and program.get("pending") == name and program.get("phase") == "dispatching":
+            _kill_all(launch.master)
+            launch.proc.wait(10)
+            return program
+        time.sleep(0.01)
+    raise AssertionError(f"{name} was never dispatching:\n{launch.text()[-3000:]}")
+
+
+def test_killed_during_the_0700_check_and_resumed_six_hours_later(tmp_path):
+    work = tmp_path / "cut"
+    first = Launch(tmp_path, "part1", work, f"start_time:={START}", f"transitions:={DAY}")
+    try:
+        killed = _kill_during(first, work / "farm.db", "d1")
+    finally:
+        first.stop()
+    assert killed["calendar"]["run"]["due"] == "2026-06-01T07:00:00+02:00"
+    # back six simulated hours after the check began: the garden's clock says 13:00
+    resumed = Launch(tmp_path, "part2", work, "resume:=true", "start_time:=2026-06-01T13:00:00+02:00",
+                     f"transitions:={DAY}")
+    assert resumed.wait() == 0, resumed.text()[-3000:]
+    report, records = _records(work)
+    assert report["completed"], report["stop_reason"]
+    # the check it died in is realized again for its own due time (not taken twice); watering
+    # follows; the 09:00 look for weeds (no window) runs once, late, at 13:xx; then 19:00's check
+    assert [(r["name"], r["kind"], r["due"]) for r in records] == [
+        ("d0", "follow-up", ""),
+        ("d1", "scheduled", "2026-06-01T07:00:00+02:00"), ("d2", "follow-up", ""),
+        ("d3", "scheduled", "2026-06-01T09:00:00+02:00"), ("d4", "follow-up", ""),
+        ("d1", "scheduled", "2026-06-01T19:00:00+02:00"), ("d2", "follow-up", "")]
+    late = records[3]
+    assert berlin(13) <= datetime.fromisoformat(late["started"]) <= berlin(14), late
+    assert records[2]["started"] >= "2026-06-01T13:00:00+02:00"
+    # the rest of the day as if uninterrupted: 19:00's check at 19:00
+    assert datetime.fromisoformat(records[5]["started"]) - berlin(19) <= timedelta(minutes=1)
+    assert all(r["succeeded"] for r in records)
