@@ -20,13 +20,15 @@
   <arg name="ns" default="" />
   <arg name="broker" default="true" />
   <arg name="garden" default="small" />
-  <arg name="domain" default="cost" />
+  <!-- auto: by the garden's size, said at start (garden/choice.py): the thesis's cost domain up to 50
+       positions, the task-level domain above; an explicit domain:= always wins -->
+  <arg name="domain" default="auto" />
   <!-- lama-first on the cost domain (README, "Which planner by default"): the route optimiser replaces LAMA's
        route in every transition, so LAMA's 5 s of anytime search bought 0.1 % of move time for 2x the wall time;
        planner:=lama is the thesis's configuration (bench_simulation runs it) -->
   <!-- domain:=numeric: ENHSP, the one numeric planner, and no fallback (no other planner reads :numeric-fluents,
        and a run never falls back to another domain; issue 21) -->
-  <arg name="planner" default="$(eval {'cost': 'lama-first', 'numeric': 'enhsp'}.get(arg('domain'), 'ff'))" />
+  <arg name="planner" default="$(eval {'cost': 'lama-first', 'auto': 'lama-first', 'numeric': 'enhsp'}.get(arg('domain'), 'ff'))" />
   <arg name="fallback_planner" default="$(eval '' if arg('domain') == 'numeric' else 'lama-first')" />
   <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
   <arg name="planner_time_limit" default="" />
@@ -83,7 +85,8 @@
   <arg name="view_port" default="$(eval 0 if arg('ns') else 8080)" />
   <arg name="view_host" default="127.0.0.1" />
 
-  <arg name="domain_path" value="$(find farmbot_rosplan)/pddl/domain-$(arg domain).pddl" />
+  <!-- domain:=auto: the domain the launch check picked, written into work_dir (a launch file cannot read the garden) -->
+  <arg name="domain_path" value="$(eval arg('work_dir') + '/domain.pddl' if arg('domain') == 'auto' else find('farmbot_rosplan') + '/pddl/domain-' + arg('domain') + '.pddl')" />
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
   <arg name="app_path" value="$(arg work_dir)/app.json" />
   <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups

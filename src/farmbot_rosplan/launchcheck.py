@@ -34,6 +34,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 from farmbot_rosplan.app.controller import USER_STOPS
 from farmbot_rosplan.app.node_params import APP_CONTROLLER
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError, clip
+from farmbot_rosplan.garden.choice import AUTO
 from farmbot_rosplan.params import BOOL, POSITIVE_SECONDS, TEXT, Float, Param, ParamError
 from farmbot_rosplan.paths import DOMAIN_FILES, PACKAGE_ROOT
 from farmbot_rosplan.sim.node_params import FARMBOT_SIM, PORT
@@ -55,8 +56,8 @@ def _unset_or(parse: Callable[[Any, str], Any]) -> Callable[[Any, str], Any]:
 
 
 def _domain(value: Any, name: str) -> str:
-    if value not in DOMAIN_FILES:
-        raise ParamError(name, value, f"a domain ({' or '.join(sorted(DOMAIN_FILES))})")
+    if value not in DOMAIN_FILES and value != AUTO:     # auto: by the garden's size (garden/choice.py)
+        raise ParamError(name, value, f"a domain ({', '.join(sorted(DOMAIN_FILES))} or {AUTO})")
     return value
 
 

@@ -29,6 +29,7 @@ from pathlib import Path
 from ..errors import FarmbotRosplanError
 from ..fileio import atomic_write_text
 from ..garden import load_garden
+from ..garden.choice import AUTO, choose_domain, resolved_domain, write_chosen_domain
 from ..garden.generator import initial_world_problem
 from ..paths import DEFAULT_GARDEN, DOMAIN_FILES, domain_path
 from ..pddl.reader import load_domain
@@ -72,7 +73,8 @@ def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Pa
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="prepare_world", description=__doc__.splitlines()[0])
     parser.add_argument("--garden", default=DEFAULT_GARDEN)
-    parser.add_argument("--domain", choices=sorted(DOMAIN_FILES), default="cost")
+    parser.add_argument("--domain", choices=sorted(DOMAIN_FILES) + [AUTO], default="cost",
+                        help="auto: by the garden's size (garden/choice.py)")
     parser.add_argument("--what", choices=("check", "problem", "app", "store"), required=True)
     parser.add_argument("--template", type=Path, default=DEFAULT_TEMPLATE)
     parser.add_argument("--app", default="", help="the user's APP (full format or template); "
@@ -94,6 +96,7 @@ def main(argv=None) -> int:
         from ..store.lock import check_free   # one run per work_dir: refused before anything is written
         check_free(Path(args.db).parent if args.what == "store" and args.db else
                    (args.output.parent if args.output else args.dir))
+        args.domain = resolved_domain(args.domain, args.garden)      # the launch check said which and why
         if args.what == "store":
             if args.db is None or not args.app_json:
                 parser.error("--what store needs --db and --app-json")
@@ -120,17 +123,30 @@ def check(argv) -> int:
     stderr, exit 2; nothing on stdout."""
     from .. import launchcheck
     values = launchcheck.assignments(argv)
+    choice = None
     try:
+        if values.get("domain") == AUTO:    # checked as the domain it picks (a too large garden refused here)
+            choice = choose_domain(values.get("garden") or DEFAULT_GARDEN)
+            values = {**values, "domain": choice.domain}
         lines = launchcheck.check_farm_args(values)
         given = launchcheck.parent_assignments()      # plain roslaunch: its NAME:=VALUE arguments
         if given is not None:
             lines = launchcheck.undeclared(list(given), launchcheck.declared_args(launchcheck.FARM_LAUNCH)) + lines
     except FarmbotRosplanError as err:
         lines = [f"farm.launch: {err}"]
+    if choice is not None and not lines and values.get("work_dir"):
+        try:     # where farm.launch's domain_path points for auto; never under a run using this work_dir
+            from ..store.lock import check_free
+            check_free(Path(values["work_dir"]))
+            write_chosen_domain(choice, values["work_dir"])
+        except (FarmbotRosplanError, OSError) as err:
+            lines = [f"farm.launch: {err}"]
     try:
         launchcheck.write_info({"report_path": values.get("report_path", ""), "refusals": lines})
     except OSError as err:
         print(f"prepare_world: {err}", file=sys.stderr)
+    if choice is not None:               # said first: a refusal below may be of the domain it picked
+        print(choice.line(), file=sys.stderr)
     for line in lines:
         print(line, file=sys.stderr)
     return 2 if lines else 0
