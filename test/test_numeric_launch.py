@@ -1,0 +1,66 @@
+"""Issue 21 at the launch level: ``farm.launch domain:=numeric`` (ENHSP, the simulated FarmBot on a
+real broker, event time) seeds, checks the soil and waters the small garden by the millilitre. The
+report's records and totals carry what the simulator measured (water_ml > 0 in the watering, runoff
+and stress alongside), and the KB's moisture is a number per plant, visible through ROSPlan's
+``/rosplan_knowledge_base/state/functions`` while the nodes run."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import yaml
+
+from farmbot_rosplan.launchcheck import read_fresh_report
+from farmbot_rosplan.procs import free_port, stop_process_group
+
+
+def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_numbers(tmp_path):
+    work, ros_home = tmp_path / "work", tmp_path / "ros_home"
+    env = dict(os.environ, ROS_HOME=str(ros_home), ROS_IP="127.0.0.1",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    out = tmp_path / "stdout.log"
+    since = time.time()
+    with open(out, "wb") as f:
+        # d0 sows, d1 checks the soil, d2 waters; the limit is generous for a loaded machine (ENHSP's JVM)
+        proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small",
+                                 "domain:=numeric", "transitions:=3", "seed:=1", "view:=false",
+                                 "planner_time_limit:=60", "shutdown_on_finish:=false"],
+                                env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 400
+        report = None
+        while report is None or report.get("transition_count", 0) < 3:
+            assert proc.poll() is None, f"roslaunch ended early:\n{out.read_text()[-3000:]}"
+            assert time.monotonic() < deadline, f"no report of 3 transitions in 400 s:\n{out.read_text()[-3000:]}"
+            time.sleep(1.0)
+            report = read_fresh_report(str(work / "report.json"), since)
+        call = subprocess.run(["rosservice", "call", "/rosplan_knowledge_base/state/functions",
+                               "predicate_name: 'moisture'"], env=env, capture_output=True, text=True, timeout=60)
+        assert call.returncode == 0, call.stdout + call.stderr
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(40)
+    finally:
+        stop_process_group(proc, signal.SIGINT, timeout=20)
+
+    assert report["completed"], report.get("stop_reason")
+    d2 = next(t for t in report["transitions"] if t["name"] == "d2")
+    assert d2["succeeded"] and d2["planner"] == "enhsp", d2
+    assert d2["actions"].get("water_plant", 0) > 0, d2["actions"]
+    assert d2["water_ml"] > 0 and d2["runoff_ml"] is not None and d2["stress_plant_s"] >= 0, d2
+    totals = report["totals"]
+    assert totals["water_ml"] == sum(t["water_ml"] for t in report["transitions"]) > 0
+    assert totals["stress_plant_s"] > 0 and totals["runoff_ml"] >= 0
+    printed = subprocess.run(["farm_report", str(work / "report.json")], capture_output=True, text=True, timeout=60)
+    assert "ml dispensed" in printed.stdout and "plant-s below threshold" in printed.stdout, printed.stdout[-2000:]
+
+    # (= (moisture plantN) X) for every plant: the soil check's readings, and after the watering the
+    # numeric effect's (assign (moisture ?p) (target ?p)): the default crop's 60 %
+    items = yaml.safe_load(call.stdout)["attributes"]
+    moisture = {item["values"][0]["value"]: item["function_value"] for item in items}
+    assert set(moisture) == {f"plant{i}" for i in range(1, 16)}, moisture
+    assert all(0 <= v <= 100 for v in moisture.values()), moisture
+    watered = d2["actions"]["water_plant"]
+    assert sum(v == 60.0 for v in moisture.values()) == watered, (moisture, watered)
+    stored = json.loads((work / "report.json").read_text())
+    assert stored["config"].get("transitions") == 3
