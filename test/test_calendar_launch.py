@@ -140,3 +140,41 @@ def test_killed_during_the_0700_check_and_resumed_six_hours_later(tmp_path):
     # the rest of the day as if uninterrupted: 19:00's check at 19:00
     assert datetime.fromisoformat(records[5]["started"]) - berlin(19) <= timedelta(minutes=1)
     assert all(r["succeeded"] for r in records)
+
+
+def _bad_app(tmp_path, **schedule):
+    data = json.loads((APPS_DIR / "thesis_daily.json").read_text())
+    data["Transitions"][3]["Schedule"].update(schedule)          # d3, the look for weeds
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize("schedule, field, said", [
+    ({"time_unit": "fortnightly"}, "time_unit", "unknown 'fortnightly'"),
+    ({"end_time": "2026-05-01T09:00:00+02:00"}, "end_time", "before"),
+    ({"timezone": "Europe/Atlantis"}, "timezone", "unknown timezone 'Europe/Atlantis'"),
+    ({"repeat": 0}, "repeat", "whole number >= 1, not 0"),
+])
+def test_farm_launch_refuses_a_bad_schedule_at_start_naming_the_transition_and_the_field(
+        tmp_path, schedule, field, said):
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    proc = subprocess.run(["farm_launch", f"work_dir:={tmp_path / 'work'}", "view:=false",
+                           f"app:={_bad_app(tmp_path, **schedule)}"], env=env, capture_output=True, text=True,
+                          timeout=180, start_new_session=True)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0, text[-2000:]
+    assert f"$.Transitions[3].Schedule.{field} (transition 'd3')" in text and said in text, text[-2000:]
+    assert "process[" not in text                 # no node was started
+
+
+def test_farm_launch_refuses_a_start_time_without_an_offset(tmp_path):
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    proc = subprocess.run(["farm_launch", f"work_dir:={tmp_path / 'work'}", "view:=false",
+                           "start_time:=2026-06-01T05:00"], env=env, capture_output=True, text=True,
+                          timeout=180, start_new_session=True)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "start_time" in text and "no offset" in text, text[-2000:]
+    assert "process[" not in text
