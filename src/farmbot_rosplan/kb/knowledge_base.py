@@ -23,6 +23,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import KnowledgeError, PddlError, clip
 from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeItem, QueryResult, UpdateKind
+from farmbot_rosplan.kb.numeric_goals import comparison_to_json, to_comparison, to_inequality
 from farmbot_rosplan.pddl.model import Expression as PddlExpression
 from farmbot_rosplan.pddl.model import (OBJECT, PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator,
                                         Problem, Signature, TypedName, is_pddl_name)
@@ -40,12 +41,14 @@ class _State:
     functions: Dict[str, Dict[Tuple[str, ...], float]] = field(default_factory=dict)
     goals: Dict[Tuple[str, Tuple[str, ...]], bool] = field(default_factory=dict)  # (pred, args) -> negated
     metric: Optional[Tuple[str, FunctionTerm]] = None
+    #: numeric goals (issue 21: INEQUALITY items, kept as pddl.model.Comparison), a conjunction with goals
+    numeric_goals: Tuple = ()
 
     def copy(self) -> "_State":
         return _State(dict(self.instances),
                       {p: dict(a) for p, a in self.facts.items()},
                       {f: dict(a) for f, a in self.functions.items()},
-                      dict(self.goals), self.metric)
+                      dict(self.goals), self.metric, self.numeric_goals)
 
 
 #: The numeric domain's amounts (pddl/domain-numeric.pddl): never negative; the
@@ -145,6 +148,7 @@ class KnowledgeBase:
                 "objects": [[n, t] for n, t in st.instances.items()],
                 "init": [[p, *args] for p, table in st.facts.items() for args, neg in table.items() if not neg],
                 "goal": [[p, list(args), neg] for (p, args), neg in st.goals.items()],
+                **({"numeric_goal": [comparison_to_json(c) for c in st.numeric_goals]} if st.numeric_goals else {}),
                 "metric": [st.metric[0], st.metric[1].name, list(st.metric[1].args)] if st.metric else None}
         if functions:
             out["functions"] = [[f, list(args), v] for f, table in st.functions.items() for args, v in table.items()]
@@ -171,6 +175,8 @@ class KnowledgeBase:
                 self._add_function(self._function_item(term.name, term.args, value))
             for lit in problem.goal:
                 self._add_goal(self._fact_item(lit.atom.predicate, lit.atom.args, lit.negated))
+            for comparison in problem.numeric_goal:
+                self._add_goal(KnowledgeItem(ItemKind.INEQUALITY, inequality=to_inequality(comparison)))
             if problem.metric is not None:
                 direction, term = problem.metric
                 self._check_atom("function", term.name, term.args, allow_wildcards=False)
@@ -235,7 +241,8 @@ class KnowledgeBase:
         return self._state.functions.get(name.lower(), {}).get(tuple(a.lower() for a in args))
 
     def goals(self) -> Tuple[KnowledgeItem, ...]:
-        return tuple(self._fact_item(p, a, neg) for (p, a), neg in self._state.goals.items())
+        return tuple(self._fact_item(p, a, neg) for (p, a), neg in self._state.goals.items()) + \
+            tuple(KnowledgeItem(ItemKind.INEQUALITY, inequality=to_inequality(c)) for c in self._state.numeric_goals)
 
     def metric(self) -> Optional[KnowledgeItem]:
         if self._state.metric is None:
@@ -245,7 +252,9 @@ class KnowledgeBase:
                              expression=Expression.function(term.name, term.args))
 
     def goal_achieved(self) -> bool:
-        return self.holds(Literal(Atom(p, a), neg) for (p, a), neg in self._state.goals.items())
+        if not self.holds(Literal(Atom(p, a), neg) for (p, a), neg in self._state.goals.items()):
+            return False
+        return all(self._query_one(item) for item in self.goals() if item.kind == ItemKind.INEQUALITY)
 
     # ------------------------------------------------------------------ queries
 
@@ -498,16 +507,31 @@ class KnowledgeBase:
     # goals and metric -----------------------------------------------------
 
     def _add_goal(self, item: KnowledgeItem) -> None:
+        if item.kind == ItemKind.INEQUALITY:     # a numeric goal (issue 21), over the domain's functions
+            if item.inequality is None:
+                raise KnowledgeError("an INEQUALITY goal needs its inequality")
+            comparison = to_comparison(item.inequality)
+            for term in comparison.terms():
+                self._check_atom("function", term.name, term.args, allow_wildcards=False)
+            if comparison not in self._state.numeric_goals:
+                self._state.numeric_goals = self._state.numeric_goals + (comparison,)
+            return
         if item.kind != ItemKind.FACT:
-            raise KnowledgeError(f"only FACT goals are supported (a conjunction of literals), not {item.kind.name}")
+            raise KnowledgeError(f"only FACT goals and numeric (INEQUALITY) goals are supported (a conjunction), "
+                                 f"not {item.kind.name}")
         self._check_atom("predicate", item.name, item.args, allow_wildcards=False)
         self._state.goals[(item.name, item.args)] = item.negated
 
     def _remove_goal(self, item: KnowledgeItem) -> None:
+        if item.kind == ItemKind.INEQUALITY:     # that one, or every numeric goal when none is given
+            gone = to_comparison(item.inequality) if item.inequality is not None else None
+            self._state.numeric_goals = tuple(c for c in self._state.numeric_goals if gone is not None and c != gone)
+            return
         if item.kind != ItemKind.FACT:
-            raise KnowledgeError(f"only FACT goals are supported, not {item.kind.name}")
+            raise KnowledgeError(f"only FACT goals and numeric (INEQUALITY) goals are supported, not {item.kind.name}")
         if not item.name:
             self._state.goals.clear()
+            self._state.numeric_goals = ()
             return
         self._check_atom("predicate", item.name, item.args, allow_wildcards=True)
         for key in [k for k, neg in self._state.goals.items()
@@ -622,7 +646,7 @@ class KnowledgeBase:
                           for args, value in table.items())
         goal = tuple(Literal(Atom(p, args), neg) for (p, args), neg in st.goals.items())
         return Problem(name=name, domain_name=self.domain.name, objects=objects, init=init,
-                       functions=functions, goal=goal, metric=st.metric)
+                       functions=functions, goal=goal, metric=st.metric, numeric_goal=st.numeric_goals)
 
     def problem_text(self, name: str = "task") -> str:
         """The current state as PDDL text (what the problem interface writes)."""

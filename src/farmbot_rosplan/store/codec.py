@@ -4,6 +4,7 @@ from __future__ import annotations
 from typing import Mapping
 
 from farmbot_rosplan.app.controller import TransitionRecord
+from farmbot_rosplan.kb.numeric_goals import comparison_from_json, comparison_to_json
 from farmbot_rosplan.pddl.model import Atom, FunctionTerm, Literal, Problem, TypedName
 
 _RECORD_FIELDS = tuple(TransitionRecord.__dataclass_fields__)
@@ -20,6 +21,8 @@ def problem_to_json(problem: Problem) -> dict:
         "functions": [[t.name, list(t.args), v] for t, v in problem.functions],
         "goal": [[lit.atom.predicate, list(lit.atom.args), lit.negated] for lit in problem.goal],
         "metric": metric,
+        # issue 21: numeric goals, only when there are (older stores have none)
+        **({"numeric_goal": [comparison_to_json(c) for c in problem.numeric_goal]} if problem.numeric_goal else {}),
     }
 
 
@@ -33,6 +36,7 @@ def problem_from_json(data: Mapping) -> Problem:
         functions=tuple((FunctionTerm(str(n), tuple(map(str, args))), float(v)) for n, args, v in data["functions"]),
         goal=tuple(Literal(Atom(str(p), tuple(map(str, args))), bool(neg)) for p, args, neg in data["goal"]),
         metric=(str(metric[0]), FunctionTerm(str(metric[1]), tuple(map(str, metric[2])))) if metric else None,
+        numeric_goal=tuple(comparison_from_json(c) for c in data.get("numeric_goal", ())),
     )
 
 
