@@ -292,3 +292,27 @@ def test_a_calendar_needs_its_clock():
     program = daily_example()
     with pytest.raises(InputError, match="a calendar needs a garden clock"):
         AppController(program, None, None, None, calendar=Calendar(program, WEEK_START))
+
+
+def test_the_view_shows_the_next_due_runs_the_last_ones_and_what_it_waits_for():
+    from farmbot_rosplan.view.app_state import AppStateTracker
+    garden = Garden(daily_example(), WEEK_START)
+    c = controller_on(garden, transitions=3)          # sowing, the 07:00 check, its watering
+    seen = []
+    tracker = AppStateTracker(garden.program, seen.append)
+    c._on_wait = lambda why, until: tracker.on_wait()
+    tracker.attach(c)
+    c.run()
+    waiting = [m["calendar"] for m in seen if m["calendar"] and m["calendar"]["waiting"]]
+    assert waiting[0]["waiting"].startswith("until 2026-06-01T07:00:00+02:00: nothing due in state p1")
+    view = c.calendar_view(limit=3)
+    assert view["next"] == [{"name": "d3", "due": "2026-06-01T09:00:00+02:00"},
+                            {"name": "d1", "due": "2026-06-01T19:00:00+02:00"},
+                            {"name": "d1", "due": "2026-06-02T07:00:00+02:00"}]
+    assert [(r["name"], r["kind"], r["due"], r["started"]) for r in view["last"]] == [
+        ("d0", FOLLOW_UP, "", "2026-06-01T05:00:00+02:00"),
+        ("d1", SCHEDULED, "2026-06-01T07:00:00+02:00", "2026-06-01T07:00:00+02:00"),
+        ("d2", FOLLOW_UP, "", "2026-06-01T07:20:00+02:00")]
+    assert view["asked"] == [] and view["dropped"] == []
+    # a program without a calendar has none in the view
+    assert AppController(garden.program, garden, garden, garden).calendar_view() is None

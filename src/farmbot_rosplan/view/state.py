@@ -429,7 +429,7 @@ class ViewState:
     def _program(self) -> Dict[str, Any]:
         app = self._app
         return {key: app.get(key) for key in ("program", "state", "history", "current", "running",
-                                              "transition_count", "stop_reason")}
+                                              "transition_count", "stop_reason", "calendar")}
 
     def _plan_view(self) -> Dict[str, Any]:
         cur = self._current_action()

@@ -256,6 +256,28 @@ function renderProgram(state) {
   }
 }
 
+// ------------------------------------------------------------------ the calendar (docs/calendar.md)
+function fillList(list, lines) {
+  const key = lines.join("\n");
+  if (list.dataset.text === key) return;
+  list.dataset.text = key;
+  clear(list);
+  for (const line of lines) { const li = document.createElement("li"); li.textContent = line; list.appendChild(li); }
+}
+
+function renderCalendar(state) {
+  const c = (state.program || {}).calendar;
+  $("calendar-panel").hidden = !c;
+  if (!c) return;
+  text($("calendar-caption"), `garden time ${c.now}`);
+  text($("calendar-waiting"), c.waiting ? `waiting ${c.waiting}` : "");
+  fillList($("calendar-next"), (c.asked || []).map(a => `${a.name}: asked by hand at ${a.asked}`)
+    .concat((c.next || []).map(n => `${n.name} at ${n.due}`)));
+  fillList($("calendar-last"), (c.last || []).slice().reverse().map(r =>
+    `${r.name} (${r.kind})${r.due ? `, due ${r.due}` : ""}, started ${r.started}`)
+    .concat((c.dropped || []).map(d => `${d.name}: ${d.reason}`)));
+}
+
 // ------------------------------------------------------------------ the plan
 let planCount = -1;
 
@@ -345,6 +367,7 @@ let lastFigures = null;
 function render(state) {
   renderBed(state);
   renderProgram(state);
+  renderCalendar(state);
   renderPlan(state);
   const figuresKey = JSON.stringify(state.figures);
   if (figuresKey !== lastFigures) { renderFigures(state); lastFigures = figuresKey; }
