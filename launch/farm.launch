@@ -39,11 +39,11 @@
        garden (moisture, weeds) ages by the work done and not by planning time; a number runs
        the device that many times faster than real time (1 = real time). -->
   <arg name="time_scale" default="inf" />
-  <arg name="seed" default="1" />
-  <arg name="sim" default="true" />
   <!-- A program with a Schedule (docs/calendar.md): the simulated garden's date and time at start,
        ISO 8601 with an offset (2026-06-01T05:00:00+02:00); "" = now -->
   <arg name="start_time" default="" />
+  <arg name="seed" default="1" />
+  <arg name="sim" default="true" />
   <arg name="device" default="device_1" />
   <arg name="mqtt_host" default="127.0.0.1" />
   <arg name="mqtt_port" default="0" />
@@ -85,8 +85,6 @@
   <arg name="view_port" default="$(eval 0 if arg('ns') else 8080)" />
   <arg name="view_host" default="127.0.0.1" />
 
-  <!-- domain:=auto: the domain the launch check picked, written into work_dir (a launch file cannot read the garden) -->
-  <arg name="domain_path" value="$(eval arg('work_dir') + '/domain.pddl' if arg('domain') == 'auto' else find('farmbot_rosplan') + '/pddl/domain-' + arg('domain') + '.pddl')" />
   <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
   <arg name="app_path" value="$(arg work_dir)/app.json" />
   <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups
@@ -94,12 +92,14 @@
        most 3 x log_max_mb per node (README, "Runs without end"). -->
   <arg name="log_max_mb" default="10" />
 
-  <!-- Before anything else: every argument above checked with the parser of the node parameter it
-       becomes, the planner against the domain, sim:=false's credentials, and (plain roslaunch: its
+  <!-- Before anything else, every settable argument once: checked with the parser of the node parameter
+       it becomes, the planner against the domain, sim:=false's credentials, and (plain roslaunch: its
        command line) names farm.launch does not declare; a refusal is one line and stops roslaunch
-       before any node starts (farmbot_rosplan.launchcheck). Every settable argument is passed. -->
+       before any node starts (farmbot_rosplan.launchcheck). Then it writes work_dir/params.yaml: each
+       node's parameters made from the arguments (farmbot_rosplan.launchparams, the one place that says
+       which argument becomes which parameter), loaded at the end of this file. -->
   <group ns="$(eval arg('ns') or '/')">
-    <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' start_time:='$(arg start_time)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
+    <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world -o $(arg work_dir)/params.yaml --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' start_time:='$(arg start_time)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
   </group>
 
   <!-- rospy asks the master for this parameter at every log line while it is unset (its cache keeps
@@ -110,10 +110,7 @@
   <env name="ROS_PYTHON_LOG_CONFIG_FILE" value="$(find farmbot_rosplan)/config/python_logging.conf" />
 
   <group if="$(eval arg('sim') and arg('broker'))">
-    <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch">
-      <arg name="port" value="$(arg mqtt_port)" />
-      <arg name="host" value="$(arg mqtt_host)" />
-    </include>
+    <include file="$(find farmbot_rosplan)/launch/includes/mqtt_broker.launch" />
   </group>
 
   <!-- Everything else in the namespace (not indented, to keep the file's history readable); every
@@ -127,91 +124,23 @@
   <param name="farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path) --device=$(arg store_device)" />
   <!-- the resume sync: a value left by an earlier launch on the same master (the same /run_id) is not this one's -->
   <param name="farmbot_action_interface/synced" value="" />
-  <param name="rosplan_knowledge_base/work_dir" value="$(arg work_dir)" /><!-- its run lock: one run per work_dir -->
 
+  <!-- The nodes. Their parameters are not passed here: each comes from one argument by way of
+       params.yaml (loaded last, below), which takes the place of the includes' own defaults. -->
   <include file="$(find farmbot_rosplan)/launch/planning_system.launch">
-    <arg name="domain_path" value="$(arg domain_path)" />
-    <arg name="problem_path" value="$(arg world_path)" />
-    <arg name="autom_gen_problem_path" value="$(arg work_dir)/problem.pddl" />
-    <arg name="data_path" value="$(arg work_dir)/" />
-    <arg name="state_db" value="$(arg store)" />
-    <arg name="resume" value="$(arg resume)" />
-    <arg name="planner" value="$(arg planner)" />
-    <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
-    <arg name="route" value="$(arg route)" />
-    <arg name="route_garden" value="$(arg garden)" />
-    <arg name="action_timeout" value="$(arg action_timeout)" />
     <!-- every node the run needs; the simulated device and the view are not (a device may reboot: the action
          interface notices and waits for it; issue 22) -->
     <arg name="required" value="true" />
   </include>
-
-  <group if="$(arg sim)">
-    <include file="$(find farmbot_rosplan)/launch/includes/farmbot_sim.launch">
-      <arg name="garden" value="$(arg garden)" />
-      <arg name="device" value="$(arg device)" />
-      <arg name="mqtt_host" value="$(arg mqtt_host)" />
-      <!-- with this launch's own broker: its port as the broker node publishes it, which it does after its
-           per-run credentials, so a client given mqtt_port:= never reads them before they exist -->
-      <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
-      <arg name="time_scale" value="$(arg time_scale)" />
-      <arg name="seed" value="$(arg seed)" />
-      <arg name="moisture_initial" value="$(arg moisture_initial)" />
-      <arg name="moisture_loss_per_second" value="$(arg moisture_loss_per_second)" />
-      <arg name="moisture_per_watering" value="$(arg moisture_per_watering)" />
-      <arg name="weed_period" value="$(arg weed_period)" />
-      <arg name="weed_spawn_probability" value="$(arg weed_spawn_probability)" />
-      <arg name="weed_spawn_radius" value="$(arg weed_spawn_radius)" />
-      <arg name="state_db" value="$(arg store)" />
-      <arg name="resume" value="$(arg resume)" />
-    </include>
-  </group>
-
+  <include if="$(arg sim)" file="$(find farmbot_rosplan)/launch/includes/farmbot_sim.launch" />
   <include file="$(find farmbot_rosplan)/launch/includes/farmbot_action_interface.launch">
     <arg name="required" value="true" />
-    <arg name="garden" value="$(arg garden)" />
-    <arg name="domain_path" value="$(arg domain_path)" />
-    <arg name="device" value="$(arg device)" />
-    <arg name="sim" value="$(arg sim)" />
-    <arg name="mqtt_host" value="$(arg mqtt_host)" />
-    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
-    <arg name="state_db" value="$(arg store)" />
-    <arg name="resume" value="$(arg resume)" />
   </include>
+  <include file="$(find farmbot_rosplan)/launch/includes/app_controller.launch" />
+  <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch" />
 
-  <include file="$(find farmbot_rosplan)/launch/includes/app_controller.launch">
-    <arg name="app_path" value="$(arg app_path)" />
-    <arg name="domain_path" value="$(arg domain_path)" />
-    <arg name="problem_path" value="$(arg world_path)" />
-    <arg name="transitions" value="$(arg transitions)" />
-    <arg name="planner" value="$(arg planner)" />
-    <arg name="fallback_planner" value="$(arg fallback_planner)" />
-    <arg name="planner_time_limit" value="$(arg planner_time_limit)" />
-    <arg name="max_replans" value="$(arg max_replans)" />
-    <arg name="time_scale" value="$(arg time_scale)" />
-    <arg name="report_path" value="$(arg report_path)" />
-    <arg name="shutdown_on_finish" value="$(arg shutdown_on_finish)" />
-    <arg name="wait_for_applicable" value="$(arg wait_for_applicable)" />
-    <arg name="state_db" value="$(arg store)" />
-    <arg name="resume" value="$(arg resume)" />
-    <arg name="sync_param" value="farmbot_action_interface/synced" />
-    <arg name="stop_grace" value="$(arg stop_grace)" />
-  </include>
-
-  <include if="$(arg view)" file="$(find farmbot_rosplan)/launch/includes/farm_view.launch">
-    <arg name="start_time" value="$(arg start_time)" />
-    <arg name="sim" value="$(arg sim)" />
-    <arg name="device" value="$(arg device)" />
-    <arg name="mqtt_host" value="$(arg mqtt_host)" />
-    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
-    <arg name="host" value="$(arg view_host)" />
-    <arg name="port" value="$(arg view_port)" />
-    <arg name="garden" value="$(arg garden)" />
-    <arg name="device" value="$(arg device)" />
-    <arg name="sim" value="$(arg sim)" />
-    <arg name="mqtt_host" value="$(arg mqtt_host)" />
-    <arg name="mqtt_port" value="$(eval 0 if (arg('sim') and arg('broker')) else arg('mqtt_port'))" />
-    <arg name="route_before_topic" value="rosplan_planner_interface/route_before" />
-  </include>
+  <!-- every node's parameters as the arguments made them (the launch check wrote the file above, while
+       this file was read): farmbot_rosplan.launchparams.FEEDS says which argument becomes which parameter -->
+  <rosparam command="load" file="$(arg work_dir)/params.yaml" />
   </group>
 </launch>

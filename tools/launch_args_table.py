@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
 """Prints docs/architecture.md's table "Where each farm.launch argument ends up", read from
-launch/farm.launch and its includes (the unit tier checks that the page holds it as printed):
-each settable argument, the node parameters, prepare_world steps, environment variables and
-conditions it reaches, through include arguments and the arguments derived from it."""
+launch/farm.launch and its includes and from farmbot_rosplan.launchparams.FEEDS (the node
+parameters farm.launch's params.yaml sets; the unit tier checks that the page holds the table as
+printed): each settable argument, the node parameters, prepare_world steps, environment variables
+and conditions it reaches, through include arguments and the arguments derived from it."""
 import re
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "src"))
+from farmbot_rosplan.launchparams import FEEDS  # noqa: E402
 
 
 def _refs(text, names):
@@ -59,6 +62,10 @@ def table(launch=REPO / "launch" / "farm.launch") -> str:
                 direct[n].append("the MQTT broker (whether it is started)")
             for n in _refs(el.get("ns"), names):
                 direct[n].append("the namespace of every node but the broker")
+    for feed in FEEDS:              # params.yaml, written by the launch check from the arguments
+        for n in feed.args:
+            if n in direct:
+                direct[n].append(f"{feed.node.lstrip('/')}/~{feed.param}")
     derived = {a.get("name"): _refs(a.get("value") or a.get("default"), names) for a in args}
 
     def reach(n, seen=()):

@@ -2,8 +2,9 @@
 <!-- The APP controller: goal reasoning and online plan realization over the planning system.
      required: when it finishes (or dies) the whole launch ends. -->
 <launch>
-  <arg name="app_path" />
-  <arg name="domain_path" />
+  <!-- required by the node ("" = not set: it refuses to start, naming it); farm.launch sets them in params.yaml -->
+  <arg name="app_path" default="" />
+  <arg name="domain_path" default="" />
   <arg name="problem_path" default="" />
   <arg name="transitions" default="21" />
   <arg name="planner" default="lama" />
@@ -30,8 +31,8 @@
   <arg name="mqtt_host" default="127.0.0.1" />
   <arg name="mqtt_port" default="0" />
   <node name="app_controller" pkg="farmbot_rosplan" type="app_controller" output="screen" required="true">
-    <param name="app_path" value="$(arg app_path)" />
-    <param name="domain_path" value="$(arg domain_path)" />
+    <param if="$(eval arg('app_path') != '')" name="app_path" value="$(arg app_path)" />
+    <param if="$(eval arg('domain_path') != '')" name="domain_path" value="$(arg domain_path)" />
     <param name="problem_path" value="$(arg problem_path)" />
     <param name="transitions" value="$(arg transitions)" />
     <param name="planner" value="$(arg planner)" />

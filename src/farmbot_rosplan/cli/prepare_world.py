@@ -90,7 +90,7 @@ def main(argv=None) -> int:
                         help="--what check: farm.launch's arguments, each resolved")
     args = parser.parse_args(argv)
     if args.what == "check":
-        return check(args.assignments)
+        return check(args.assignments, args.output)
     try:
         (args.output.parent if args.output else args.dir).mkdir(parents=True, exist_ok=True)
         from ..store.lock import check_free   # one run per work_dir: refused before anything is written
@@ -118,9 +118,10 @@ def main(argv=None) -> int:
     return 0
 
 
-def check(argv) -> int:
+def check(argv, output: Path = None) -> int:
     """``--what check``: farm.launch's arguments (launchcheck); each refusal one line on
-    stderr, exit 2; nothing on stdout."""
+    stderr, exit 2; nothing on stdout. With ``output`` (``-o``), once they pass: every node's
+    parameters made from them (``launchparams``), the YAML farm.launch loads."""
     from .. import launchcheck
     values = launchcheck.assignments(argv)
     choice = None
@@ -139,6 +140,15 @@ def check(argv) -> int:
             from ..store.lock import check_free
             check_free(Path(values["work_dir"]))
             write_chosen_domain(choice, values["work_dir"])
+        except (FarmbotRosplanError, OSError) as err:
+            lines = [f"farm.launch: {err}"]
+    if output is not None and not lines:
+        try:     # never under a run using this work_dir (it has loaded its own already)
+            from .. import launchparams
+            from ..store.lock import check_free
+            output.parent.mkdir(parents=True, exist_ok=True)
+            check_free(output.parent)
+            launchparams.write_node_params(launchcheck.assignments(argv), output)
         except (FarmbotRosplanError, OSError) as err:
             lines = [f"farm.launch: {err}"]
     try:
