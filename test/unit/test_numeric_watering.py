@@ -209,3 +209,31 @@ def test_a_transition_sums_its_actions_measures_and_the_report_prints_them():
             in table(back))
     # a record without measures (an older report, a real FarmBot) prints none
     assert " ml (runoff" not in progress_line(replace(base, stress_plant_s=None, water_ml=None, runoff_ml=None))
+
+
+def test_the_route_optimiser_may_reorder_waterings_whose_only_shared_fluent_is_increased():
+    """Every watering increases (water-used): increases commute, so the waterings of different plants
+    form one block the optimiser may reorder (it used to cut a block per watering, leaving ENHSP's
+    order and some 23 m of extra travel per watering transition); a visit that reads a fluent
+    another changes still ends a block."""
+    from farmbot_rosplan.pddl.plan import Plan, PlanAction
+    from farmbot_rosplan.routes.visits import blocks, cut_plan
+
+    garden = load_garden("small")
+    domain = numeric_domain()
+    problem = numeric_watering_problem(garden, {p: 30.0 for p in garden.position_names}, domain=domain)
+    steps = [("move", "home", "wateringnozzlepos"), ("pick_up_tool", "wateringnozzlepos", "wateringnozzle")]
+    here = "wateringnozzlepos"
+    for i in (3, 1, 2):
+        steps += [("move", here, f"position{i}"), ("water_plant", f"position{i}", f"plant{i}")]
+        here = f"position{i}"
+    plan = Plan(tuple(PlanAction(s[0], s[1:]) for s in steps))
+    cut = cut_plan(domain, problem, plan)
+    runs = blocks(cut.visits)
+    assert [[v.position for v in run] for run in runs] == [["wateringnozzlepos"],
+                                                            ["position3", "position1", "position2"]]
+    # watering one plant twice: the second reads the moisture the first assigned
+    twice = Plan(plan.actions + (PlanAction("move", ("position2", "position3")),
+                                 PlanAction("water_plant", ("position3", "plant3"))))
+    runs = blocks(cut_plan(domain, problem, twice).visits)
+    assert [v.position for v in runs[-1]] == ["position3"] and len(runs) == 3

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import Dict, FrozenSet, List, Optional, Sequence, Tuple
 
 from farmbot_rosplan.errors import PddlError
-from farmbot_rosplan.pddl.model import Atom, Domain, GroundOperator, Problem
+from farmbot_rosplan.pddl.model import Atom, Domain, Expression, FunctionTerm, GroundOperator, Problem
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
 
 #: The operator that moves the FarmBot, and the fact saying where it is (pddl/README.md).
@@ -94,6 +94,11 @@ class Grounder:
         return op
 
 
+def _fluent(term) -> Atom:
+    """A function term as the footprint's pseudo-atom ``@name args``."""
+    return Atom("@" + term.name, term.args)
+
+
 def _footprint(ground: Grounder, actions: Sequence[PlanAction]) -> Footprint:
     reads, adds, deletes = set(), set(), set()
     for action in actions:
@@ -103,13 +108,22 @@ def _footprint(ground: Grounder, actions: Sequence[PlanAction]) -> Footprint:
                 reads.add(lit.atom)
         adds.update(a for a in op.add_effects if a.predicate != AT)
         deletes.update(a for a in op.del_effects if a.predicate != AT)
+        # numeric conditions read their fluents (the numeric domain's (< (moisture ?p) (target ?p)))
+        reads.update(_fluent(t) for c in op.numeric_precondition for t in c.terms())
         for effect in op.numeric_effects:
             if effect.fluent.name == TOTAL_COST and effect.op == "increase":
                 continue  # increases of the metric commute
-            # any other numeric effect: its fluent is changed, and read by whoever changes it too
-            fluent = Atom("@" + effect.fluent.name, effect.fluent.args)
-            reads.add(fluent)
+            if isinstance(effect.value, FunctionTerm):          # the value's fluents are read
+                reads.add(_fluent(effect.value))
+            elif isinstance(effect.value, Expression):
+                reads.update(_fluent(t) for t in effect.value.terms())
+            fluent = _fluent(effect.fluent)
             adds.add(fluent)
+            if effect.op not in ("increase", "decrease"):
+                # assign, scale: its fluent is changed, and read by whoever changes it too; increases and
+                # decreases of one fluent commute with each other (the numeric domain's (water-used)),
+                # not with a visit that reads it
+                reads.add(fluent)
     return Footprint(frozenset(reads), frozenset(adds), frozenset(deletes))
 
 
