@@ -16,7 +16,10 @@ from farmbot_rosplan.paths import APPS_DIR
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
 
-from test_resume import _kill_all
+try:        # test/launches.py, the launch-level tests' one home for stopping a launch (when it is there)
+    from launches import kill_all as _kill_all
+except ImportError:
+    from test_resume import _kill_all
 
 START = "2026-06-01T05:00:00+02:00"
 #: one day: sowing, the 07:00 check and its watering, the 09:00 look for weeds and the pulling,
@@ -178,3 +181,37 @@ def test_farm_launch_refuses_a_start_time_without_an_offset(tmp_path):
     text = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "start_time" in text and "no offset" in text, text[-2000:]
     assert "process[" not in text
+
+
+def _call_ask(env, name, timeout=120):
+    """``rosservice call /app_controller/ask`` as soon as the service is there: (success, message)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        proc = subprocess.run(["rosservice", "call", "/app_controller/ask", f"transition: '{name}'"], env=env,
+                              capture_output=True, text=True, timeout=60)
+        if proc.returncode == 0:
+            out = proc.stdout
+            return "success: True" in out, out
+        time.sleep(0.2)
+    raise AssertionError("no /app_controller/ask")
+
+
+def test_a_run_asked_by_hand_goes_after_the_running_one_an_unknown_one_is_refused(tmp_path):
+    work = tmp_path / "ask"
+    launch = Launch(tmp_path, "ask", work, f"start_time:={START}", "transitions:=4")
+    env = dict(os.environ, ROS_MASTER_URI=launch.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / "ros_call"))
+    try:
+        ok, said = _call_ask(env, "d9")
+        assert not ok and "no transition 'd9' in the program; it has d0, d1, d2, d3, d4" in said, said
+        ok, said = _call_ask(env, "d3")        # while sowing (d0) runs: it goes next
+        assert ok, said
+    except BaseException:
+        launch.stop()
+        raise
+    assert launch.wait() == 0, launch.text()[-3000:]
+    report, records = _records(work)
+    assert [(r["name"], r["kind"]) for r in records] == [
+        ("d0", "follow-up"), ("d3", "by hand"), ("d4", "follow-up"), ("d1", "scheduled")], records
+    # asked during sowing (05:00-05:15), taken as sowing ended; the 07:00 check kept its time
+    assert records[1]["started"] == records[1]["due"] or records[1]["started"] >= records[1]["due"]
+    assert records[3]["due"] == records[3]["started"] == "2026-06-01T07:00:00+02:00"
