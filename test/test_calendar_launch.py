@@ -25,7 +25,9 @@ START = "2026-06-01T05:00:00+02:00"
 #: one day: sowing, the 07:00 check and its watering, the 09:00 look for weeds and the pulling,
 #: the 19:00 check and its watering
 DAY = 7
-ARGS = ["garden:=small", "domain:=cost", "time_scale:=inf", "seed:=1", "view:=false",
+# planner_time_limit 30: lama-first plans a transition in about 2 s, but at a load average of 20 it
+# once ran out of the default 5 s (a run on a calendar stops at a failed transition, as any run)
+ARGS = ["garden:=small", "domain:=cost", "time_scale:=inf", "seed:=1", "view:=false", "planner_time_limit:=30",
         f"app:={APPS_DIR / 'thesis_daily.json'}"]
 
 
