@@ -319,7 +319,7 @@ def test_the_kb_saver_rewrites_only_the_functions_that_changed(tmp_path):
     pytest.importorskip("tarski")
     from farmbot_rosplan.garden.generator import initial_world_problem
     from farmbot_rosplan.kb import KnowledgeBase
-    from farmbot_rosplan.kb.items import function
+    from farmbot_rosplan.kb.items import fact, function
     from farmbot_rosplan.paths import domain_path
     from farmbot_rosplan.pddl.reader import load_domain
     from farmbot_rosplan.store.parts import KbSaver
@@ -335,8 +335,14 @@ def test_the_kb_saver_rewrites_only_the_functions_that_changed(tmp_path):
         saver.save(kb)
         kb.update(UpdateKind.ADD_KNOWLEDGE, function("total-cost", value=42.0))
         saver.save(kb)
-        assert written == [["kb", "kb/functions/move-distance", "kb/functions/total-cost"],
-                           ["kb", "kb/functions/total-cost"]]
+        first = [p for p in written[0] if not p.startswith("kb/facts/")]
+        assert first == ["kb", "kb/functions/move-distance", "kb/functions/total-cost", "kb/goals", "kb/objects"]
+        assert "kb/facts/farmbot-at" in written[0]
+        assert written[1] == ["kb", "kb/functions/total-cost"]
+        kb.update_array([UpdateKind.REMOVE_KNOWLEDGE, UpdateKind.ADD_KNOWLEDGE],
+                        [fact("farmbot-at", "home"), fact("farmbot-at", "position3")])
+        saver.save(kb)              # a move: the gantry's position only, not every fact and object
+        assert written[2] == ["kb", "kb/facts/farmbot-at"]
         again = KnowledgeBase(domain)
         again.load_problem(world)
         assert restore_kb(store, again) and again.to_problem() == kb.to_problem()
@@ -371,3 +377,30 @@ def test_peek_reads_a_running_farms_progress_from_outside(tmp_path):
         assert peek(db) == ({"state": "p2", "pending": "d2"}, 2)
     (tmp_path / "junk.db").write_bytes(b"not a database at all" * 100)
     assert peek(tmp_path / "junk.db") == (None, 0)
+
+
+def test_the_kb_saved_in_parts_comes_back_whole_after_a_predicate_empties(tmp_path):
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.garden.generator import initial_world_problem
+    from farmbot_rosplan.kb import KnowledgeBase
+    from farmbot_rosplan.kb.items import fact
+    from farmbot_rosplan.paths import domain_path
+    from farmbot_rosplan.pddl.reader import load_domain
+    from farmbot_rosplan.store.parts import KbSaver
+    domain = load_domain(domain_path("task"))
+    world = initial_world_problem(load_garden("small"), domain)
+    kb = KnowledgeBase(domain)
+    kb.load_problem(world)
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        saver = KbSaver(store)
+        saver.save(kb)
+        kb.update_array([UpdateKind.ADD_KNOWLEDGE, UpdateKind.ADD_GOAL],
+                        [fact("weed-at", "position2"), fact("weed-at", "position2")])
+        saver.save(kb)
+        kb.update(UpdateKind.REMOVE_KNOWLEDGE, fact("weed-at", "position2"))
+        saver.save(kb)
+        again = KnowledgeBase(domain)
+        again.load_problem(world)
+        assert restore_kb(store, again)
+    assert again.to_problem() == kb.to_problem()
+    assert not again.propositions("weed-at") and len(again.goals()) == 1

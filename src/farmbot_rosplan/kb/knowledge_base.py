@@ -158,6 +158,23 @@ class KnowledgeBase:
         """A copy of each function's values (args -> value): cheap to copy and to compare."""
         return {f: dict(table) for f, table in self._state.functions.items()}
 
+    def fact_tables(self) -> Dict[str, Dict[Tuple[str, ...], bool]]:
+        """A copy of each predicate's facts (args -> negated), as ``function_tables``: the farm
+        store rewrites only the predicates an update changed (issue 20: 4,000 facts at 1,000 plants)."""
+        return {p: dict(table) for p, table in self._state.facts.items()}
+
+    def instance_table(self) -> Dict[str, str]:
+        """A copy of the objects (name -> type)."""
+        return dict(self._state.instances)
+
+    def goal_table(self) -> Dict[Tuple[str, Tuple[str, ...]], bool]:
+        """A copy of the goals ((predicate, args) -> negated)."""
+        return dict(self._state.goals)
+
+    def metric_term(self) -> Optional[Tuple[str, FunctionTerm]]:
+        """The metric as (minimize or maximize, its function term); None without one."""
+        return self._state.metric
+
     def restore(self, problem: Problem) -> None:
         """Replace the state by a stored one (``problem``), keeping the loaded problem for
         ``reset``. KnowledgeError (KB unchanged) when it does not fit the domain."""

@@ -19,27 +19,44 @@ log = logging.getLogger(__name__)
 
 
 FUNCTIONS = "kb/functions/"
+FACTS = "kb/facts/"
+OBJECTS = "kb/objects"
+GOALS = "kb/goals"
 
 
 class KbSaver:
-    """Saves the KB's state after every update. The facts, objects and goals go in part
-    ``kb``; each function's values in a part of its own, written only when they changed,
-    so the move distances (3,000 values on the 50-position garden) are written once and a
-    move rewrites only total-cost. One transaction per save."""
+    """Saves the KB's state after every update, one transaction per save. Part ``kb`` (the
+    domain's name and the metric) is written every time; the objects, the goals, each
+    predicate's facts and each function's values are parts of their own, written only when
+    they changed: a move rewrites the gantry's position and total-cost, not the 4,000 facts
+    and 3,000 objects of a 1,000-plant garden (issue 20: the whole state as JSON took 40 ms a
+    save there, and the KB node saves after every action's effects), nor the move distances."""
 
     def __init__(self, store: FarmStore):
         self.store = store
         self._saved: dict = {}
 
     def save(self, kb) -> None:
-        data = kb.state_json(functions=False)
-        tables = kb.function_tables()
-        parts = {FUNCTIONS + n: {"values": [[list(args), v] for args, v in t.items()]}
-                 for n, t in tables.items() if self._saved.get(n) != t}
-        parts.update({FUNCTIONS + n: {"values": []} for n in self._saved if n not in tables})
-        parts["kb"] = data
+        metric = kb.metric_term()
+        tables = {OBJECTS: kb.instance_table(), GOALS: kb.goal_table(),
+                  **{FACTS + p: t for p, t in kb.fact_tables().items()},
+                  **{FUNCTIONS + f: t for f, t in kb.function_tables().items()}}
+        parts = {name: _part(name, t) for name, t in tables.items() if self._saved.get(name) != t}
+        parts.update({name: _part(name, {}) for name in self._saved if name not in tables})
+        parts["kb"] = {"name": "stored", "domain": kb.domain_name,
+                       "metric": [metric[0], metric[1].name, list(metric[1].args)] if metric else None}
         self.store.put_many(parts)
         self._saved = tables
+
+
+def _part(name: str, table: dict) -> dict:
+    if name == OBJECTS:
+        return {"objects": [[n, t] for n, t in table.items()]}
+    if name == GOALS:
+        return {"goal": [[p, list(args), neg] for (p, args), neg in table.items()]}
+    if name.startswith(FACTS):
+        return {"init": [list(args) for args, neg in table.items() if not neg]}
+    return {"values": [[list(args), v] for args, v in table.items()]}
 
 
 def save_kb(store: FarmStore, kb) -> None:
@@ -56,6 +73,11 @@ def restore_kb(store: FarmStore, kb) -> bool:
         data = dict(data, functions=[[name[len(FUNCTIONS):], args, value]
                                      for name, part in sorted(store.parts_under(FUNCTIONS).items())
                                      for args, value in part["values"]])
+        if "objects" not in data:     # saved in parts (KbSaver); a store written before kept them in "kb"
+            data["objects"] = (store.get(OBJECTS) or {"objects": []})["objects"]
+            data["goal"] = (store.get(GOALS) or {"goal": []})["goal"]
+            data["init"] = [[name[len(FACTS):], *args] for name, part in sorted(store.parts_under(FACTS).items())
+                            for args in part["init"]]
         problem = problem_from_json(data)
     except (KeyError, TypeError, ValueError, IndexError, FarmbotRosplanError) as err:
         raise StoreError(f"part 'kb' is malformed: {err!r}", str(store.path)) from None
