@@ -27,7 +27,9 @@ from ..procs import free_port, stop_process_group
 COLUMNS = ("garden", "domain", "planner", "repetition", "seed", "time_scale", "planner_time_limit",
            "transitions", "completed", "stop_reason", "total_time", "dispatch_exec", "move", "rest",
            "planner_limit", "planner_time", "planner_last", "other", "other_per_transition",
-           "wall_time", "sequence", "weeds_found", "weeds_removed")
+           "wall_time", "sequence", "weeds_found", "weeds_removed",
+           # issue 21, measured by the simulated device: plant-seconds below threshold, ml dispensed, ml lost
+           "stress_plant_s", "water_ml", "runoff_ml")
 
 #: The thesis's four domain/planner pairs and their time limits (section VIII-A).
 PAIRS = (("classical", "bfws"), ("classical", "ff"), ("cost", "lama"), ("cost", "dual-bfws"))
@@ -99,7 +101,8 @@ def run_one(run: SimRun, transitions: int, time_scale: float, timeout: float, lo
         planner_last=round(b["planner_last_plan"], 3), other=round(b["other_wall"], 3),
         other_per_transition=round(b["other_per_transition"], 4),
         sequence=" ".join(report.get("sequence", [])),
-        weeds_found=b.get("weeds_found", ""), weeds_removed=b.get("weeds_removed", ""))
+        weeds_found=b.get("weeds_found", ""), weeds_removed=b.get("weeds_removed", ""),
+        **{k: round(b[k], 3) if k in b else "" for k in ("stress_plant_s", "water_ml", "runoff_ml")})
     return row
 
 
