@@ -64,3 +64,20 @@ def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_num
     assert sum(v == 60.0 for v in moisture.values()) == watered, (moisture, watered)
     stored = json.loads((work / "report.json").read_text())
     assert stored["config"].get("transitions") == 3
+
+
+def test_a_crop_missing_from_the_table_is_refused_before_any_node_starts(tmp_path):
+    from farmbot_rosplan import paths
+    data = json.loads((paths.GARDENS_DIR / "small.json").read_text())
+    data["positions"][2]["crop"] = "kiwi"
+    garden = tmp_path / "kiwi.json"
+    garden.write_text(json.dumps(data))
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    proc = subprocess.run(["farm_launch", f"garden:={garden}", "domain:=numeric", "view:=false",
+                           f"work_dir:={tmp_path / 'work'}"], env=env, capture_output=True, text=True, timeout=120,
+                          start_new_session=True)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0, text[-2000:]
+    assert "positions[2] (position3): crop 'kiwi' is not in the crop table" in text, text[-2000:]
+    assert "process[" not in text                 # no node was started

@@ -237,3 +237,18 @@ def test_the_route_optimiser_may_reorder_waterings_whose_only_shared_fluent_is_i
                                  PlanAction("water_plant", ("position3", "plant3"))))
     runs = blocks(cut_plan(domain, problem, twice).visits)
     assert [v.position for v in runs[-1]] == ["position3"] and len(runs) == 3
+
+
+def test_a_numeric_planner_that_cannot_start_is_refused_by_the_launch_check(monkeypatch, tmp_path):
+    """No java on PATH: farm.launch's check names Java 17 and tools/setup.sh before any node starts,
+    and never offers another domain in its place."""
+    import shutil
+
+    from farmbot_rosplan.launchcheck import check_farm_args
+
+    assert shutil.which("java"), "this test needs a java to take away"
+    monkeypatch.setenv("PATH", str(tmp_path))          # an empty directory: no java
+    lines = check_farm_args({"domain": "numeric", "planner": "enhsp", "fallback_planner": ""})
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("farm.launch: planner:=enhsp cannot start: Java is not installed")
+    assert "tools/setup.sh" in lines[0] and "default-jre-headless" in lines[0] and "domain:=" not in lines[0]
