@@ -76,17 +76,12 @@
        otherwise a new one is started and an existing file is kept as STATE_DB.old; none = no store. -->
   <arg name="state_db" default="$(arg work_dir)/farm.db" />
   <arg name="resume" default="false" />
-  <arg name="store" value="$(eval '' if arg('state_db').lower() == 'none' else arg('state_db'))" />
-  <!-- the device the store must name: a real FarmBot's id is known only after the login (not recorded) -->
-  <arg name="store_device" value="$(eval arg('device') if arg('sim') else '')" />
   <!-- The live view in a browser (farm_view): view_port 0 = a free port (the default with ns:=); it
        prints its URL. -->
   <arg name="view" default="true" />
   <arg name="view_port" default="$(eval 0 if arg('ns') else 8080)" />
   <arg name="view_host" default="127.0.0.1" />
 
-  <arg name="world_path" value="$(arg work_dir)/initial-world.pddl" />
-  <arg name="app_path" value="$(arg work_dir)/app.json" />
   <!-- Each node's log file (ROS_HOME/log/<run_id>/<node>-*.log) rotates at log_max_mb with 2 backups
        (config/python_logging.conf; Debian's default is 50 MB with 4), so a run without end keeps at
        most 3 x log_max_mb per node (README, "Runs without end"). -->
@@ -95,9 +90,11 @@
   <!-- Before anything else, every settable argument once: checked with the parser of the node parameter
        it becomes, the planner against the domain, sim:=false's credentials, and (plain roslaunch: its
        command line) names farm.launch does not declare; a refusal is one line and stops roslaunch
-       before any node starts (farmbot_rosplan.launchcheck). Then it writes work_dir/params.yaml: each
-       node's parameters made from the arguments (farmbot_rosplan.launchparams, the one place that says
-       which argument becomes which parameter), loaded at the end of this file. -->
+       before any node starts (farmbot_rosplan.launchcheck). Then, the garden loaded once, it writes into
+       work_dir what the nodes start from: params.yaml, each node's parameters made from the arguments
+       (farmbot_rosplan.launchparams, the one place that says which argument becomes which parameter),
+       loaded at the end of this file; the APP's initial world (thesis VII-C2) for the KB; the APP
+       instantiated on the garden (app.json); and the farm store, new or (resume:=true) checked. -->
   <group ns="$(eval arg('ns') or '/')">
     <param name="farm/launch_check" command="$(find farmbot_rosplan)/scripts/prepare_world -o $(arg work_dir)/params.yaml --what check ns:='$(arg ns)' broker:='$(arg broker)' garden:='$(arg garden)' domain:='$(arg domain)' planner:='$(arg planner)' fallback_planner:='$(arg fallback_planner)' planner_time_limit:='$(arg planner_time_limit)' route:='$(arg route)' transitions:='$(arg transitions)' time_scale:='$(arg time_scale)' start_time:='$(arg start_time)' seed:='$(arg seed)' sim:='$(arg sim)' device:='$(arg device)' mqtt_host:='$(arg mqtt_host)' mqtt_port:='$(arg mqtt_port)' max_replans:='$(arg max_replans)' action_timeout:='$(arg action_timeout)' work_dir:='$(arg work_dir)' report_path:='$(arg report_path)' shutdown_on_finish:='$(arg shutdown_on_finish)' moisture_initial:='$(arg moisture_initial)' moisture_loss_per_second:='$(arg moisture_loss_per_second)' moisture_per_watering:='$(arg moisture_per_watering)' weed_period:='$(arg weed_period)' weed_spawn_probability:='$(arg weed_spawn_probability)' weed_spawn_radius:='$(arg weed_spawn_radius)' wait_for_applicable:='$(arg wait_for_applicable)' stop_grace:='$(arg stop_grace)' app:='$(arg app)' state_db:='$(arg state_db)' resume:='$(arg resume)' view:='$(arg view)' view_port:='$(arg view_port)' view_host:='$(arg view_host)' log_max_mb:='$(arg log_max_mb)'" />
   </group>
@@ -117,11 +114,6 @@
        name below and in the includes is relative. -->
   <group ns="$(eval arg('ns') or '/')">
 
-  <!-- Written while the launch file is read, before any node starts: the APP's initial world
-       (thesis VII-C2) for the KB, and the APP instantiated on the garden. -->
-  <param name="farm/initial_world" command="$(find farmbot_rosplan)/scripts/prepare_world --what problem --garden $(arg garden) --domain $(arg domain) -o $(arg world_path)" />
-  <param name="farm/app" command="$(find farmbot_rosplan)/scripts/prepare_world --what app --garden $(arg garden) --domain $(arg domain) --app=$(arg app) -o $(arg app_path)" />
-  <param name="farm/state_db" command="$(find farmbot_rosplan)/scripts/prepare_world --what store --db=$(arg store) --resume $(arg resume) --garden $(arg garden) --domain $(arg domain) --app-json $(arg app_path) --device=$(arg store_device)" />
   <!-- the resume sync: a value left by an earlier launch on the same master (the same /run_id) is not this one's -->
   <param name="farmbot_action_interface/synced" value="" />
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "src"))
-from farmbot_rosplan.launchparams import FEEDS  # noqa: E402
+from farmbot_rosplan.launchparams import FEEDS, PREPARED  # noqa: E402
 
 
 def _refs(text, names):
@@ -66,6 +66,10 @@ def table(launch=REPO / "launch" / "farm.launch") -> str:
         for n in feed.args:
             if n in direct:
                 direct[n].append(f"{feed.node.lstrip('/')}/~{feed.param}")
+    for what, sources in PREPARED:  # the files the launch check writes (prepare_world.prepare_farm)
+        for n in sources:
+            if n in direct:
+                direct[n].append(what)
     derived = {a.get("name"): _refs(a.get("value") or a.get("default"), names) for a in args}
 
     def reach(n, seen=()):

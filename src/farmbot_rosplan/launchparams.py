@@ -23,6 +23,9 @@ from farmbot_rosplan.fileio import atomic_write_text
 from farmbot_rosplan.garden.choice import AUTO, CHOSEN_DOMAIN_FILE
 from farmbot_rosplan.paths import DOMAIN_FILES
 
+#: the files the launch check writes into work_dir (prepare_world): the nodes' parameters, the APP's
+#: initial world for the KB, the APP instantiated on the garden
+PARAMS_FILE, WORLD_FILE, APP_FILE = "params.yaml", "initial-world.pddl", "app.json"
 #: the node whose parameters are absolute (outside farm.launch's ns)
 BROKER = "/mqtt_broker"
 #: the parameter the APP controller waits on before its first plan (the action interface's device sync)
@@ -52,8 +55,13 @@ def _domain_path(v) -> str:
     return _work(v, CHOSEN_DOMAIN_FILE) if v["domain"] == AUTO else str(DOMAIN_FILES[v["domain"]])
 
 
+def store_path(state_db: str) -> str:
+    """farm.launch's ``state_db`` as the nodes' ``~state_db``: ``none`` = no store ("")."""
+    return "" if str(state_db).lower() == "none" else state_db
+
+
 def _store(v) -> str:
-    return "" if str(v["state_db"]).lower() == "none" else v["state_db"]
+    return store_path(v["state_db"])
 
 
 def _client_port(v) -> int:
@@ -70,7 +78,7 @@ KB, PI, PL, PA, DI = ("rosplan_knowledge_base", "rosplan_problem_interface", "ro
                       "rosplan_parsing_interface", "rosplan_plan_dispatcher")
 SIM, ACT, APP, VIEW = "farmbot_sim", "farmbot_action_interface", "app_controller", "farm_view"
 _DOMAIN = dict(make=_domain_path)
-_WORLD = dict(make=lambda v: _work(v, "initial-world.pddl"))
+_WORLD = dict(make=lambda v: _work(v, WORLD_FILE))
 _PROBLEM = dict(make=lambda v: _work(v, "problem.pddl"))
 _DATA = dict(make=lambda v: _work(v, ""))
 _STORE = dict(make=_store)
@@ -100,7 +108,7 @@ FEEDS: Tuple[Feed, ...] = (
     _f(ACT, "mqtt_host"), _f(ACT, "mqtt_port", "mqtt_port", "sim", "broker", **_PORT),
     _f(ACT, "state_db", "state_db", **_STORE), _f(ACT, "resume"),
     # the APP controller
-    _f(APP, "app_path", "work_dir", make=lambda v: _work(v, "app.json")),
+    _f(APP, "app_path", "work_dir", make=lambda v: _work(v, APP_FILE)),
     _f(APP, "domain_path", "domain", "work_dir", **_DOMAIN), _f(APP, "problem_path", "work_dir", **_WORLD),
     _f(APP, "transitions"), _f(APP, "planner"), _f(APP, "fallback_planner"), _f(APP, "planner_time_limit"),
     _f(APP, "max_replans"), _f(APP, "wait_for_applicable"), _f(APP, "time_scale"), _f(APP, "start_time"),
@@ -111,6 +119,15 @@ FEEDS: Tuple[Feed, ...] = (
     _f(VIEW, "host", "view_host"), _f(VIEW, "port", "view_port"), _f(VIEW, "garden"), _f(VIEW, "device"),
     _f(VIEW, "sim"), _f(VIEW, "mqtt_host"), _f(VIEW, "mqtt_port", "mqtt_port", "sim", "broker", **_PORT),
     _f(VIEW, "route_before_topic", make=lambda v: f"{PL}/route_before"),
+)
+
+
+#: what the launch check writes into work_dir besides params.yaml (prepare_world.prepare_farm), and the
+#: arguments each is made from (for docs/architecture.md's table)
+PREPARED: Tuple[Tuple[str, Tuple[str, ...]], ...] = (
+    (f"prepare_world: {WORLD_FILE}", ("garden", "domain", "work_dir")),
+    (f"prepare_world: {APP_FILE}", ("garden", "domain", "app", "work_dir")),
+    ("prepare_world: the farm store", ("state_db", "resume", "garden", "domain", "app", "device", "sim", "work_dir")),
 )
 
 
@@ -149,4 +166,5 @@ def write_node_params(args: Mapping[str, str], path: Path) -> Path:
     return Path(path)
 
 
-__all__ = ["BROKER", "FEEDS", "Feed", "SYNC_PARAM", "node_params", "write_node_params"]
+__all__ = ["APP_FILE", "BROKER", "FEEDS", "Feed", "PARAMS_FILE", "PREPARED", "SYNC_PARAM", "WORLD_FILE", "node_params", "store_path",
+           "write_node_params"]

@@ -23,8 +23,8 @@ TABLES = {
     lp.PA: PARSING_INTERFACE, lp.DI: PLAN_DISPATCHER, lp.SIM: FARMBOT_SIM + STORE, lp.ACT: FARMBOT_ACTION_INTERFACE,
     lp.APP: APP_CONTROLLER + MQTT_CLIENT, lp.VIEW: FARM_VIEW,
 }
-#: arguments that set no node parameter: the namespace, whether a node starts, prepare_world's own, the log size
-STRUCTURAL = {"ns", "view", "app", "log_max_mb"}
+#: arguments that set no node parameter: the namespace, whether the view starts, the log size
+STRUCTURAL = {"ns", "view", "log_max_mb"}
 
 
 def _defaults(**changes):
@@ -45,6 +45,8 @@ def test_every_fed_parameter_is_one_its_node_reads_and_every_argument_reaches_a_
         assert feed.param in names, f"{feed.node} reads no ~{feed.param}"
         assert set(feed.args) <= set(lc.FARM_ARGS), (feed, set(feed.args) - set(lc.FARM_ARGS))
         fed_args |= set(feed.args)
+    for _, sources in lp.PREPARED:
+        fed_args |= set(sources)
     assert set(lc.FARM_ARGS) - fed_args == STRUCTURAL
     pairs = [(f.node, f.param) for f in lp.FEEDS]
     assert len(pairs) == len(set(pairs)), "a parameter fed twice"
@@ -87,15 +89,38 @@ def test_the_store_the_broker_and_the_clients_port():
 def test_the_check_writes_the_yaml_only_when_the_arguments_pass(tmp_path, capsys):
     from farmbot_rosplan.cli import prepare_world
     out = tmp_path / "work" / "params.yaml"
-    args = [f"{k}:={v}" for k, v in _defaults(work_dir=str(tmp_path / "work")).items()]
+    here = dict(work_dir=str(tmp_path / "work"), state_db=str(tmp_path / "work" / "farm.db"),
+                report_path=str(tmp_path / "work" / "report.json"))
+    args = [f"{k}:={v}" for k, v in _defaults(**here).items()]
     assert prepare_world.main(["-o", str(out), "--what", "check", *args]) == 0
     loaded = yaml.safe_load(out.read_text())
-    assert loaded == lp.node_params(_defaults(work_dir=str(tmp_path / "work")))
+    assert loaded == lp.node_params(_defaults(**here))
+    # and what the nodes start from, in the same call (farm.launch's one prepare_world)
+    work = tmp_path / "work"
+    assert (work / lp.WORLD_FILE).read_text().startswith("(define (problem")
+    assert (work / lp.APP_FILE).exists() and loaded[lp.APP]["app_path"] == str(work / lp.APP_FILE)
+    from farmbot_rosplan.store import FarmStore
+    FarmStore(str(work / "farm.db")).close()         # a store was made
     out.unlink()
     bad = [a for a in args if not a.startswith("transitions:=")] + ["transitions:=-1"]
     assert prepare_world.main(["-o", str(out), "--what", "check", *bad]) == 2
     assert not out.exists()
     assert capsys.readouterr().err.strip().splitlines()[-1] == "farm.launch: transitions:=-1 is not an integer >= 0"
+
+
+def test_resume_needs_a_store_and_a_foreign_store_is_refused(tmp_path, capsys):
+    from farmbot_rosplan.cli import prepare_world
+    work, out = tmp_path / "work", tmp_path / "work" / "params.yaml"
+
+    def run(**changes):
+        here = dict(work_dir=str(work), state_db=str(work / "farm.db"), report_path=str(work / "report.json"))
+        args = [f"{k}:={v}" for k, v in _defaults(**{**here, **changes}).items()]
+        return prepare_world.main(["-o", str(out), "--what", "check", *args])
+    assert run(state_db="none", resume="true") == 2
+    assert capsys.readouterr().err.strip() == "farm.launch: resume:=true needs a store (state_db is empty)"
+    assert run() == 0 and run(resume="true") == 0          # the same garden, domain and program: resumed
+    assert run(garden="large", resume="true") == 2
+    assert "farm.db" in capsys.readouterr().err
 
 
 def test_farm_launch_passes_each_argument_once_and_its_includes_none_but_required():

@@ -24,8 +24,10 @@ from ..pddl.reader import load_domain
 DEFAULT_TEMPLATE = APPS_DIR / "templates" / "farmbot.json"
 
 
-def build(garden_name: str, template_path: Path = DEFAULT_TEMPLATE, domain: str = "classical") -> dict:
-    garden = load_garden(garden_name)
+def build(garden_name, template_path: Path = DEFAULT_TEMPLATE, domain: str = "classical") -> dict:
+    """``garden_name``: a garden name or file, or a loaded Garden (prepare_world loads it once)."""
+    from ..garden.model import Garden
+    garden = garden_name if isinstance(garden_name, Garden) else load_garden(garden_name)
     data = instantiate(load_template(template_path), garden, str(template_path))
     dom = load_domain(domain_path(domain))
     world = initial_world_problem(garden, dom)

@@ -41,26 +41,32 @@ def _stem(garden: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "_", Path(garden).stem)
 
 
-def write_problem(garden: str, domain: str, directory: Path, path: Path = None) -> Path:
+def _loaded(garden):
+    """A garden name or file loaded, or a Garden as it is (one load per process: ``prepare_farm``)."""
+    from ..garden.model import Garden
+    return garden if isinstance(garden, Garden) else load_garden(garden)
+
+
+def write_problem(garden, domain: str, directory: Path, path: Path = None) -> Path:
     dom = load_domain(domain_path(domain))
-    problem = initial_world_problem(load_garden(garden), dom)
+    problem = initial_world_problem(_loaded(garden), dom)
     path = path or directory / f"{_stem(garden)}-{domain}-initial.pddl"
     atomic_write_text(path, format_problem(problem, dom))   # a KB never reads half a world
     return path
 
 
-def write_app(garden: str, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None,
+def write_app(garden, directory: Path, template: Path = DEFAULT_TEMPLATE, path: Path = None,
               domain: str = "classical") -> Path:
     path = path or directory / f"{_stem(garden)}-app.json"
     atomic_write_text(path, json.dumps(build(garden, template, domain), indent=1) + "\n")
     return path
 
 
-def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Path, device: str = "") -> Path:
+def prepare_store(db: Path, resume: bool, garden, domain: str, app_json: Path, device: str = "") -> Path:
     from ..app.loader import load_program, vocabulary_from
     from ..store import FarmStore, fresh_store, identity_of
     dom = load_domain(domain_path(domain))
-    g = load_garden(garden)
+    g = _loaded(garden)
     program = load_program(str(app_json), vocabulary_from(dom, initial_world_problem(g, dom)))
     identity = identity_of(g, dom, program, device)
     if resume:
@@ -68,6 +74,29 @@ def prepare_store(db: Path, resume: bool, garden: str, domain: str, app_json: Pa
     else:
         fresh_store(db, identity).close()
     return db
+
+
+def prepare_farm(values) -> None:
+    """farm.launch's files from its (checked, resolved) arguments, the garden loaded once: the
+    initial world, app.json and the store, as ``--what problem``, ``app`` and ``store`` write them,
+    into ``work_dir`` (launchparams' file names, the ones the nodes' parameters name)."""
+    from ..launchparams import APP_FILE, WORLD_FILE, store_path
+    from ..params import BOOL
+    work, name, domain = Path(values["work_dir"]), values.get("garden") or DEFAULT_GARDEN, values["domain"]
+    garden = load_garden(name)
+    write_problem(garden, domain, work, work / WORLD_FILE)
+    app = values.get("app", "")
+    write_app(garden, work, Path(app).resolve() if app else DEFAULT_TEMPLATE, work / APP_FILE, domain)
+    db, resume = store_path(values.get("state_db", "")), BOOL(values.get("resume", "false"), "resume")
+    if not db:
+        if resume:
+            raise FarmbotRosplanError("resume:=true needs a store (state_db is empty)")
+        return
+    # the device the store must name: a real FarmBot's id is known only after the login (not recorded)
+    device = values.get("device", "") if BOOL(values.get("sim", "true"), "sim") else ""
+    from ..store.lock import check_free
+    check_free(Path(db).parent)          # a store elsewhere: never one a live run holds
+    prepare_store(Path(db), resume, garden, domain, work / APP_FILE, device)
 
 
 def main(argv=None) -> int:
@@ -121,7 +150,8 @@ def main(argv=None) -> int:
 def check(argv, output: Path = None) -> int:
     """``--what check``: farm.launch's arguments (launchcheck); each refusal one line on
     stderr, exit 2; nothing on stdout. With ``output`` (``-o``), once they pass: every node's
-    parameters made from them (``launchparams``), the YAML farm.launch loads."""
+    parameters made from them (``launchparams``), the YAML farm.launch loads, and the files the
+    nodes start from (``prepare_farm``): farm.launch's one call of prepare_world."""
     from .. import launchcheck
     values = launchcheck.assignments(argv)
     choice = None
@@ -149,6 +179,7 @@ def check(argv, output: Path = None) -> int:
             output.parent.mkdir(parents=True, exist_ok=True)
             check_free(output.parent)
             launchparams.write_node_params(launchcheck.assignments(argv), output)
+            prepare_farm(values)         # values: with the domain auto picked
         except (FarmbotRosplanError, OSError) as err:
             lines = [f"farm.launch: {err}"]
     try:
