@@ -75,7 +75,9 @@ def main():
     work = out / "work"
     cmd = ["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small", "time_scale:=inf",
            f"app:={APPS_DIR / 'thesis_daily.json'}", f"start_time:={START.isoformat()}",
-           f"transitions:={WEEK_RUNS}", "seed:=1", "view:=false", "weed_period:=3600", *sys.argv[2:]]
+           f"transitions:={WEEK_RUNS}", "seed:=1", "view:=false", "weed_period:=3600",
+           # lama-first plans in about 2 s; at load average 20 it once ran out of the default 5 s
+           "planner_time_limit:=30", *sys.argv[2:]]
     load_before = os.getloadavg()
     begin = time.monotonic()
     with open(out / "roslaunch.log", "wb") as log:
