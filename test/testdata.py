@@ -4,6 +4,7 @@ A helper module, not a test. pytest finds it through test/conftest.py (its direc
 sys.path); the rostest nodes through test/rostest/rostest_base.py.
 """
 import contextlib
+import errno
 import os
 import subprocess
 from pathlib import Path
@@ -44,8 +45,15 @@ def tmpfs(path: Path, size: str):
 
 
 def fill(directory: Path) -> None:
-    """Writes ``directory/filler`` until its file system is full."""
-    with open(directory / "filler", "wb") as f:
+    """Writes ``directory/filler`` until its file system is full (one that is full already, so that
+    not even the file can be made, is left as it is)."""
+    try:
+        f = open(directory / "filler", "wb")
+    except OSError as err:
+        if err.errno != errno.ENOSPC:
+            raise
+        return
+    with f:
         try:
             while True:
                 f.write(b"\0" * 65536)
