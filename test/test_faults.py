@@ -4,94 +4,38 @@ farm.launch runs, each with its own master; the simulated FarmBot on the farm's 
 - A second launch on the work_dir of a running one is refused before any node starts, naming
   the work_dir and the holder's pid, while the first completes unharmed (its store not moved).
 - The farm's broker refuses an anonymous client.
-- The simulated FarmBot killed mid-move and booted again 3 s later (at home, no tool), and
-  frozen for 60 s (SIGSTOP, SIGCONT): the run notices within seconds, brings the KB into line
-  with the device, replans, and completes with the KB agreeing with the device.
+- The simulated FarmBot killed mid-move and booted again 3 s later (at home, no tool), then, in
+  the same run, frozen mid-move for FREEZE s (SIGSTOP, SIGCONT): each time the run notices within
+  seconds, brings the KB into line with the device, replans, and completes with the KB agreeing
+  with the device. Both faults share one launch (the tests of each read its log).
 """
 import json
 import os
 import signal
-import sqlite3
 import subprocess
 import time
-import xmlrpc.client
 from pathlib import Path
 
 import pytest
 
 from farmbot_rosplan import paths
 from farmbot_rosplan.procs import free_port
-from farmbot_rosplan.store.db import peek
+from launches import Launch, kb_agrees_with_the_device, phase, stored_parts
 from testdata import fill, tmpfs
 
 ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "seed:=1", "view:=false"]
+# The device frozen as issue 22 met it: long enough for the broker to drop its connection, so that it
+# reconnects when it runs again (at 60 s the simulator said so; at 50 s it kept its connection), far
+# past the health watch's 10 s silence_limit (farmbot.client)
+FREEZE = 60
 
 
-class Launch:
-    def __init__(self, tmp_path, name, work, *extra, command=("roslaunch", "farmbot_rosplan", "farm.launch")):
-        self.master = f"http://127.0.0.1:{free_port()}"
-        self.env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1",
-                        ROS_HOME=str(tmp_path / f"ros_{name}"))
-        self.log = tmp_path / f"{name}.log"
-        with open(self.log, "wb") as f:
-            self.proc = subprocess.Popen([*command, f"work_dir:={work}", *ARGS,
-                                          *extra], env=self.env, stdout=f, stderr=subprocess.STDOUT,
-                                         start_new_session=True)
-
-    def text(self):
-        return self.log.read_text(errors="replace")
-
-    def wait(self, timeout=300):
-        try:
-            self.proc.wait(timeout)
-        finally:
-            self.stop()
-        return self.proc.returncode
-
-    def stop(self):
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(60)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(30)
-
-    def node_pid(self, name):
-        """The pid of node ``name``, asked of the node itself over XML-RPC."""
-        master = xmlrpc.client.ServerProxy(self.master)
-        code, _, uri = master.lookupNode("/test_faults", name)
-        assert code == 1, f"no node {name}"
-        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/test_faults")
-        assert code == 1
-        return int(pid)
-
-
-def _wait_for(what, launch, until, timeout=240):
-    deadline = time.monotonic() + timeout
-    while not until():
-        assert launch.proc.poll() is None, f"roslaunch ended before {what}:\n{launch.text()[-3000:]}"
-        assert time.monotonic() < deadline, f"no {what} within {timeout} s:\n{launch.text()[-3000:]}"
-        time.sleep(0.1)
+def _launch(tmp_path, name, work, *extra, command=("roslaunch", "farmbot_rosplan", "farm.launch")):
+    return Launch(tmp_path, name, work, *ARGS, *extra, command=command)
 
 
 def _dispatching(db):
-    program, _ = peek(db)
-    return bool(program) and program.get("phase") == "dispatching"
-
-
-def _kb_agrees_with_the_device(db):
-    from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
-    from farmbot_rosplan.garden import load_garden
-    from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
-    con = sqlite3.connect(db)
-    parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
-    con.close()
-    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in parts["kb"]["init"]]
-    sim = parts["sim"]
-    view = DeviceView(tuple(sim["position"]), sim["mounted_tool"] is not None, sim["mounted_tool"])
-    agree = sync_updates(view, load_garden("small"), facts)
-    return agree.updates == () and agree.notes == (), (agree, sim["position"], sim["mounted_tool"])
+    return phase(db) == "dispatching"
 
 
 def test_a_second_launch_on_a_busy_work_dir_is_refused_while_the_first_completes(tmp_path):
@@ -101,29 +45,28 @@ def test_a_second_launch_on_a_busy_work_dir_is_refused_while_the_first_completes
     db = work / "farm.db"
     port = free_port()
     # at time scale 30 the first run lasts long enough for the second launch to meet it
-    first = Launch(tmp_path, "first", work, "time_scale:=30", "transitions:=2", f"mqtt_port:={port}")
+    first = _launch(tmp_path, "first", work, "time_scale:=30", "transitions:=2", f"mqtt_port:={port}")
     try:
-        _wait_for("a dispatch", first, lambda: _dispatching(db))
+        first.wait_for("a dispatch", lambda: _dispatching(db))
         # the farm's broker admits only the farm's parties
         with pytest.raises(DeviceError, match="refused the login"):
             FarmbotClient(BrokerConfig(port=port)).connect(timeout=10)
         inode = db.stat().st_ino
-        second = Launch(tmp_path, "second", work, "time_scale:=inf", "transitions:=2",
-                        f"mqtt_port:={free_port()}")
-        assert second.wait(120) != 0, second.text()[-3000:]
+        second = _launch(tmp_path, "second", work, "time_scale:=inf", "transitions:=2", f"mqtt_port:={free_port()}")
+        assert second.wait(120) != 0, second.tail()
         kb_pid = first.node_pid("/rosplan_knowledge_base")
-        assert f"work_dir {work} is in use by another run (pid {kb_pid} since" in second.text(), second.text()[-3000:]
+        assert f"work_dir {work} is in use by another run (pid {kb_pid} since" in second.text(), second.tail()
         assert "process[" not in second.text(), "a node of the second launch was started"
         assert db.stat().st_ino == inode and not Path(f"{db}.old").exists()      # nothing moved aside
-        assert first.wait(300) == 0, first.text()[-3000:]
+        assert first.wait(300) == 0, first.tail()
     finally:
         first.stop()
     report = json.loads((work / "report.json").read_text())
     assert report["completed"] and len(report["transitions"]) == 2, report.get("stop_reason")
     assert "VAL" not in first.text() or "rejected" not in first.text()
     # the lock of the ended run is taken over by the next one
-    third = Launch(tmp_path, "third", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={free_port()}")
-    assert third.wait(300) == 0, third.text()[-3000:]
+    third = _launch(tmp_path, "third", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={free_port()}")
+    assert third.wait(300) == 0, third.tail()
     assert json.loads((work / "report.json").read_text())["completed"]
 
 
@@ -134,59 +77,84 @@ def _restart_sim(launch, tmp_path):
                             env=launch.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
 
 
-def _busy(launch, port):
-    """A client (the farm's client party) that waits until the device moves."""
+def _moving(client):
+    return (client.status() or {}).get("informational_settings", {}).get("busy")
+
+
+FAULT = "a broker or device fault: replanning"
+
+
+@pytest.fixture(scope="module")
+def faulted(tmp_path_factory):
+    """One run of one transition at time scale 20: the device SIGKILLed during its first move and
+    booted again 3 s later; once the run has replanned, frozen FREEZE s during a move of the new
+    plan. Yields (the launch's log, its work_dir, roslaunch's exit status)."""
     from farm_broker import client_config
     from farmbot_rosplan.farmbot.client import FarmbotClient
-    client = FarmbotClient(client_config(launch.master, port), request_timeout=30).connect(timeout=30)
-    return client
-
-
-def _wait_busy(client, launch, timeout=120):
-    _wait_for("a move", launch,
-              lambda: (client.status() or {}).get("informational_settings", {}).get("busy"), timeout)
-
-
-@pytest.mark.parametrize("fault", ["reboot", "freeze"])
-def test_a_device_rebooted_or_frozen_mid_move_is_noticed_and_the_run_completes(tmp_path, fault):
+    tmp_path = tmp_path_factory.mktemp("faults")
     work = tmp_path / "work"
     db = work / "farm.db"
     port = free_port()
-    launch = Launch(tmp_path, fault, work, "time_scale:=20", "transitions:=1", f"mqtt_port:={port}")
+    launch = _launch(tmp_path, "faults", work, "time_scale:=20", "transitions:=1", f"mqtt_port:={port}")
     restarted = None
     try:
-        _wait_for("a dispatch", launch, lambda: _dispatching(db))
-        watcher = _busy(launch, port)
+        launch.wait_for("a dispatch", lambda: _dispatching(db))
+        # a client (the farm's client party) that sees when the device moves
+        watcher = FarmbotClient(client_config(launch.master, port), request_timeout=30).connect(timeout=30)
         try:
-            _wait_busy(watcher, launch)
+            launch.wait_for("a move", lambda: _moving(watcher), timeout=120)
+            time.sleep(0.3)
+            os.kill(launch.node_pid("/farmbot_sim"), signal.SIGKILL)
+            time.sleep(3)
+            restarted = _restart_sim(launch, tmp_path)
+            # the rebooted device reported itself idle before the run replanned, so the next busy
+            # status is a move of the new plan
+            launch.wait_for("a replan after the reboot", lambda: FAULT in launch.text())
+            launch.wait_for("a move of the new plan", lambda: _moving(watcher), timeout=120)
             time.sleep(0.3)
             pid = launch.node_pid("/farmbot_sim")
-            if fault == "reboot":
-                os.kill(pid, signal.SIGKILL)
-                time.sleep(3)
-                restarted = _restart_sim(launch, tmp_path)
-            else:
-                os.kill(pid, signal.SIGSTOP)
-                time.sleep(60)
-                os.kill(pid, signal.SIGCONT)
+            os.kill(pid, signal.SIGSTOP)
+            time.sleep(FREEZE)
+            os.kill(pid, signal.SIGCONT)
         finally:
             watcher.close()
-        assert launch.wait(400) == 0, launch.text()[-4000:]
+        code = launch.wait(400)
     finally:
         launch.stop()
         if restarted is not None and restarted.poll() is None:
             restarted.terminate()
             restarted.wait(30)
-    text = launch.text()
-    if fault == "reboot":
-        assert "it rebooted (uptime" in text, text[-4000:]
-    else:
-        assert "it has answered no ping for" in text, text[-4000:]
-    assert "the device is back (after" in text, text[-4000:]
-    assert "a broker or device fault: replanning" in text, text[-4000:]
+    yield launch.text(), work, code
+
+
+def _noticed(text, sign):
+    """The part of the log from the first line with ``sign`` (the fault as noticed) on, which must say
+    the device is back and that the run replans."""
+    assert sign in text, text[-4000:]
+    after = text[text.index(sign):]
+    assert "the device is back (after" in after, after[-4000:]
+    assert FAULT in after, after[-4000:]
+    return after
+
+
+def test_a_device_rebooted_mid_move_is_noticed(faulted):
+    text, _, _ = faulted
+    _noticed(text, "it rebooted (uptime")
+
+
+def test_a_device_frozen_mid_move_is_noticed(faulted):
+    text, _, _ = faulted
+    assert FAULT in text, text[-4000:]
+    # the freeze is the run's second fault: noticed after the reboot's replan
+    _noticed(text[text.index(FAULT) + len(FAULT):], "it has answered no ping for")
+
+
+def test_after_both_faults_the_run_completes_with_the_kb_agreeing_with_the_device(faulted):
+    text, work, code = faulted
+    assert code == 0, text[-4000:]
     report = json.loads((work / "report.json").read_text())
     assert report["completed"] and report["transitions"][0]["succeeded"], report.get("stop_reason")
-    agree, detail = _kb_agrees_with_the_device(db)
+    agree, detail = kb_agrees_with_the_device(stored_parts(work / "farm.db"))
     assert agree, detail
 
 
@@ -201,13 +169,13 @@ def small_disk(tmp_path):
 
 def test_a_full_disk_keeps_the_last_good_report_and_says_disk_full(tmp_path, small_disk):
     work = small_disk / "work"
-    first = Launch(tmp_path, "good", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={free_port()}")
-    assert first.wait(300) == 0, first.text()[-3000:]
+    first = _launch(tmp_path, "good", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={free_port()}")
+    assert first.wait(300) == 0, first.tail()
     good = (work / "report.json").read_bytes()
     assert json.loads(good)["completed"]
-    second = Launch(tmp_path, "full", work, "time_scale:=inf", "transitions:=3", f"mqtt_port:={free_port()}")
+    second = _launch(tmp_path, "full", work, "time_scale:=inf", "transitions:=3", f"mqtt_port:={free_port()}")
     try:
-        _wait_for("a dispatch", second, lambda: _dispatching(work / "farm.db"))
+        second.wait_for("a dispatch", lambda: _dispatching(work / "farm.db"))
         fill(small_disk)
         second.wait(300)
     finally:
@@ -223,13 +191,13 @@ def test_a_required_node_that_dies_ends_the_run_non_zero_naming_it(tmp_path):
     once, and farm_launch's last line names it, even for a run without end (transitions:=0),
     whose shutdown would otherwise read as the user's Ctrl-C."""
     work = tmp_path / "work"
-    launch = Launch(tmp_path, "kb_dies", work, "transitions:=0", command=("farm_launch",))
+    launch = _launch(tmp_path, "kb_dies", work, "transitions:=0", command=("farm_launch",))
     try:
-        _wait_for("a dispatch", launch, lambda: _dispatching(work / "farm.db"))
+        launch.wait_for("a dispatch", lambda: _dispatching(work / "farm.db"))
         os.kill(launch.node_pid("/rosplan_knowledge_base"), signal.SIGKILL)
-        assert launch.wait(150) != 0, launch.text()[-3000:]
+        assert launch.wait(150) != 0, launch.tail()
         last = launch.text().strip().splitlines()[-1]
         assert last.startswith("farm_launch: failed") and "required node(s) died: rosplan_knowledge_base" in last, \
-            launch.text()[-3000:]
+            launch.tail()
     finally:
         launch.stop()
