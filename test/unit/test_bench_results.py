@@ -183,3 +183,13 @@ def test_simulation_runs_at_other_limits_are_shown_apart_and_not_set_beside_the_
     assert "FF total / LAMA total = 2.00" in text            # against LAMA at the thesis's 50 s
     beside = text.split("Beside the thesis's Table IV")[1].split("Totals relative")[0]
     assert "LAMA (50 s)" in beside and "LAMA (30 s)" not in beside
+
+
+def test_the_sections_below_the_marker_are_kept_when_the_document_is_made_again(tmp_path):
+    write_bench(tmp_path / "bench")
+    out = tmp_path / "docs" / "results.md"
+    document(tmp_path, out)
+    out.write_text(out.read_text() + f"\n{results.HAND_WRITTEN}\n\n## Moisture as a number\n\n| a | b |\n")
+    text = document(tmp_path, out)
+    assert text.count(results.HAND_WRITTEN) == 1 and text.rstrip().endswith("## Moisture as a number\n\n| a | b |")
+    assert "## Planner scale-up" in text

@@ -665,5 +665,13 @@ def write_document(runs: Sequence[RunRow], plan_rows: Sequence[PlanRow], out: Pa
         lines += ["## The simulation (thesis section VIII)", "",
                   "No simulation results were found (bench-out/simulation/runs.csv): section skipped.", ""]
     lines += weeding_section(weeding)
-    out.write_text("\n".join(lines).rstrip() + "\n")
+    kept = ""        # sections measured by other commands (each names its own), written below the marker
+    if out.exists():
+        text = out.read_text()
+        kept = text[text.index(HAND_WRITTEN):] if HAND_WRITTEN in text else ""
+    out.write_text("\n".join(lines).rstrip() + "\n" + (f"\n{kept.rstrip()}\n" if kept else ""))
     return out, report
+
+
+#: docs/results.md below this line is not generated: make_results keeps it as it is
+HAND_WRITTEN = "<!-- Below: sections measured by the commands each one names; make_results keeps them. -->"
