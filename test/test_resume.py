@@ -7,17 +7,11 @@ planning, then resumed to the end. The transitions over the three parts must equ
 uninterrupted run's with the same seed in event time, and the final KB must agree with
 the device. A corrupt or foreign store is refused before any node starts."""
 import json
-import os
-import signal
-import sqlite3
-import subprocess
 import time
-from pathlib import Path
-
-import pytest
 
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
+from launches import Launch, kb_agrees_with_the_device, kill_all, stored_parts
 
 TRANSITIONS = 9
 # lama-first rather than FF: its planning phase (translation and search, about a second) is long
@@ -27,63 +21,8 @@ ARGS = ["garden:=small", "domain:=classical", "planner:=lama-first", "planner_ti
         "seed:=4", f"transitions:={TRANSITIONS}", "view:=false"]
 
 
-def _ours(master_uri):
-    """PIDs of every process of this launch: all carry its ROS_MASTER_URI in their environment
-    (roslaunch starts its nodes in sessions of their own, so a process group is not enough)."""
-    marker = f"ROS_MASTER_URI={master_uri}".encode()
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and int(entry.name) != os.getpid():
-            try:
-                if marker in (entry / "environ").read_bytes().split(b"\0"):
-                    pids.append(int(entry.name))
-            except OSError:
-                pass
-    return pids
-
-
-def _kill_all(master_uri):
-    for _ in range(3):           # a planner started while we were killing is caught next round
-        pids = _ours(master_uri)
-        if not pids:
-            return
-        for sig in (signal.SIGSTOP, signal.SIGKILL):   # freeze them all first: none runs on meanwhile
-            for pid in pids:
-                try:
-                    os.kill(pid, sig)
-                except ProcessLookupError:
-                    pass
-        time.sleep(0.3)
-    assert not _ours(master_uri), "processes of the launch survived SIGKILL"
-
-
-class Launch:
-    def __init__(self, tmp_path, name, work, *extra):
-        self.master = f"http://127.0.0.1:{free_port()}"
-        env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / f"ros_{name}"))
-        self.log = tmp_path / f"{name}.log"
-        with open(self.log, "wb") as f:
-            self.proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *ARGS,
-                                          *extra], env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
-
-    def text(self):
-        return self.log.read_text(errors="replace")
-
-    def wait(self, timeout=300):
-        try:
-            self.proc.wait(timeout)
-        finally:
-            self.stop()
-        return self.proc.returncode
-
-    def stop(self):
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(60)
-            except subprocess.TimeoutExpired:
-                pass
-        _kill_all(self.master)
+def _launch(tmp_path, name, work, *extra):
+    return Launch(tmp_path, name, work, *ARGS, *extra)
 
 
 def _program(db):
@@ -97,7 +36,7 @@ def _kill_when(launch, db, phase, after, timeout=240):
         assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.text()[-3000:]}"
         program, done = _program(db)
         if program and program.get("pending") and program.get("phase") == phase and done >= after:
-            _kill_all(launch.master)
+            kill_all(launch.master)
             launch.proc.wait(10)
             return program
         time.sleep(0.01)
@@ -112,22 +51,22 @@ def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
     whole_dir, cut_dir = tmp_path / "whole", tmp_path / "cut"
     # the uninterrupted run goes on beside the interrupted one (its own master and broker): in event
     # time its transitions do not depend on the machine's load
-    whole = Launch(tmp_path, "whole", whole_dir)
+    whole = _launch(tmp_path, "whole", whole_dir)
 
     try:
         db = cut_dir / "farm.db"
-        first = Launch(tmp_path, "part1", cut_dir)
+        first = _launch(tmp_path, "part1", cut_dir)
         killed = _kill_when(first, db, "dispatching", after=2)
         stored, done = _program(db)
         assert stored["pending"] == killed["pending"] and stored["phase"] == "dispatching", stored
 
-        second = Launch(tmp_path, "part2", cut_dir, "resume:=true")
+        second = _launch(tmp_path, "part2", cut_dir, "resume:=true")
         killed = _kill_when(second, db, "planning", after=done + 2)
         assert "resuming in state" in second.text() and "device sync" in second.text(), second.text()[-3000:]
         stored, done2 = _program(db)
         assert stored["phase"] == "planning" and done2 > done, stored
 
-        third = Launch(tmp_path, "part3", cut_dir, "resume:=true")
+        third = _launch(tmp_path, "part3", cut_dir, "resume:=true")
         assert third.wait() == 0, third.text()[-3000:]
         assert whole.wait() == 0, whole.text()[-3000:]
     finally:
@@ -141,18 +80,13 @@ def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
     assert [t["index"] for t in report["transitions"]] == list(range(TRANSITIONS))
 
     # the final KB agrees with the device (both as the store keeps them at the end)
-    con = sqlite3.connect(db)
-    parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
+    parts = stored_parts(db)
     init = [tuple(a) for a in parts["kb"]["init"]]
     sim = parts["sim"]
     from farmbot_rosplan.garden import load_garden
     garden = load_garden("small")
-    from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
-    from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
-    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in init]
-    view = DeviceView(tuple(sim["position"]), sim["mounted_tool"] is not None, sim["mounted_tool"])
-    agree = sync_updates(view, garden, facts)
-    assert agree.updates == () and agree.notes == (), (agree, sim["position"], sim["mounted_tool"])
+    agree, detail = kb_agrees_with_the_device(parts)
+    assert agree, detail
     assert len([a for a in init if a[0] == "farmbot-at"]) == 1
     planted = sorted((garden.location(a[1]).point.x, garden.location(a[1]).point.y) for a in init if a[0] == "plant-at")
     assert planted == sorted((x, y) for _, x, y, _, _ in sim["garden"]["plants"])
@@ -162,14 +96,14 @@ def test_a_corrupt_or_foreign_store_is_refused_before_any_node_starts(tmp_path):
     work = tmp_path / "work"
     work.mkdir()
     (work / "farm.db").write_bytes(b"not a database " * 500)
-    bad = Launch(tmp_path, "corrupt", work, "resume:=true")
+    bad = _launch(tmp_path, "corrupt", work, "resume:=true")
     assert bad.wait(120) != 0
     assert f"{work / 'farm.db'}: not a farm store: file is not a database" in bad.text(), bad.text()[-3000:]
     assert "process[" not in bad.text(), "a node was started"
     # a store of the large garden, resumed with the small one
     from farmbot_rosplan.store import StoreIdentity, fresh_store
     fresh_store(work / "farm.db", StoreIdentity("large@0123456789abcdef", "x@1", "app@2")).close()
-    foreign = Launch(tmp_path, "foreign", work, "resume:=true")
+    foreign = _launch(tmp_path, "foreign", work, "resume:=true")
     assert foreign.wait(120) != 0
     assert "the stored state is of another garden: stored 'large@0123456789abcdef', this run 'small@" in \
         foreign.text(), foreign.text()[-3000:]
@@ -185,7 +119,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
     work, port = tmp_path / "estop", free_port()
     db = work / "farm.db"
     args = ["time_scale:=5", "transitions:=1", f"mqtt_port:={port}"]
-    first = Launch(tmp_path, "estop1", work, *args, "shutdown_on_finish:=false")
+    first = _launch(tmp_path, "estop1", work, *args, "shutdown_on_finish:=false")
     deadline = time.monotonic() + 240
     while True:
         assert first.proc.poll() is None, first.text()[-3000:]
@@ -210,9 +144,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
         report = _report(work)
         assert not report["completed"] and "emergency-stopped" in report["stop_reason"], report["stop_reason"]
         assert first.text().count("replanning") == 0, "replanned against the locked device"
-        con = sqlite3.connect(db)
-        parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
-        con.close()
+        parts = stored_parts(db)
         assert parts["program"]["pending"], parts["program"]
         at = [a[1] for a in parts["kb"]["init"] if a[0] == "farmbot-at"]
         stopped = parts["sim"]["position"]
@@ -227,7 +159,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
     (work / "report.json").unlink()
     # in event time: the rest of the sowing at time scale 5 took four minutes, and the resume does
     # not depend on the device's speed
-    second = Launch(tmp_path, "estop2", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={port}",
+    second = _launch(tmp_path, "estop2", work, "time_scale:=inf", "transitions:=1", f"mqtt_port:={port}",
                     "resume:=true")
     assert second.wait(600) == 0, second.text()[-3000:]
     assert "resuming transition" in second.text() or "to be replanned" in second.text(), second.text()[-3000:]

@@ -8,20 +8,15 @@ import json
 import os
 import re
 import signal
-import socket
 import sqlite3
 import subprocess
 import time
-from pathlib import Path
+
+from farmbot_rosplan.procs import free_port
+from launches import kb_agrees_with_the_device, ros_env, stored_parts
 
 ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "time_scale:=0.5",
         "seed:=1", "transitions:=2", "view:=false"]
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _phase(db):
@@ -38,13 +33,9 @@ def _phase(db):
 
 def test_sigint_during_a_move_stops_after_it(tmp_path):
     from farmbot_rosplan.farmbot.client import FarmbotClient
-    from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
-    from farmbot_rosplan.garden import load_garden
-    from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
-    work, port = tmp_path / "work", _free_port()
+    work, port = tmp_path / "work", free_port()
     db = work / "farm.db"
-    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
-               ROS_MASTER_URI=f"http://127.0.0.1:{_free_port()}")
+    env = ros_env(tmp_path, "home")
     out = tmp_path / "stdout.log"
     with open(out, "wb") as f:
         proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}",
@@ -80,16 +71,11 @@ def test_sigint_during_a_move_stops_after_it(tmp_path):
     report = json.loads((work / "report.json").read_text())
     assert not report["completed"] and "stopped by a shutdown (SIGINT)" in report["stop_reason"], report
     assert report["transitions"] == [] and report["interrupted"]["actions"] == {"move": 1}, report["interrupted"]
-    con = sqlite3.connect(db)
-    parts = {p: json.loads(v) for p, v in con.execute("SELECT part, value FROM state")}
-    con.close()
+    parts = stored_parts(db)
     assert parts["program"]["pending"] == report["interrupted"]["name"] and parts["program"]["phase"] == "dispatching"
     target = done[0][3]
     at = [a[1] for a in parts["kb"]["init"] if a[0] == "farmbot-at"]
     assert at == [target], at                                   # the move's effect is in the stored KB
     # and the device is where the KB says: the move ended before the nodes did
-    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in parts["kb"]["init"]]
-    sim = parts["sim"]
-    view = DeviceView(tuple(sim["position"]), sim["mounted_tool"] is not None, sim["mounted_tool"])
-    agree = sync_updates(view, load_garden("small"), facts)
-    assert agree.updates == () and agree.notes == (), (agree, sim["position"])
+    agree, detail = kb_agrees_with_the_device(parts)
+    assert agree, detail
