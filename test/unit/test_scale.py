@@ -262,3 +262,41 @@ def test_when_the_plan_of_one_plant_per_class_is_no_plan_every_plant_is_planned(
     assert result.best is not None and result.best.validation.valid, result.message
     assert "is no plan of all" in result.message and "planned all 31 units" in result.message
     assert sum(a.name == "water_plant" for a in result.best.plan.actions) == 30
+
+
+def test_the_farm_benchmark_makes_its_grid_and_reads_the_dispatch_rate_from_the_log(tmp_path):
+    from farmbot_rosplan.bench.scale_farm import action_rate, format_result, grid_garden
+    from farmbot_rosplan.garden import load_garden
+    garden = load_garden(str(grid_garden(1000, tmp_path / "g.json")))
+    assert len(garden.positions) == 1000 and garden.tools          # the large garden's bay kept
+    log = tmp_path / "log" / "run1" / "farmbot_action_interface-9.log"
+    log.parent.mkdir(parents=True)
+    line = "[rosout][INFO] 2026-12-22 06:48:{:02d},{:03d}: farmbot_rosplan.dispatch.action_interface: " \
+           "action [{}] (move a b) succeeded\n"
+    log.write_text("".join(line.format(s, 0, i) for i, s in enumerate((4, 6, 8, 14))) + "some other line\n")
+    rate = action_rate(tmp_path)
+    assert rate == {"actions": 4, "span_s": 10.0, "per_s": pytest.approx(0.3)}
+    text = format_result({"garden": "g", "transitions": 1, "wall_s": 12.0, "exit": 0, "stopped_after_s": None,
+                          "peak_rss_total_mb": 700.0, "peak_rss_process_mb": 90.0, "peak_process": "kb",
+                          "samples": 3, "dispatch": rate, "picked": "", "completed": True, "stop_reason": "",
+                          "records": [{"name": "d0", "succeeded": True, "planner": "ff", "plan_length": 4002,
+                                       "planning_s": 1.5, "exec_wall_s": 400.0, "actions_per_s": 10.0,
+                                       "move_mm": 123456.0, "reason": ""}]})
+    assert "all processes together at most 700 MB" in text and "| d0 | yes | ff | 4002 | 1.50 | 400.0 | 10.00 | 123456 |" in text
+    assert "4 actions finished, 0.30 a second over 10 s" in text
+
+
+def test_the_action_interfaces_kept_state_records_the_status_without_the_simulated_plants():
+    from farmbot_rosplan.farmbot.action_interface import FarmbotActionInterface
+    from farmbot_rosplan.garden import load_garden
+
+    class Client:
+        reboots = 0
+
+        def status(self):
+            return {"location_data": {"position": {"x": 1, "y": 2, "z": 0}},
+                    "sim": {"clock": 5.0, "plants": [{"id": i} for i in range(1000)], "weeds_count": 3}}
+
+    kept = FarmbotActionInterface(Client(), load_garden("small")).kept_state()
+    assert kept["status"]["sim"] == {"clock": 5.0, "weeds_count": 3}
+    assert kept["status"]["location_data"]["position"]["x"] == 1

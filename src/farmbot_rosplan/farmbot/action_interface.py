@@ -144,7 +144,7 @@ class FarmbotActionInterface(ActionInterface):
         position, where e-stops left the gantry and the device's last status."""
         return {"weeds": {pos: [[w.x, w.y, w.radius, w.id] for w in weeds] for pos, weeds in self._weeds.items()},
                 "stops": {name: list(p) for name, p in self._stops.items()},
-                "status": self.client.status()}
+                "status": _recorded_status(self.client.status())}
 
     def restore_kept_state(self, data: dict) -> None:
         """The weeds back from ``kept_state`` (the status is only a record: a resume reads the device)."""
@@ -652,6 +652,16 @@ class _Done:
 
     updates: Tuple = ()
     info: Tuple[Tuple[str, str], ...] = ()
+
+
+def _recorded_status(status):
+    """The status as the store records it, without the simulated garden's plants: they are the
+    simulator's to save (its own part), and at 1,000 plants writing them after every action was a
+    fifth of this interface's time per action (issue 20)."""
+    sim = status.get("sim") if isinstance(status, dict) else None
+    if isinstance(sim, dict) and "plants" in sim:
+        return dict(status, sim={k: v for k, v in sim.items() if k != "plants"})
+    return status
 
 
 def _weed_key(w: WeedPoint):
