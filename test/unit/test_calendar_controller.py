@@ -316,3 +316,15 @@ def test_the_view_shows_the_next_due_runs_the_last_ones_and_what_it_waits_for():
     assert view["asked"] == [] and view["dropped"] == []
     # a program without a calendar has none in the view
     assert AppController(garden.program, garden, garden, garden).calendar_view() is None
+
+
+def test_start_time_is_iso_8601_with_an_offset_or_empty_for_now():
+    from farmbot_rosplan.app.schedule import START_TIME, StartTime
+    from farmbot_rosplan.launchcheck import FARM_ARGS
+    from farmbot_rosplan.params import ParamError
+    assert START_TIME("2026-06-01T05:00:00+02:00", "start_time") == "2026-06-01T05:00:00+02:00"
+    assert StartTime.at(START_TIME("2026-06-01T03:00:00Z", "s"), None) == berlin(1, 5)
+    assert StartTime.at(START_TIME("", "s"), lambda: berlin(2, 8)) == berlin(2, 8)
+    for bad, why in (("2026-06-01T05:00", "no offset"), ("tomorrow", "ISO 8601")):
+        with pytest.raises(ParamError, match=f"start_time: '{bad}' is not .*{why}"):
+            FARM_ARGS["start_time"](bad, "start_time")
