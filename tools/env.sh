@@ -9,7 +9,8 @@ _FR_WS=${FARMBOT_ROSPLAN_WS:-$FARMBOT_ROSPLAN_CACHE/ws/$(basename "$_FR_REPO")-$
 # The venv of this clone's requirements.txt (tools/setup.sh names it by their hash), so two clones on one
 # machine (a CI clone beside a working one) each use their own; the `venv` link is the last one set up.
 _FR_VENV=$FARMBOT_ROSPLAN_CACHE/venv-$(sha256sum "$_FR_REPO/requirements.txt" | cut -c1-12)
-[ -d "$_FR_VENV" ] || _FR_VENV=$FARMBOT_ROSPLAN_CACHE/venv
+# one being built (setup.sh after a change of requirements.txt) is used only once complete
+[ -f "$_FR_VENV/.complete" ] || _FR_VENV=$FARMBOT_ROSPLAN_CACHE/venv
 export PATH="$_FR_VENV/bin:/usr/bin:$PATH"
 if [ -f "$_FR_WS/devel/setup.bash" ]; then
   # catkin's setup scripts read unset variables: allow that even under `set -u`.
