@@ -5,22 +5,24 @@
 <launch>
   <arg name="host" default="127.0.0.1" />
   <arg name="port" default="8080" />
-  <arg name="garden" default="small" />
+  <!-- "" = the node's own default (its table in farmbot/ or view/node_params.py: the garden
+       paths.DEFAULT_GARDEN, the device's values FarmbotActionConfig's) -->
+  <arg name="garden" default="" />
   <arg name="device" default="device_1" />
   <arg name="sim" default="true" />
   <arg name="mqtt_host" default="127.0.0.1" />
   <arg name="mqtt_port" default="0" />
-  <arg name="moisture_threshold" default="50.0" />
+  <arg name="moisture_threshold" default="" />
   <arg name="route_before_topic" default="" />
   <node name="farm_view" pkg="farmbot_rosplan" type="farm_view" respawn="false" output="screen">
     <param name="host" value="$(arg host)" />
     <param name="port" value="$(arg port)" />
-    <param name="garden" value="$(arg garden)" />
+    <param if="$(eval arg('garden') != '')" name="garden" value="$(arg garden)" />
     <param name="device" value="$(arg device)" />
     <param name="sim" value="$(arg sim)" />
     <param name="mqtt_host" value="$(arg mqtt_host)" />
     <param name="mqtt_port" value="$(arg mqtt_port)" />
-    <param name="moisture_threshold" value="$(arg moisture_threshold)" />
+    <param if="$(eval arg('moisture_threshold') != '')" name="moisture_threshold" value="$(arg moisture_threshold)" />
     <param name="route_before_topic" value="$(arg route_before_topic)" />
   </node>
 </launch>

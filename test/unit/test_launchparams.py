@@ -70,6 +70,9 @@ def test_an_argument_that_means_the_nodes_default_sets_no_parameter():
     params = lp.node_params(_defaults())          # planner_time_limit "" and the garden model's values ""
     assert "planner_time_limit" not in params[lp.APP] and "planner_time_limit" not in params[lp.PL]
     assert not {"moisture_initial", "weed_period"} & set(params[lp.SIM])
+    numeric = lp.node_params(_defaults(domain="numeric", planner="enhsp", fallback_planner=""))   # ENHSP's own
+    assert numeric[lp.APP]["planner_time_limit"] == numeric[lp.PL]["planner_time_limit"] == 30.0
+    assert lp.node_params(_defaults(domain="numeric", planner_time_limit="9"))[lp.PL]["planner_time_limit"] == 9.0
     assert params[lp.SIM]["time_scale"] == params[lp.APP]["time_scale"] == "inf"     # event time stays text
     assert lp.node_params(_defaults(time_scale="event"))[lp.SIM]["time_scale"] == "event"
     assert lp.node_params(_defaults(time_scale="50"))[lp.SIM]["time_scale"] == 50.0
@@ -132,3 +135,16 @@ def test_farm_launch_passes_each_argument_once_and_its_includes_none_but_require
     assert '<rosparam command="load" file="$(arg work_dir)/params.yaml" />' in text
     for name in lc.FARM_ARGS:
         assert text.count(f"{name}:='$(arg {name})'") == 1, name
+
+
+def test_the_garden_has_one_default():
+    """A launch file cannot import paths.DEFAULT_GARDEN: farm.launch states it for its users and
+    farmbot_sim.launch (where "" means the Genesis defaults) repeats it, checked here; every other
+    include leaves it to the node's table."""
+    import xml.etree.ElementTree as ET
+    from farmbot_rosplan.paths import DEFAULT_GARDEN
+    for launch in sorted(lc.LAUNCH_DIR.rglob("*.launch")):
+        for arg in ET.parse(str(launch)).getroot().findall("arg"):
+            if arg.get("name") in ("garden", "route_garden") and arg.get("default"):
+                assert launch.name in ("farm.launch", "farmbot_sim.launch"), launch
+                assert arg.get("default") == DEFAULT_GARDEN, launch
