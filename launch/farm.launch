@@ -30,7 +30,8 @@
        and a run never falls back to another domain; issue 21) -->
   <arg name="planner" default="$(eval {'cost': 'lama-first', 'auto': 'lama-first', 'numeric': 'enhsp'}.get(arg('domain'), 'ff'))" />
   <arg name="fallback_planner" default="$(eval '' if arg('domain') == 'numeric' else 'lama-first')" />
-  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s) -->
+  <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s), or the domain's own
+       (params.DOMAIN_TIME_LIMITS: domain:=numeric 30 s, for ENHSP's JVM start and grounding) -->
   <arg name="planner_time_limit" default="" />
   <!-- the route optimiser after every planner (docs/routes.md): a plan is replaced only by a valid, cheaper one -->
   <arg name="route" default="true" />

@@ -7,8 +7,8 @@ as ``FEEDS`` makes them from the arguments, and farm.launch loads that file with
 defaults (an include run on its own, or from planning_system.launch, still uses its arguments).
 
 Each value is the argument as the node's own parser reads it (``launchcheck.FARM_ARGS``); an
-argument that is "" where it means "the node's default" (``planner_time_limit``, the garden
-model's ``moisture_*`` and ``weed_*``) sets no parameter; an event time scale stays the text
+argument that is "" where it means "the node's default" (``planner_time_limit``, but on a domain of
+``params.DOMAIN_TIME_LIMITS``; the garden model's ``moisture_*`` and ``weed_*``) sets no parameter; an event time scale stays the text
 ``inf``. Keys are relative (the file is loaded inside farm.launch's ``ns``) but the broker's,
 ``/mqtt_broker``, which is shared by every namespace and written only when this launch starts it.
 """
@@ -21,6 +21,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
 from farmbot_rosplan.fileio import atomic_write_text
 from farmbot_rosplan.garden.choice import AUTO, CHOSEN_DOMAIN_FILE
+from farmbot_rosplan.params import DOMAIN_TIME_LIMITS
 from farmbot_rosplan.paths import DOMAIN_FILES
 
 #: the files the launch check writes into work_dir (prepare_world): the nodes' parameters, the APP's
@@ -55,6 +56,12 @@ def _domain_path(v) -> str:
     return _work(v, CHOSEN_DOMAIN_FILE) if v["domain"] == AUTO else str(DOMAIN_FILES[v["domain"]])
 
 
+def _time_limit(v):
+    # "" = the nodes' PLANNER_TIME_LIMIT, or the domain's own when it has one (DOMAIN_TIME_LIMITS)
+    given = v["planner_time_limit"]
+    return given if given is not None else DOMAIN_TIME_LIMITS.get(v["domain"])
+
+
 def store_path(state_db: str) -> str:
     """farm.launch's ``state_db`` as the nodes' ``~state_db``: ``none`` = no store ("")."""
     return "" if str(state_db).lower() == "none" else state_db
@@ -83,6 +90,7 @@ _PROBLEM = dict(make=lambda v: _work(v, "problem.pddl"))
 _DATA = dict(make=lambda v: _work(v, ""))
 _STORE = dict(make=_store)
 _PORT = dict(make=_client_port)
+_LIMIT = dict(make=_time_limit)
 
 #: every node parameter farm.launch sets, and the arguments it is made from
 FEEDS: Tuple[Feed, ...] = (
@@ -93,7 +101,8 @@ FEEDS: Tuple[Feed, ...] = (
     _f(PI, "domain_path", "domain", "work_dir", **_DOMAIN), _f(PI, "problem_path", "work_dir", **_PROBLEM),
     _f(PI, "data_path", "work_dir", **_DATA),
     _f(PL, "domain_path", "domain", "work_dir", **_DOMAIN), _f(PL, "problem_path", "work_dir", **_PROBLEM),
-    _f(PL, "data_path", "work_dir", **_DATA), _f(PL, "planner"), _f(PL, "planner_time_limit"),
+    _f(PL, "data_path", "work_dir", **_DATA), _f(PL, "planner"),
+    _f(PL, "planner_time_limit", "planner_time_limit", "domain", **_LIMIT),
     _f(PL, "route_optimizer", "route"), _f(PL, "route_garden", "garden"),
     _f(PA, "plan_path", "work_dir", make=lambda v: _work(v, "plan.pddl")), _f(PA, "data_path", "work_dir", **_DATA),
     _f(DI, "action_timeout"),
@@ -110,7 +119,8 @@ FEEDS: Tuple[Feed, ...] = (
     # the APP controller
     _f(APP, "app_path", "work_dir", make=lambda v: _work(v, APP_FILE)),
     _f(APP, "domain_path", "domain", "work_dir", **_DOMAIN), _f(APP, "problem_path", "work_dir", **_WORLD),
-    _f(APP, "transitions"), _f(APP, "planner"), _f(APP, "fallback_planner"), _f(APP, "planner_time_limit"),
+    _f(APP, "transitions"), _f(APP, "planner"), _f(APP, "fallback_planner"),
+    _f(APP, "planner_time_limit", "planner_time_limit", "domain", **_LIMIT),
     _f(APP, "max_replans"), _f(APP, "wait_for_applicable"), _f(APP, "time_scale"), _f(APP, "start_time"),
     _f(APP, "report_path"), _f(APP, "shutdown_on_finish"), _f(APP, "state_db", "state_db", **_STORE),
     _f(APP, "resume"), _f(APP, "sync_param", make=lambda v: SYNC_PARAM), _f(APP, "stop_grace"),

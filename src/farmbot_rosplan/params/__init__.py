@@ -154,6 +154,10 @@ class Names:
 #: The planner's time limit (seconds) when none is given, for every node and launch file
 #: (the thesis's limit on the small garden); the launch files leave it to the nodes.
 PLANNER_TIME_LIMIT = 5.0
+#: farm.launch's limit, when none is given, on a domain whose planner needs more: ENHSP on the numeric
+#: domain (a JVM start and its grounding took 2-6 s per transition of the small garden, up to 14 s at a
+#: load average over 7; issue 21), so its first transition did not fail under load
+DOMAIN_TIME_LIMITS = {"numeric": 30.0}
 
 BOOL = Bool()
 TIME_SCALE = TimeScale()
@@ -211,6 +215,6 @@ def parse_time_scale(text: Any) -> float:
     return TIME_SCALE(text)
 
 
-__all__ = ["BOOL", "Bool", "COUNT", "EVENT_TIME_WORDS", "Float", "Int", "Names", "PLANNER_TIME_LIMIT",
+__all__ = ["BOOL", "Bool", "COUNT", "DOMAIN_TIME_LIMITS", "EVENT_TIME_WORDS", "Float", "Int", "Names", "PLANNER_TIME_LIMIT",
            "PORT", "POSITIVE_SECONDS", "Param", "ParamError", "SECONDS", "STORE", "TEXT", "TIME_SCALE", "Text", "TimeScale",
            "parse_time_scale", "read_config", "read_params"]
