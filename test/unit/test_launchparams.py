@@ -148,3 +148,24 @@ def test_the_garden_has_one_default():
             if arg.get("name") in ("garden", "route_garden") and arg.get("default"):
                 assert launch.name in ("farm.launch", "farmbot_sim.launch"), launch
                 assert arg.get("default") == DEFAULT_GARDEN, launch
+
+
+@pytest.mark.parametrize("domain", ["auto", "cost"])
+def test_the_launch_check_loads_the_garden_once(tmp_path, monkeypatch, domain):
+    """farm.launch's one prepare_world call: the domain choice, the initial world, app.json and the
+    store share one load (they were four processes, each loading it)."""
+    from farmbot_rosplan.cli import generate_app, prepare_world
+    from farmbot_rosplan.garden import choice, loader
+    loads = []
+
+    def counting(*args, **kwargs):
+        loads.append(args)
+        return loader.load_garden(*args, **kwargs)
+    for module in (prepare_world, generate_app, choice):
+        monkeypatch.setattr(module, "load_garden", counting)
+    work = tmp_path / "work"
+    here = dict(work_dir=str(work), state_db=str(work / "farm.db"), report_path=str(work / "report.json"),
+                domain=domain)
+    args = [f"{k}:={v}" for k, v in _defaults(**here).items()]
+    assert prepare_world.main(["-o", str(work / lp.PARAMS_FILE), "--what", "check", *args]) == 0
+    assert len(loads) == 1 and (work / lp.WORLD_FILE).exists() and (work / lp.APP_FILE).exists()

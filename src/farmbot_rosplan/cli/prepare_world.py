@@ -76,14 +76,14 @@ def prepare_store(db: Path, resume: bool, garden, domain: str, app_json: Path, d
     return db
 
 
-def prepare_farm(values) -> None:
+def prepare_farm(values, garden=None) -> None:
     """farm.launch's files from its (checked, resolved) arguments, the garden loaded once: the
     initial world, app.json and the store, as ``--what problem``, ``app`` and ``store`` write them,
     into ``work_dir`` (launchparams' file names, the ones the nodes' parameters name)."""
     from ..launchparams import APP_FILE, WORLD_FILE, store_path
     from ..params import BOOL
     work, name, domain = Path(values["work_dir"]), values.get("garden") or DEFAULT_GARDEN, values["domain"]
-    garden = load_garden(name)
+    garden = garden or load_garden(name)        # ``garden``: the check's, when it loaded it
     write_problem(garden, domain, work, work / WORLD_FILE)
     app = values.get("app", "")
     write_app(garden, work, Path(app).resolve() if app else DEFAULT_TEMPLATE, work / APP_FILE, domain)
@@ -154,10 +154,11 @@ def check(argv, output: Path = None) -> int:
     nodes start from (``prepare_farm``): farm.launch's one call of prepare_world."""
     from .. import launchcheck
     values = launchcheck.assignments(argv)
-    choice = None
+    choice = garden = None
     try:
         if values.get("domain") == AUTO:    # checked as the domain it picks (a too large garden refused here)
-            choice = choose_domain(values.get("garden") or DEFAULT_GARDEN)
+            garden = load_garden(values.get("garden") or DEFAULT_GARDEN)    # once for the whole check
+            choice = choose_domain(values.get("garden") or DEFAULT_GARDEN, garden)
             values = {**values, "domain": choice.domain}
         lines = launchcheck.check_farm_args(values)
         given = launchcheck.parent_assignments()      # plain roslaunch: its NAME:=VALUE arguments
@@ -179,7 +180,7 @@ def check(argv, output: Path = None) -> int:
             output.parent.mkdir(parents=True, exist_ok=True)
             check_free(output.parent)
             launchparams.write_node_params(launchcheck.assignments(argv), output)
-            prepare_farm(values)         # values: with the domain auto picked
+            prepare_farm(values, garden)     # values: with the domain auto picked
         except (FarmbotRosplanError, OSError) as err:
             lines = [f"farm.launch: {err}"]
     try:

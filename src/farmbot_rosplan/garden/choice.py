@@ -51,9 +51,10 @@ class DomainChoice:
                 f"(docs/scale.md; domain:=cost, task or classical to choose)")
 
 
-def choose_domain(garden: str) -> DomainChoice:
-    """The domain for ``garden`` (a name or a file); GardenError as load_garden says (too large: the limit)."""
-    n = len(load_garden(garden).positions)
+def choose_domain(garden: str, loaded=None) -> DomainChoice:
+    """The domain for ``garden`` (a name or a file; ``loaded``: that Garden, when the caller has it);
+    GardenError as load_garden says (too large: the limit)."""
+    n = len((loaded or load_garden(garden)).positions)
     return DomainChoice(str(garden), n, "task" if n > TASK_ABOVE else "cost")
 
 
