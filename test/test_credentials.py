@@ -36,7 +36,8 @@ def test_no_secret_reaches_any_file_the_run_writes(tmp_path):
     out = tmp_path / "stdout.log"
     with open(out, "wb") as f:
         proc = subprocess.Popen(["farm_launch", "sim:=false", f"work_dir:={work}", "domain:=classical",
-                                 "planner:=ff", "transitions:=1", "shutdown_on_finish:=true"],
+                                 "planner:=ff", "transitions:=1", "shutdown_on_finish:=true",
+                                 "view_port:=0"],        # the view on a free port: another run may hold 8080
                                 env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         deadline = time.monotonic() + 240
