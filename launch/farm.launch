@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The whole system: the garden runs itself.
-       roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=cost|classical|task]
+       roslaunch farmbot_rosplan farm.launch [garden:=small|large|FILE] [domain:=auto|cost|classical|task|numeric]
            [planner:=NAME] [planner_time_limit:=S] [route:=true|false] [transitions:=N] [time_scale:=X] [seed:=N] [sim:=true|false]
            [app:=FILE] [ns:=NAME device:=ID broker:=true|false]
      sim:=true (default) starts a private mosquitto on loopback and the simulated FarmBot;
