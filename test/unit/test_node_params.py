@@ -86,3 +86,16 @@ def test_the_action_interface_and_the_view_read_the_broker_alike():
     view = read_config(FarmViewConfig, FARM_VIEW, lambda n, d: given.get(n, d))
     assert node.mqtt == view.mqtt and (node.mqtt.sim, node.mqtt.mqtt_port, node.mqtt.device) == (False, 1884, "bed_b")
     assert node.interface.watering_ms == 1500 and (node.state_db, node.resume) == ("/x/farm.db", False)
+
+
+def test_no_node_reads_a_private_parameter_but_through_its_table():
+    """One style (issue 19.3): ~parameters are read by ros/params.py alone, from a node's table."""
+    import re
+    from farmbot_rosplan import paths
+    ros = paths.PACKAGE_ROOT / "src" / "farmbot_rosplan" / "ros"
+    for module in sorted(ros.glob("*.py")):
+        if module.name == "params.py":
+            continue
+        text = module.read_text()
+        assert not re.search(r"get_param\(\s*f?[\"']~", text), f"{module.name} reads a ~parameter by hand"
+        assert not re.search(r"\bparam\(\s*[\"']", text), f"{module.name} uses a per-name reader"
