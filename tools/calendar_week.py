@@ -1,6 +1,6 @@
 """A simulated week of the thesis's program on a daily calendar (issue 23's target; docs/calendar.md).
 
-    python tools/calendar_week.py OUT_DIR [farm.launch args...]
+    python tools/calendar_week.py OUT_DIR [--kill] [farm.launch args...]
 
 Runs farm.launch with common/apps/thesis_daily.json on the small garden in event time, the
 garden's clock at start_time:=2026-06-01T05:00:00+02:00, for the week's 37 transitions (sowing,
@@ -12,7 +12,14 @@ each takes longer than the week's target. Later farm.launch arguments override t
 minute of its due time (or its guard said why not: the report's stop reason), none twice, none
 overlapping; and prints one JSON line: the wall seconds of the launch, the load average before
 and after, and each check's result. Exit status 1 when a check fails. Stops only its own
-processes (those with its ROS_MASTER_URI in their environment)."""
+processes (those with its ROS_MASTER_URI in their environment).
+
+--kill: the launch is killed with SIGKILL (every process of it, at once) while the 3 June 07:00
+check is being dispatched, and resumed with resume:=true six simulated hours after that check
+began (start_time:=2026-06-03T13:00:00+02:00). The checks then allow what the missed-run policy
+does: the check killed is realized again for its due time (its record keeps its start), the 09:00
+look for weeds (no window) runs once, late, after the resume; every other run on time, none twice,
+the rest of the week as if uninterrupted. wall_s is the two launches' wall time together."""
 import json
 import os
 import signal
@@ -25,9 +32,15 @@ from zoneinfo import ZoneInfo
 
 from farmbot_rosplan.paths import APPS_DIR
 from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.store.db import peek
 
 START = datetime(2026, 6, 1, 5, 0, tzinfo=ZoneInfo("Europe/Berlin"))
 WEEK_RUNS = 1 + 2 * (14 + 4)
+#: --kill: the run killed, and the garden's time of the resume
+KILLED = ("d1", START.replace(day=3, hour=7).isoformat())
+RESUMED_AT = START.replace(day=3, hour=13)
+#: --kill: the one run the policy runs late (the 09:00 look for weeds has no window)
+LATE_BY_POLICY = ("d3", START.replace(day=3, hour=9).isoformat())
 
 
 def expected_dues():
@@ -36,12 +49,21 @@ def expected_dues():
     return [(name, t.isoformat()) for t, name in sorted(at)]
 
 
-def checks(report):
+def checks(report, resumed_at=None):
+    """``resumed_at``: a run due before it and started after it is late by the policy (run once)."""
     records = report["transitions"]
     dues = [(r["name"], r["due"]) for r in records if r["kind"] == "scheduled"]
-    late = [(r["name"], r["due"], r["started"]) for r in records if r["kind"] == "scheduled"
-            and not timedelta(0) <= datetime.fromisoformat(r["started"]) - datetime.fromisoformat(r["due"])
-            <= timedelta(minutes=1)]
+
+    def on_time(r):
+        started, due = datetime.fromisoformat(r["started"]), datetime.fromisoformat(r["due"])
+        if resumed_at is not None and due < resumed_at <= started:
+            return started - resumed_at <= timedelta(hours=2)      # after the resume and what it realized again
+        return timedelta(0) <= started - due <= timedelta(minutes=1)
+
+    late = [(r["name"], r["due"], r["started"]) for r in records if r["kind"] == "scheduled" and not on_time(r)]
+    missed = [(r["name"], r["due"], r["started"]) for r in records if r["kind"] == "scheduled"
+              and resumed_at is not None and datetime.fromisoformat(r["due"]) < resumed_at
+              <= datetime.fromisoformat(r["started"])]
     overlaps = []
     for a, b in zip(records, records[1:]):
         if datetime.fromisoformat(a["started"]) + timedelta(seconds=a["exec_device"]) > \
@@ -49,7 +71,7 @@ def checks(report):
             overlaps.append((a["name"], a["started"], b["name"], b["started"]))
     return {"completed": bool(report["completed"]), "stop_reason": report["stop_reason"],
             "every_due_run": dues == expected_dues(), "none_twice": len(dues) == len(set(dues)),
-            "late": late, "overlaps": overlaps, "transitions": len(records),
+            "late": late, "run_once_late_after_the_resume": missed, "overlaps": overlaps, "transitions": len(records),
             "failed": [r["name"] for r in records if not r["succeeded"]],
             "last_started": records[-1]["started"] if records else ""}
 
@@ -67,41 +89,84 @@ def ours(master):
     return found
 
 
+def kill_all(master):
+    """SIGKILL every process of the launch, frozen first so that none runs on meanwhile."""
+    for _ in range(3):
+        pids = ours(master)
+        for sig in (signal.SIGSTOP, signal.SIGKILL):
+            for pid in pids:
+                try:
+                    os.kill(pid, sig)
+                except ProcessLookupError:
+                    pass
+        time.sleep(0.3)
+
+
+def launch(out, name, work, args, kill_when=None):
+    """One farm.launch with its own master; ``kill_when(program part)``: SIGKILL it all when true.
+    Returns (roslaunch's exit status, or "killed", wall seconds)."""
+    master = f"http://127.0.0.1:{free_port()}"
+    env = dict(os.environ, ROS_MASTER_URI=master, ROS_IP="127.0.0.1", ROS_HOME=str(out / f"ros_home_{name}"))
+    cmd = ["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *args]
+    begin = time.monotonic()
+    status = None
+    with open(out / f"roslaunch_{name}.log", "wb") as log:
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        deadline = begin + 1800
+        while proc.poll() is None and time.monotonic() < deadline:
+            if kill_when is not None and (work / "farm.db").exists():
+                try:
+                    program = peek(work / "farm.db")[0]
+                except Exception:          # the store being written: look again  # noqa: BLE001
+                    program = None
+                if program and kill_when(program):
+                    kill_all(master)
+                    status = "killed"
+                    break
+            time.sleep(0.02 if kill_when else 0.5)
+        if proc.poll() is None and status is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            proc.wait(60)
+        proc.wait(30)
+    kill_all(master)               # anything of this launch left behind
+    return status if status is not None else proc.returncode, time.monotonic() - begin
+
+
 def main():
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    master = f"http://127.0.0.1:{free_port()}"
-    env = dict(os.environ, ROS_MASTER_URI=master, ROS_IP="127.0.0.1", ROS_HOME=str(out / "ros_home"))
+    kill = "--kill" in sys.argv[2:]
+    extra = [a for a in sys.argv[2:] if a != "--kill"]
     work = out / "work"
-    cmd = ["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small", "time_scale:=inf",
-           f"app:={APPS_DIR / 'thesis_daily.json'}", f"start_time:={START.isoformat()}",
-           f"transitions:={WEEK_RUNS}", "seed:=1", "view:=false", "weed_period:=3600",
-           # lama-first plans in about 2 s; at load average 20 it once ran out of the default 5 s
-           "planner_time_limit:=30", *sys.argv[2:]]
+    args = ["garden:=small", "time_scale:=inf", f"app:={APPS_DIR / 'thesis_daily.json'}",
+            f"transitions:={WEEK_RUNS}", "seed:=1", "view:=false", "weed_period:=3600",
+            # lama-first plans in about 2 s; at load average 20 it once ran out of the default 5 s
+            "planner_time_limit:=30"]
     load_before = os.getloadavg()
-    begin = time.monotonic()
-    with open(out / "roslaunch.log", "wb") as log:
-        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            proc.wait(1800)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGINT)
-            proc.wait(60)
-    wall = time.monotonic() - begin
-    for pid in ours(master):       # anything of this launch left behind
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+    result = {}
+    if kill:
+        def during_the_check(program):
+            run = (program.get("calendar") or {}).get("run") or {}
+            return (program.get("pending"), run.get("due")) == KILLED and program.get("phase") == "dispatching"
+        first, wall1 = launch(out, "part1", work, args + [f"start_time:={START.isoformat()}", *extra],
+                              during_the_check)
+        status, wall2 = launch(out, "part2", work, args + ["resume:=true", f"start_time:={RESUMED_AT.isoformat()}",
+                                                           *extra])
+        result.update(part1=first, part1_wall_s=round(wall1, 1), part2_wall_s=round(wall2, 1))
+        wall = wall1 + wall2
+    else:
+        status, wall = launch(out, "week", work, args + [f"start_time:={START.isoformat()}", *extra])
     result = {"wall_s": round(wall, 1), "load_before": [round(x, 1) for x in load_before],
-              "load_after": [round(x, 1) for x in os.getloadavg()], "roslaunch_exit": proc.returncode}
+              "load_after": [round(x, 1) for x in os.getloadavg()], "roslaunch_exit": status, **result}
     try:
-        result.update(checks(json.loads((work / "report.json").read_text())))
+        result.update(checks(json.loads((work / "report.json").read_text()), RESUMED_AT if kill else None))
     except (OSError, ValueError, KeyError) as err:
         result["report"] = f"unreadable: {err}"
     print(json.dumps(result))
     ok = result.get("completed") and result.get("every_due_run") and result.get("none_twice") \
-        and not result.get("late") and not result.get("overlaps") and not result.get("failed")
+        and not result.get("late") and not result.get("overlaps") and not result.get("failed") \
+        and (not kill or (result.get("part1") == "killed" and [
+            tuple(m[:2]) for m in result["run_once_late_after_the_resume"]] == [LATE_BY_POLICY]))
     sys.exit(0 if ok else 1)
 
 
