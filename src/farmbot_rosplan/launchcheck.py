@@ -72,8 +72,8 @@ FARM_ARGS: Dict[str, Callable[[Any, str], Any]] = {
     "wait_for_applicable": _spec(APP_CONTROLLER, "wait_for_applicable"),
     "stop_grace": _spec(APP_CONTROLLER, "stop_grace"),
     "time_scale": _spec(APP_CONTROLLER, "time_scale"),     # the simulator's is the same TIME_SCALE
-    "seed": _spec(FARMBOT_SIM, "seed"),
     "start_time": _spec(APP_CONTROLLER, "start_time"),     # the garden's clock (docs/calendar.md)
+    "seed": _spec(FARMBOT_SIM, "seed"),
     "mqtt_port": _spec(FARMBOT_SIM, "mqtt_port"),
     "moisture_initial": _unset_or(_spec(FARMBOT_SIM, "moisture_initial")),
     "moisture_loss_per_second": _unset_or(_spec(FARMBOT_SIM, "moisture_loss_per_second")),

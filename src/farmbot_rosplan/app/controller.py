@@ -21,7 +21,7 @@ from collections import deque
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Callable, Deque, Dict, List, Optional, Protocol, Sequence, Tuple
 
-from farmbot_rosplan.dispatch.actions import INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
+from farmbot_rosplan.dispatch.actions import INFO_MOVE_MM, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
@@ -208,6 +208,8 @@ class TransitionRecord:
     started: str = ""
     kind: str = ""
     missed_count: int = 0
+    # the route it executed, mm: the executed moves' lengths their feedback gave (None: none said)
+    move_mm: Optional[float] = None
     # issue 21, measured by the simulated device (None: it said nothing, a real FarmBot): plant-seconds
     # below threshold, millilitres dispensed and of them run off (app.totals.measured)
     stress_plant_s: Optional[float] = None
@@ -331,10 +333,10 @@ class AppController:
         self.dropped: Deque["Dropped"] = deque(maxlen=KEPT_RECORDS)
         #: the last runs taken from the calendar: (Run, started), for the view
         self.recent: Deque[Tuple["Run", object]] = deque(maxlen=20)
-        # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
-        self.wake = wake if wake is not None else threading.Event()
         self._garden_now = None            # the garden's time when the calendar was last asked
         self._waiting = ""                 # what the controller waits for ("" = it is not waiting)
+        # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
+        self.wake = wake if wake is not None else threading.Event()
         self._calendar_lock = threading.Lock()   # ask comes from a service thread; the calendar is not thread-safe
         if resume is not None:
             self.state = resume.state
@@ -509,9 +511,9 @@ class AppController:
             now = self._garden_now = self.garden_clock.now()
             with self._calendar_lock:
                 decision = self.calendar.next(now, self.state, self.history, self.knowledge.false_of)
+            self._waiting = ""
             self.dropped.extend(decision.dropped)
             if decision.run is not None:
-            self._waiting = ""
                 run = decision.run
                 self._run_fields = {k: v for k, v in self.calendar.fields(run, now).items() if k != "missed"}
                 self.recent.append((run, now))
@@ -536,8 +538,6 @@ class AppController:
             self.garden_clock.wait_until(until)
         return None
 
-    def _park_now(self) -> None:
-        """Tools away, gantry home (app.calendar.parking), before a wait; not a transition of the
     def calendar_view(self, limit: int = 5) -> Optional[dict]:
         """What the live view shows of the calendar (None: no calendar): the garden's time, the
         next due runs, the last runs taken (due and started), the runs asked by hand and what the
@@ -556,6 +556,8 @@ class AppController:
                 "dropped": [{"name": d.transition, "due": cal.show(d.transition, d.due), "reason": d.reason}
                             for d in list(self.dropped)[-limit:]]}
 
+    def _park_now(self) -> None:
+        """Tools away, gantry home (app.calendar.parking), before a wait; not a transition of the
         program (no history count, no record); a failure is logged and the wait goes on."""
         t = self._park(self.state)
         try:
@@ -610,7 +612,7 @@ class AppController:
                 index=index, name=t.name, start=t.start, end=t.end, succeeded=True, planner=NO_PLANNER,
                 planning_time=0.0, planner_limit=0.0, last_plan_time=0.0, plan_length=0, plan_cost=None,
                 exec_wall=0.0, exec_device=0.0, move_device=0.0, move_wall=0.0,
-                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0)
+                total_wall=self._clock() - begin, replans=0, action_counts=(), weeds_found=0, move_mm=0.0)
 
         while True:
             outcome = self.planning.plan(cfg.planner, cfg.time_limit)
@@ -691,7 +693,16 @@ class AppController:
             total_wall=self._clock() - begin, replans=replans + fault_replans,
             action_counts=tuple(sorted(counts.items())), weeds_found=weeds, weeds_removed=pulled,
             reason=reason, move_saved=outcome.move_saved if outcome and outcome.found else None,
-            fallback_from=fallback_from, **measured(actions))
+            fallback_from=fallback_from, move_mm=_move_mm(moves), **measured(actions))
+
+
+def _move_mm(moves: Sequence[ActionRecord]) -> Optional[float]:
+    """The executed moves' lengths (INFO_MOVE_MM); 0 without moves, None when a move did not say."""
+    lengths = [dict(a.info).get(INFO_MOVE_MM) for a in moves if a.succeeded]
+    try:
+        return None if None in lengths else sum(float(v) for v in lengths)
+    except (TypeError, ValueError):
+        return None
 
 
 class CalendarStop(Exception):
