@@ -129,12 +129,22 @@ def stored_parts(db: Path) -> Dict[str, object]:
         con.close()
 
 
+def kb_facts(parts: Dict[str, object]) -> List[List[str]]:
+    """The stored KB's facts, each ``[predicate, arg, ...]``: from a part of its own per predicate
+    (store.parts.FACTS + name, as the KB saves them), or from part ``kb`` of a store written before."""
+    from farmbot_rosplan.store.parts import FACTS
+    if "init" in parts["kb"]:
+        return [list(a) for a in parts["kb"]["init"]]
+    return [[name[len(FACTS):], *args] for name, part in sorted(parts.items()) if name.startswith(FACTS)
+            for args in part["init"]]
+
+
 def kb_agrees_with_the_device(parts: Dict[str, object], garden: str = "small"):
     """(whether the stored KB's facts agree with the stored simulated device, what disagrees)."""
     from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
     from farmbot_rosplan.garden import load_garden
     from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem
-    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in parts["kb"]["init"]]
+    facts = [KnowledgeItem(ItemKind.FACT, name=a[0], values=tuple(("", v) for v in a[1:])) for a in kb_facts(parts)]
     sim = parts["sim"]
     view = DeviceView(tuple(sim["position"]), sim["mounted_tool"] is not None, sim["mounted_tool"])
     agree = sync_updates(view, load_garden(garden), facts)

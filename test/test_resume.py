@@ -11,7 +11,7 @@ import time
 
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
-from launches import Launch, kb_agrees_with_the_device, kill_all, stored_parts
+from launches import Launch, kb_agrees_with_the_device, kb_facts, kill_all, stored_parts
 
 TRANSITIONS = 9
 # lama-first rather than FF: its planning phase (translation and search, about a second) is long
@@ -81,7 +81,7 @@ def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
 
     # the final KB agrees with the device (both as the store keeps them at the end)
     parts = stored_parts(db)
-    init = [tuple(a) for a in parts["kb"]["init"]]
+    init = [tuple(a) for a in kb_facts(parts)]
     sim = parts["sim"]
     from farmbot_rosplan.garden import load_garden
     garden = load_garden("small")
@@ -146,7 +146,7 @@ def test_an_estop_mid_run_stops_it_at_once_and_a_resume_after_the_unlock_finishe
         assert first.text().count("replanning") == 0, "replanned against the locked device"
         parts = stored_parts(db)
         assert parts["program"]["pending"], parts["program"]
-        at = [a[1] for a in parts["kb"]["init"] if a[0] == "farmbot-at"]
+        at = [a[1] for a in kb_facts(parts) if a[0] == "farmbot-at"]
         stopped = parts["sim"]["position"]
         assert len(at) == 1
         if at[0] == "stoppos":

@@ -13,7 +13,7 @@ import subprocess
 import time
 
 from farmbot_rosplan.procs import free_port
-from launches import kb_agrees_with_the_device, ros_env, stored_parts
+from launches import kb_agrees_with_the_device, kb_facts, ros_env, stored_parts
 
 ARGS = ["garden:=small", "domain:=classical", "planner:=ff", "planner_time_limit:=10", "time_scale:=0.5",
         "seed:=1", "transitions:=2", "view:=false"]
@@ -74,7 +74,7 @@ def test_sigint_during_a_move_stops_after_it(tmp_path):
     parts = stored_parts(db)
     assert parts["program"]["pending"] == report["interrupted"]["name"] and parts["program"]["phase"] == "dispatching"
     target = done[0][3]
-    at = [a[1] for a in parts["kb"]["init"] if a[0] == "farmbot-at"]
+    at = [a[1] for a in kb_facts(parts) if a[0] == "farmbot-at"]
     assert at == [target], at                                   # the move's effect is in the stored KB
     # and the device is where the KB says: the move ended before the nodes did
     agree, detail = kb_agrees_with_the_device(parts)
