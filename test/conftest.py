@@ -22,6 +22,7 @@ def _tier(item) -> int:
     return 1 if path.name == "test_rostests.py" else 0
 
 
+@pytest.hookimpl(tryfirst=True)       # before pytest-xdist reads the groups (3.8 does so in this hook)
 def pytest_collection_modifyitems(config, items):
     """The launch-level tests first, then the rostests, then the unit tier: the longest first, so
     that with ``-n 2 --dist loadgroup --no-loadscope-reorder`` (tools/run_tests.sh, when
