@@ -4,8 +4,8 @@
 ``<param command=...>``: roslaunch runs it while it reads the file, so a non-zero
 exit stops roslaunch (non-zero) before any process is started. It checks
 
-- every value with the parser of the node parameter it becomes (``FARM_ARGS``:
-  ``app.node_params``, ``sim.node_params``, ``params``), so a value one node would
+- every value with the parser of the node parameter it becomes (``FARM_ARGS``: the
+  nodes' tables, ``*/node_params.py`` and ``params.STORE``), so a value one node would
   refuse is refused here, naming the argument;
 - the planner and the fallback: known names (``FF`` -> "did you mean ff?") that read
   the domain's requirements (each adapter declares ``requirements``);
@@ -35,9 +35,13 @@ from farmbot_rosplan.app.controller import USER_STOPS
 from farmbot_rosplan.app.node_params import APP_CONTROLLER
 from farmbot_rosplan.errors import FarmbotRosplanError, InputError, clip
 from farmbot_rosplan.garden.choice import AUTO
-from farmbot_rosplan.params import BOOL, POSITIVE_SECONDS, TEXT, Float, Param, ParamError
+from farmbot_rosplan.dispatch.node_params import PLAN_DISPATCHER
+from farmbot_rosplan.farmbot.node_params import MQTT_CLIENT
+from farmbot_rosplan.params import BOOL, STORE, TEXT, Float, Param, ParamError
 from farmbot_rosplan.paths import DOMAIN_FILES, PACKAGE_ROOT
-from farmbot_rosplan.sim.node_params import FARMBOT_SIM, PORT
+from farmbot_rosplan.planning.node_params import PLANNER_INTERFACE
+from farmbot_rosplan.sim.node_params import FARMBOT_SIM
+from farmbot_rosplan.view.node_params import FARM_VIEW
 
 LAUNCH_DIR = PACKAGE_ROOT / "launch"
 FARM_LAUNCH = LAUNCH_DIR / "farm.launch"
@@ -63,7 +67,9 @@ def _domain(value: Any, name: str) -> str:
 
 #: farm.launch argument -> the parser of the parameter it becomes (the node's own).
 FARM_ARGS: Dict[str, Callable[[Any, str], Any]] = {
-    "broker": BOOL, "sim": BOOL, "route": BOOL, "view": BOOL, "resume": BOOL,
+    "broker": BOOL, "view": BOOL,                # whether a node starts (launch file only)
+    "sim": _spec(MQTT_CLIENT, "sim"), "route": _spec(PLANNER_INTERFACE, "route_optimizer"),
+    "resume": _spec(STORE, "resume"),
     "shutdown_on_finish": _spec(APP_CONTROLLER, "shutdown_on_finish"),
     "domain": _domain,
     "transitions": _spec(APP_CONTROLLER, "transitions"),
@@ -81,8 +87,8 @@ FARM_ARGS: Dict[str, Callable[[Any, str], Any]] = {
     "weed_period": _unset_or(_spec(FARMBOT_SIM, "weed_period")),
     "weed_spawn_probability": _unset_or(_spec(FARMBOT_SIM, "weed_spawn_probability")),
     "weed_spawn_radius": _unset_or(_spec(FARMBOT_SIM, "weed_spawn_radius")),
-    "action_timeout": POSITIVE_SECONDS,          # the plan dispatcher's DispatcherConfig.action_timeout
-    "view_port": PORT,
+    "action_timeout": _spec(PLAN_DISPATCHER, "action_timeout"),
+    "view_port": _spec(FARM_VIEW, "port"),
     "log_max_mb": Float(above=0.0),              # each node's log rotates at this size
     "ns": TEXT, "garden": TEXT, "device": TEXT, "mqtt_host": TEXT, "work_dir": TEXT, "report_path": TEXT,
     "app": TEXT, "state_db": TEXT, "view_host": TEXT, "planner": TEXT, "fallback_planner": TEXT,
