@@ -274,6 +274,7 @@ def test_the_farm_benchmark_makes_its_grid_and_reads_the_dispatch_rate_from_the_
     line = "[rosout][INFO] 2026-12-22 06:48:{:02d},{:03d}: farmbot_rosplan.dispatch.action_interface: " \
            "action [{}] (move a b) succeeded\n"
     log.write_text("".join(line.format(s, 0, i) for i, s in enumerate((4, 6, 8, 14))) + "some other line\n")
+    (tmp_path / "log" / "latest").symlink_to(log.parent)       # as roslaunch leaves it: counted once
     rate = action_rate(tmp_path)
     assert rate == {"actions": 4, "span_s": 10.0, "per_s": pytest.approx(0.3)}
     text = format_result({"garden": "g", "transitions": 1, "wall_s": 12.0, "exit": 0, "stopped_after_s": None,

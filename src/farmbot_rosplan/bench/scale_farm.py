@@ -88,7 +88,8 @@ _DONE = re.compile(r"(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d+): farmbot_rosplan\.disp
 def action_rate(ros_home: Path) -> Dict:
     """Actions the action interface finished (its log) and their rate from the first to the last."""
     times: List[datetime] = []
-    for log in sorted(ros_home.glob("log/*/farmbot_action_interface-*.log")):
+    # each file once: log/latest is a link to the run's directory
+    for log in sorted({p.resolve() for p in ros_home.glob("log/*/farmbot_action_interface-*.log")}):
         for line in log.read_text(errors="replace").splitlines():
             m = _DONE.search(line)
             if m:
