@@ -328,3 +328,54 @@ def test_start_time_is_iso_8601_with_an_offset_or_empty_for_now():
     for bad, why in (("2026-06-01T05:00", "no offset"), ("tomorrow", "ISO 8601")):
         with pytest.raises(ParamError, match=f"start_time: '{bad}' is not .*{why}"):
             FARM_ARGS["start_time"](bad, "start_time")
+
+
+def test_garden_clock_catch_up_lets_the_device_time_pass_that_the_farm_was_down():
+    device = {"t": 7200.0}                       # the device's clock, s: 07:00 for a start at 05:00
+    waited = []
+
+    def wait(seconds):
+        waited.append(seconds)
+        device["t"] += seconds
+    before = GardenClock(WEEK_START, lambda: device["t"], wait)      # made at device second 7200
+    assert before.now() == WEEK_START and before.epoch == WEEK_START - timedelta(seconds=7200)
+    device["t"] += 600                            # ran to 05:10 on the garden, then the farm went down
+    epoch = before.epoch
+    # resumed six hours later: the device goes on from its stored clock, the garden's is start_time
+    after = GardenClock(berlin(1, 11, 10), lambda: device["t"], wait)
+    assert after.behind(epoch) == 6 * 3600
+    assert after.catch_up(epoch) == 6 * 3600 and waited == [6 * 3600]
+    assert device["t"] == 7800 + 6 * 3600         # the device (and its garden) aged over the downtime
+    assert after.now() == berlin(1, 11, 10)       # the garden's clock did not move: that time had passed
+    assert after.behind(epoch) == 0 and after.epoch == epoch
+    assert after.catch_up(epoch) == 0 and len(waited) == 1          # once caught up, nothing more
+    # a garden's clock set before the device's is not turned back
+    assert GardenClock(berlin(1, 5), lambda: device["t"], wait).catch_up(epoch) == 0 and len(waited) == 1
+
+
+def test_the_saved_epoch_makes_up_a_kill_s_downtime_and_the_resumed_week_goes_on_as_before():
+    garden = Garden(daily_example(), WEEK_START, kill_at=("d1", berlin(3, 7)))
+    c = controller_on(garden)
+    finished = []
+    c._on_transition = finished.append
+    with pytest.raises(Killed):
+        c.run()
+    crashed_at, device_clock = garden.now(), garden.t
+    assert garden.saved.calendar["epoch"] == WEEK_START.astimezone(ZoneInfo("UTC")).isoformat()
+    resumed_garden, resumed = resume_after(garden.saved, finished, timedelta(hours=6), crashed_at)
+    resumed_garden.t = device_clock               # the simulator restored from its stored clock
+    resumed_garden.clock = GardenClock(crashed_at + timedelta(hours=6), lambda: resumed_garden.t,
+                                       resumed_garden.wait)
+    resumed.garden_clock = resumed_garden.clock
+    epoch = datetime.fromisoformat(garden.saved.calendar["epoch"])
+    assert resumed_garden.clock.catch_up(epoch) == 6 * 3600
+    assert resumed_garden.log[-1] == ("wait", crashed_at + timedelta(hours=6), crashed_at + timedelta(hours=12))
+    assert resumed_garden.t == device_clock + 6 * 3600 and resumed_garden.now() == crashed_at + timedelta(hours=6)
+    report = resumed.run()
+    assert report.completed, report.stop_reason
+    after = report.transitions[len(finished):]
+    assert [(r.name, r.kind, at(r.due), at(r.started)) for r in after[:3]] == [
+        ("d1", SCHEDULED, berlin(3, 7), berlin(3, 7)), ("d2", FOLLOW_UP, None, berlin(3, 13, 30)),
+        ("d3", SCHEDULED, berlin(3, 9), berlin(3, 13, 55))]
+    # the epoch saved after the resume is the same: a second kill is made up the same way
+    assert resumed_garden.saved.calendar["epoch"] == garden.saved.calendar["epoch"]

@@ -141,6 +141,35 @@ class GardenClock:
         if left > 0:
             self._wait(left)
 
+    @property
+    def epoch(self) -> datetime:
+        """The garden's time at which the device's clock (``elapsed``) read 0, in UTC: what the
+        controller saves with its progress, so that a resume can tell how far the device's
+        clock is behind the garden's (``catch_up``)."""
+        return self.start - timedelta(seconds=self._origin)
+
+    def catch_up(self, epoch: datetime) -> float:
+        """After a resume: the device's clock went on from where it was saved, while the garden's
+        clock starts at ``start``, so the time the farm was down has not passed on the device.
+        ``epoch`` is the saved ``epoch`` of the run before; the device's own garden time is
+        ``epoch + elapsed``. Lets the device's time catch up with the garden's (``wait``: in event
+        time a CeleryScript ``wait``, over which the garden ages as over a wait between runs),
+        and the garden's clock stays where it was (the time waited had passed while the farm
+        was down). Returns the downtime made up, seconds (0: the device is not behind; a negative
+        gap, the garden's clock set before the device's, is not made up)."""
+        gap = self.behind(epoch)
+        if gap <= 0:
+            return 0.0
+        before = self._elapsed()
+        self._wait(gap)
+        self._origin += self._elapsed() - before
+        return gap
+
+    def behind(self, epoch: datetime) -> float:
+        """How many seconds the device's garden time (``epoch + elapsed``) is behind the garden's now
+        (negative: ahead); what ``catch_up`` would make up."""
+        return (self.now() - (utc(epoch) + timedelta(seconds=self._elapsed()))).total_seconds()
+
 
 class _Guards:
     """A KnowledgePort of just the guard check: what AppController.select asks."""

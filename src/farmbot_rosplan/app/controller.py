@@ -395,7 +395,10 @@ class AppController:
         if self.calendar is not None:
             with self._calendar_lock:
                 state = self.calendar.state.to_json()
-            calendar = {"state": state, "run": dict(self._run_fields) if self._pending else {}}
+            # "epoch": the garden's time at the device's clock 0, for the catch-up after a resume
+            # (GardenClock.catch_up: the device's clock stood still while the farm was down)
+            calendar = {"state": state, "run": dict(self._run_fields) if self._pending else {},
+                        "epoch": self.garden_clock.epoch.isoformat()}
         return Progress(self.state, tuple(self.history.items()), self._pending, phase if self._pending else "",
                         (), self._wall_before, calendar=calendar)
 
@@ -418,8 +421,11 @@ class AppController:
                 # taken before the restart and not finished: realized again from what the KB
                 # knows now (its guards may no longer hold half-way through), counted once
                 transition, pending = self.program.transition(pending), None
-                log.info("resuming transition %s (%s -> %s): replanning from the current state",
-                         transition.name, transition.start, transition.end)
+                log.info("resuming transition %s (%s -> %s): replanning from the current state%s",
+                         transition.name, transition.start, transition.end,
+                         "" if self.calendar is None else
+                         f" at {self.calendar.show(transition.name, self.garden_clock.now())} (its record keeps "
+                         f"due {self._run_fields.get('due') or '-'}, started {self._run_fields.get('started') or '-'})")
             else:
                 try:
                     transition = self._select_or_wait() if self.calendar is None else self._next_on_calendar()

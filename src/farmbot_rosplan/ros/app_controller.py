@@ -51,7 +51,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Callable, Dict, Optional, Sequence
 
@@ -368,6 +368,33 @@ def _garden_clock(cfg: "NodeConfig", wake: threading.Event):
     return GardenClock(start, elapsed, wait), client.close
 
 
+def _catch_up(cfg: "NodeConfig", clock, epoch: Optional[str], show: Callable[[datetime], str]) -> None:
+    """On a resume, after the device sync and before any run: the simulated FarmBot went on from
+    its stored clock, so the time the farm was down (to the garden's clock, ``start_time``) has not
+    passed on it. In event time a CeleryScript ``wait`` of that gap lets it pass, and the garden's
+    moisture and weeds age over it as over a wait between runs (GardenClock.catch_up). A real
+    FarmBot's time really passed; at a time scale the gap is only logged (a wait would take
+    gap / time_scale of wall time)."""
+    if not cfg.mqtt.sim or not epoch:
+        return
+    from ..app.schedule import utc
+    epoch_at = utc(datetime.fromisoformat(epoch))
+    now, gap = clock.now(), clock.behind(epoch_at)
+    device_at = now - timedelta(seconds=gap)
+    said = (f"app_controller: resumed with the garden's clock at {show(now)} and the device's at "
+            f"{show(device_at)}: down {timedelta(seconds=round(gap))}")
+    if gap <= 0:
+        if gap < 0:
+            rospy.logwarn(f"{said}: the garden's clock is behind the device's; the device's time is not turned back")
+        return
+    if not math.isinf(cfg.time_scale):
+        rospy.loginfo(f"{said}: at time scale {cfg.time_scale:g} the device's clock is not made to catch up")
+        return
+    rospy.loginfo(f"{said}: the device waits {gap:.0f} s of event time so that the garden ages over the downtime")
+    clock.catch_up(epoch_at)
+    rospy.loginfo(f"app_controller: the device caught up with the garden's clock, {show(clock.now())}")
+
+
 def _home_of(world, domain) -> str:
     """Where the gantry parks: where the initial world has it (the garden's home), if the domain
     can say so (farmbot-at, tool-mount-free); "" = no parking."""
@@ -395,6 +422,9 @@ def _calendar_of(cfg: "NodeConfig", program, domain, world, resumed):
             state = CalendarState.from_json(resumed.calendar.get("state"))
         now = clock.now()
         calendar = Calendar(program, now, state)
+        if resumed is not None and resumed.calendar:
+            _catch_up(cfg, clock, resumed.calendar.get("epoch"),
+                      lambda at: calendar.show(program.transitions[0].name, at))
     except (FarmbotRosplanError, OSError, KeyError, TypeError, ValueError) as err:
         close()
         return f"the calendar cannot start: {clip(err, 2000)}"
