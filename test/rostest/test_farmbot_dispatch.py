@@ -23,6 +23,7 @@ from farmbot_rosplan.farmbot import celery
 from farmbot_rosplan.farmbot.client import BrokerConfig, FarmbotClient
 from farmbot_rosplan.farmbot.constants import CLIENT_ROLE
 from farmbot_rosplan.ros.mqtt_broker import broker_login
+from farmbot_rosplan.sim.garden_topic import read_garden
 from rostest_base import RostestCase, plan_text, wait_for_param
 from test_planning_helpers import propositions
 
@@ -72,7 +73,9 @@ class FarmbotDispatchTest(RostestCase):
             time.sleep(0.5)
 
     def sim_tree(self):
-        return self.client.read_status()["sim"]
+        """The status's ``sim`` with the simulated garden's plants, which the status leaves out
+        (asked for on ``sim_garden_get``, issue 20)."""
+        return dict(self.client.read_status()["sim"], **read_garden(self.client.config))
 
     def test_case(self):
         case = rospy.get_param("~case")

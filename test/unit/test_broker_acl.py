@@ -17,6 +17,7 @@ from farmbot_rosplan.farmbot.constants import CLIENT_ROLE, DEVICE_ROLE, VIEW_ROL
 from farmbot_rosplan.sim.broker import MosquittoBroker, farm_acl, farm_users
 from farmbot_rosplan.sim.config import SimConfig
 from farmbot_rosplan.sim.device import SimulatedFarmbot
+from farmbot_rosplan.sim.garden_topic import read_garden
 
 
 @pytest.fixture(scope="module")
@@ -92,6 +93,15 @@ def test_an_outside_command_does_not_reach_the_device(farm):
     assert client.position() == before
     client.move_absolute(10, 20, 0)                      # the client's own command is carried out
     assert client.position() == (10.0, 20.0, 0.0)
+
+
+def test_the_client_may_ask_for_the_simulated_garden_and_the_view_may_not(farm):
+    broker, users, sim, client = farm
+    config = BrokerConfig(port=broker.port, device="device_3", username=CLIENT_ROLE, password=users[CLIENT_ROLE])
+    assert read_garden(config)["plants"] == []
+    viewer = BrokerConfig(port=broker.port, device="device_3", username=VIEW_ROLE, password=users[VIEW_ROLE])
+    with pytest.raises(DeviceError):
+        read_garden(viewer, timeout=1.0)
 
 
 def test_the_roles_passwords_are_read_from_the_secret_socket_only():

@@ -21,6 +21,7 @@ from farmbot_rosplan.sim.config import SimConfig
 from farmbot_rosplan.sim.device import SimulatedFarmbot
 from farmbot_rosplan.farmbot.constants import moisture_to_analog
 from farmbot_rosplan.sim.garden_state import WeedModel
+from farmbot_rosplan.sim.garden_topic import read_garden
 
 
 @pytest.fixture(scope="module")
@@ -251,6 +252,23 @@ def test_seeder_plants_a_seed_where_the_vacuum_is_released(make):
     client.write_pin(9, 0)
     tree = sim.state_tree()["sim"]
     assert len(tree["plants"]) == 1 and tree["seeds_in_bin"] == 1
+
+
+def test_the_status_carries_the_gardens_counts_and_sim_garden_its_plants(make, broker):
+    # issue 20: a status listing every plant (74 KB at 1,000) went out several times a request
+    sim, client = make(plants=((1000.0, 1000.0), (1500.0, 1000.0)), weeds=WeedModel(spawn_probability=1.0))
+    client.wait(21_000)                                   # one spawn round: a weed by each plant
+    status = client.read_status()["sim"]
+    assert "plants" not in status and "weeds" not in status
+    assert (status["plants_count"], status["weeds_count"]) == (2, 2)
+    garden = read_garden(BrokerConfig(port=broker.port, device="device_1"))
+    assert [(p["x"], p["y"], p["weeds_count"]) for p in garden["plants"]] == [(1000.0, 1000.0, 1),
+                                                                              (1500.0, 1000.0, 1)]
+    assert garden["plants"] == sim.garden_view()["plants"]            # the clock stood still since
+    assert garden["plants"][0]["moisture"] == pytest.approx(20.0 - 0.02 * garden["clock"], abs=1e-3)
+    assert (garden["plants_count"], garden["weeds_count"]) == (2, 2)
+    with pytest.raises(DeviceError, match="no answer"):
+        read_garden(BrokerConfig(port=broker.port, device="device_nobody"), timeout=1.0)
 
 
 def test_ping_pong_and_send_message(make):

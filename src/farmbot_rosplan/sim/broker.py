@@ -148,8 +148,8 @@ def farm_acl() -> str:
     """Topic rights in the spirit of FarmBot's broker: the device alone answers and reports
     (from_device, status, logs, pong), the client alone commands (from_clients, ping), the view
     reads. Any device id (``+``): several FarmBots may share one broker (docs/multi_farmbot.md)."""
-    device = ["from_device", "status", "logs", "pong/#", "sim_clock"]
-    client = ["from_clients", "ping/#"]
+    device = ["from_device", "status", "logs", "pong/#", "sim_clock", "sim_garden/#"]
+    client = ["from_clients", "ping/#", "sim_garden_get/#"]
     rules = {DEVICE_ROLE: [("write", t) for t in device] + [("read", t) for t in client],
              CLIENT_ROLE: [("write", t) for t in client] + [("read", t) for t in device],
              VIEW_ROLE: [("read", t) for t in ("status", "logs", "from_device", "sim_clock")]}

@@ -17,7 +17,12 @@ v15 does (farmbot-mqtt.md):
 
 Topics published: ``from_device`` (replies), ``status`` (the state tree, on
 every change; ``sim`` holds the simulated clock, the mounted tool, the last
-detected weeds and the garden), ``logs``, ``pong/<ts>`` and ``sim_clock``.
+detected weeds and the garden's counts, ``plants_count`` and ``weeds_count``),
+``logs``, ``pong/<ts>``, ``sim_clock`` and ``sim_garden/<id>``: the garden's
+plants (id, x, y, moisture, weeds_count) and the clock, sent only when asked
+on ``sim_garden_get/<id>`` (``sim.garden_topic.read_garden``). A real
+FarmBot's status has no plant list; at 1,000 plants one was 74 KB, encoded
+after every request and decoded by every subscriber (issue 20).
 """
 from __future__ import annotations
 
@@ -54,6 +59,9 @@ LOCKED_OUT = frozenset({"move_absolute", "move", "find_home", "home", "write_pin
 HARDWARE = frozenset({"move_absolute", "move", "find_home", "home", "write_pin", "read_pin", "toggle_pin",
                       "wait", "lua", "execute_script", "take_photo"})
 KNOWN = IMMEDIATE | HARDWARE
+
+#: ``bot/<device>/GARDEN_GET/<id>`` asks for the garden, answered on ``bot/<device>/GARDEN/<id>``
+GARDEN_GET, GARDEN = "sim_garden_get", "sim_garden"
 
 _MOUNT = re.compile(r'^\s*mount_tool\(\s*"((?:[^"\\]|\\.)*)"\s*\)\s*$')
 _DISMOUNT = re.compile(r"^\s*dismount_tool\(\s*\)\s*$")
@@ -239,6 +247,13 @@ class SimulatedFarmbot:
             self._advance()
             return {(p.x, p.y): p.moisture for p in self.garden.plants.values()}
 
+    def garden_view(self) -> dict:
+        """What ``sim_garden/<id>`` answers: the clock, every plant (id, x, y, moisture,
+        weeds_count) and the counts."""
+        with self._lock:
+            self._advance()
+            return {"clock": round(self.clock.now(), 3), **self.garden.snapshot(weeds=False)}
+
     def snapshot(self) -> dict:
         """The device and its garden, enough for ``restore`` to go on as if never stopped."""
         with self._lock:
@@ -285,7 +300,8 @@ class SimulatedFarmbot:
         if reason_code.is_failure:
             LOG.error("sim %s: broker refused the connection: %s", self.config.device, reason_code)
             return
-        client.subscribe([(f"{self.topic}/from_clients", 0), (f"{self.topic}/ping/#", 0)])
+        client.subscribe([(f"{self.topic}/from_clients", 0), (f"{self.topic}/ping/#", 0),
+                          (f"{self.topic}/{GARDEN_GET}/#", 0)])
         self._connected.set()
 
     def _on_disconnect(self, _client, _userdata, _flags, reason_code, _props=None) -> None:
@@ -296,6 +312,8 @@ class SimulatedFarmbot:
         try:
             if msg.topic.startswith(f"{self.topic}/ping/"):
                 self._publish(self.topic + "/pong/" + msg.topic.rsplit("/", 1)[1], msg.payload)
+            elif msg.topic.startswith(f"{self.topic}/{GARDEN_GET}/"):
+                self._publish(f"{self.topic}/{GARDEN}/" + msg.topic.rsplit("/", 1)[1], json.dumps(self.garden_view()))
             elif msg.topic == f"{self.topic}/from_clients":
                 self._on_request(msg.payload)
         except Exception:  # a device never dies on a bad message
@@ -688,11 +706,11 @@ class SimulatedFarmbot:
         return self.garden.advance_to(self.clock.now())
 
     def _state_tree(self, full: bool = True) -> dict:
-        """The state tree; ``full`` adds every standing weed to ``sim``. The
-        published status leaves them out (it carries ``sim.weeds_count``): the
-        weeds grow without bound, the status goes out after every request, and
-        thousands of weeds in it made each request cost milliseconds per
-        hundred weeds on both ends."""
+        """The state tree; ``full`` adds every plant and every standing weed to ``sim``.
+        The published status leaves both out (it carries ``sim.plants_count`` and
+        ``sim.weeds_count``; the plants are on ``sim_garden``): the status goes out
+        several times a request, and a list of 1,000 plants or thousands of weeds in it
+        cost each request milliseconds on both ends (issue 20)."""
         x, y, z = self._position
         pins = {str(p): {"mode": v["mode"], "value": v["value"]} for p, v in self._pins.items()}
         pins[str(TOOL_PIN)] = {"mode": 0, "value": self._pin_value(TOOL_PIN)}
@@ -711,7 +729,8 @@ class SimulatedFarmbot:
             "sim": {"clock": round(self.clock.now(), 3), "time_scale": self.clock.time_scale,
                     "mounted_tool": self._mounted.display_name if self._mounted else None,
                     "holding_seed": self._holding_seed, "detected_weeds": list(self._detected),
-                    "seeds_in_bin": self._seeds_dropped, **self.garden.snapshot(weeds=full),
+                    "seeds_in_bin": self._seeds_dropped,
+                    **(self.garden.snapshot() if full else self.garden.counts()),
                     # issue 21: the run's water stress and water so far (stress_plant_s, water_ml, runoff_ml)
                     "measures": {k: round(v, 3) for k, v in self.garden.measures().items()}},
         }

@@ -246,18 +246,22 @@ class GardenState:
         return tuple(sorted((w for w in self.weeds.values() if math.hypot(w.x - x, w.y - y) <= radius),
                             key=lambda w: w.id))
 
+    def counts(self) -> dict:
+        """How many plants and weeds: a size that does not grow with the garden."""
+        return {"plants_count": len(self.plants), "weeds_count": len(self.weeds)}
+
     def snapshot(self, weeds: bool = True) -> dict:
         """Plants (with their weeds' ids) and every standing weed; ``weeds=False``:
         counts instead of the weeds, a size that does not grow with them."""
         if not weeds:
             return {"plants": [{"id": p.id, "x": p.x, "y": p.y, "moisture": round(p.moisture, 3),
                                 "weeds_count": len(p.weeds)} for p in self.plants.values()],
-                    "weeds_count": len(self.weeds)}
+                    **self.counts()}
         return {
             "plants": [{"id": p.id, "x": p.x, "y": p.y, "moisture": round(p.moisture, 3),
                         "weeds": list(p.weeds)} for p in self.plants.values()],
             "weeds": [w.point() for w in self.weeds.values()],
-            "weeds_count": len(self.weeds),
+            **self.counts(),
         }
 
     def to_json(self) -> dict:
