@@ -5,7 +5,9 @@ SIGKILL during the 07:00 check and resumed six simulated hours later. Each launc
 master, broker and work dir; a launch that runs too long is stopped by its PIDs."""
 import json
 import os
+import re
 import signal
+import sqlite3
 import subprocess
 import time
 from datetime import datetime, timedelta
@@ -145,6 +147,28 @@ def test_killed_during_the_0700_check_and_resumed_six_hours_later(tmp_path):
     # the rest of the day as if uninterrupted: 19:00's check at 19:00
     assert datetime.fromisoformat(records[5]["started"]) - berlin(19) <= timedelta(minutes=1)
     assert all(r["succeeded"] for r in records)
+    # the garden aged over the six hours it was down: before any run the device waited the gap in
+    # event time, so its clock (seconds since the farm began at 05:00) went past 19:00's check, and
+    # the garden's time at the device's second 0 is still 05:00's (without it: 6 h later)
+    text = resumed.text()
+    # down from the kill during the 07:00 check (07:0x on the device) to 13:00
+    assert re.search(r"and the device's at 2026-06-01T07:\d\d:\d\d(\.\d+)?\+02:00: down (5:[0-5]\d|6:00):\d\d: "
+                     r"the device waits \d+ s of event time so that the garden ages over the downtime", text), text[-3000:]
+    assert text.index("the device caught up") < text.index("resuming transition d1"), text[-3000:]
+    device = _stored(work / "farm.db", "sim")
+    assert device["clock"] >= (berlin(19) - berlin(5)).total_seconds() + records[5]["exec_device"], device["clock"]
+    program, _ = peek(work / "farm.db")
+    shift = datetime.fromisoformat(program["calendar"]["epoch"]) - datetime.fromisoformat(killed["calendar"]["epoch"])
+    assert abs(shift.total_seconds()) < 60, (killed["calendar"]["epoch"], program["calendar"]["epoch"])
+
+
+def _stored(db, part):
+    """A part of the farm store, read-only (the simulated device's is "sim")."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
+    try:
+        return json.loads(con.execute("SELECT value FROM state WHERE part = ?", (part,)).fetchone()[0])
+    finally:
+        con.close()
 
 
 def _bad_app(tmp_path, **schedule):
