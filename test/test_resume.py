@@ -82,7 +82,8 @@ def test_killed_twice_and_resumed_the_run_equals_an_uninterrupted_one(tmp_path):
     # the final KB agrees with the device (both as the store keeps them at the end)
     parts = stored_parts(db)
     init = [tuple(a) for a in kb_facts(parts)]
-    sim = parts["sim"]
+    from farmbot_rosplan.sim.device import snapshot_of
+    sim = snapshot_of(parts)        # part sim and its garden's chunks (issue 20)
     from farmbot_rosplan.garden import load_garden
     garden = load_garden("small")
     agree, detail = kb_agrees_with_the_device(parts)

@@ -28,6 +28,7 @@ from farmbot_rosplan.farmbot.device_sync import read_device, sync_updates
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.ros.knowledge_client import KnowledgeServiceClient
 from farmbot_rosplan.store import FarmStore, StoreError, StoreIdentity
+from farmbot_rosplan.sim.device import snapshot_of
 
 TRANSITIONS = 3
 #: namespace -> (device, garden)
@@ -112,7 +113,8 @@ class TwoFarmsTest(RostestCase):
             try:
                 garden, stored_device = con.execute("SELECT garden, device FROM header").fetchone()
                 done = con.execute("SELECT COUNT(*) FROM transitions").fetchone()[0]
-                sim = json.loads(con.execute("SELECT value FROM state WHERE part = 'sim'").fetchone()[0])
+                sim = snapshot_of({p: json.loads(v) for p, v in con.execute(    # the device and its garden's parts
+                    "SELECT part, value FROM state WHERE part = 'sim' OR part LIKE 'sim/garden/%'")})
             finally:
                 con.close()
             self.assertEqual(garden.split("@")[0], load_garden(garden_name).name, ns)

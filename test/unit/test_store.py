@@ -11,7 +11,8 @@ from farmbot_rosplan.farmbot.device_sync import DeviceView, sync_updates
 from farmbot_rosplan.garden import load_garden
 from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
 from farmbot_rosplan.sim.config import SimConfig
-from farmbot_rosplan.sim.device import SimulatedFarmbot
+from farmbot_rosplan.errors import DeviceError
+from farmbot_rosplan.sim.device import SimulatedFarmbot, snapshot_of
 from farmbot_rosplan.sim.garden_state import GardenState, WeedModel
 from farmbot_rosplan.store import FarmStore, StoreError, StoreIdentity, fresh_store, identity_of
 from farmbot_rosplan.store.parts import StoreProgress, load_progress, restore_kb, save_kb
@@ -226,6 +227,55 @@ def test_the_simulated_device_snapshot_restores_position_tool_clock_and_garden()
     with pytest.raises(Exception, match="malformed simulated device state"):
         b.restore({"position": [1, 2]})
     assert b.snapshot() == snap
+
+
+def _saved(store, sim, everything=False):
+    parts = sim.saved_parts(everything)
+    store.put_many(parts)
+    return parts
+
+
+def _stored_sim(store):
+    return snapshot_of({"sim": store.get("sim"), **store.parts_under("sim/garden/")})
+
+
+def test_the_simulated_device_is_saved_in_parts_and_only_the_changed_chunks_are_rewritten(tmp_path):
+    # issue 20: the whole garden as one part (52 KB at 1,000 plants) after every request
+    plants = tuple((100.0 + (k % 40) * 140.0, 100.0 + (k // 40) * 60.0) for k in range(250))
+    cfg = SimConfig(plants=plants, time_scale=float("inf"), seed=4, weeds=WeedModel(spawn_probability=0.0))
+    a = SimulatedFarmbot(cfg)
+    a.garden.spawn_rounds(3, 0.5)
+    with fresh_store(tmp_path / "farm.db", ID) as store:
+        first = _saved(store, a, everything=True)
+        assert sorted(first) == ["sim"] + [f"sim/garden/plants/{k}" for k in range(3)] + \
+            [f"sim/garden/weeds/{k}" for k in range((len(a.garden.weeds) - 1) // 100 + 1)]
+        a.clock.set(500.0)                                 # everything dries; no plant or weed changes
+        assert list(_saved(store, a)) == ["sim"]
+        assert _stored_sim(store) == json.loads(json.dumps(a.snapshot()))
+        weed = a.garden.weeds[150]                         # pulled: its chunk and its plant's
+        a.garden.remove_weed_near(weed.x, weed.y, 0.0)
+        a.garden.add_plant(10.0, 20.0)                     # plant 251, in chunk 2
+        assert sorted(_saved(store, a)) == sorted({"sim", "sim/garden/weeds/1", "sim/garden/plants/2",
+                                                   f"sim/garden/plants/{weed.plant_id // 100}"})
+        snap = _stored_sim(store)
+        assert snap == json.loads(json.dumps(a.snapshot()))
+    b = SimulatedFarmbot(cfg)                              # resumed from the parts: bit for bit the same
+    b.restore(snap)
+    assert b.snapshot() == a.snapshot()
+    for sim in (a, b):
+        sim.garden.advance_to(2000.0)
+        sim.garden.spawn_rounds(2, 0.3)                    # the random generator goes on alike
+    assert b.garden.to_json() == a.garden.to_json()
+
+
+def test_a_simulated_device_stored_whole_still_resumes_and_parts_that_do_not_fit_are_refused():
+    a = SimulatedFarmbot(SimConfig(plants=((1000.0, 450.0),), time_scale=float("inf")))
+    whole = json.loads(json.dumps(a.snapshot()))
+    assert snapshot_of({"sim": whole}) == whole and snapshot_of({}) is None
+    parts = a.saved_parts(everything=True)
+    del parts["sim/garden/plants/0"]
+    with pytest.raises(DeviceError, match="malformed simulated device state.*parts"):
+        snapshot_of(parts)
 
 
 def _facts(*atoms):

@@ -83,16 +83,17 @@ def attach_sim_store(config: StoreConfig, sim, garden):
         return
     store = _open(config, garden, sim.config.device)
     lock = threading.Lock()
+    from farmbot_rosplan.sim.device import SIM_GARDEN, SIM_PART, snapshot_of
     if config.resume:
-        data = store.get("sim")
+        data = snapshot_of({SIM_PART: store.get(SIM_PART), **store.parts_under(SIM_GARDEN)})
         if data:
             sim.restore(data)
             rospy.loginfo("farmbot_sim: resumed at simulated second %.1f with %d plant(s), %d weed(s)",
                           data["clock"], len(data["garden"]["plants"]), len(data["garden"]["weeds"]))
 
-    def save(snapshot):
+    def save(parts):     # the parts that changed (SimulatedFarmbot.saved_parts), in one transaction
         with lock:
-            store.put("sim", snapshot)
+            store.put_many(parts)
 
     sim.on_change = save
-    save(sim.snapshot())
+    save(sim.saved_parts(everything=True))

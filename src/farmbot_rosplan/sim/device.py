@@ -47,7 +47,7 @@ from farmbot_rosplan.farmbot.constants import (DEVICE_LOCKED, EMERGENCY_LOCKED, 
                                               VACUUM_PIN, WATER_PIN, bot_topic, moisture_to_analog)
 from farmbot_rosplan.sim.clock import SimClock
 from farmbot_rosplan.sim.config import SimConfig, SimTool, Vec
-from farmbot_rosplan.sim.garden_state import GardenState
+from farmbot_rosplan.sim.garden_state import GardenState, join_parts
 
 LOG = logging.getLogger(__name__)
 
@@ -62,6 +62,8 @@ KNOWN = IMMEDIATE | HARDWARE
 
 #: ``bot/<device>/GARDEN_GET/<id>`` asks for the garden, answered on ``bot/<device>/GARDEN/<id>``
 GARDEN_GET, GARDEN = "sim_garden_get", "sim_garden"
+#: the farm store's parts: the device (and the garden's small state), the garden's chunks
+SIM_PART, SIM_GARDEN = "sim", "sim/garden/"
 
 _MOUNT = re.compile(r'^\s*mount_tool\(\s*"((?:[^"\\]|\\.)*)"\s*\)\s*$')
 _DISMOUNT = re.compile(r"^\s*dismount_tool\(\s*\)\s*$")
@@ -114,8 +116,9 @@ class SimulatedFarmbot:
         self.trajectory: Deque[Vec] = collections.deque(maxlen=1000)  # ends of completed moves
         self.moves = 0           # counters for tests and benchmarks
         self.move_seconds = 0.0  # simulated seconds spent moving
-        #: called with ``snapshot()`` after every hardware request and weed spawn (the farm store)
-        self.on_change: Optional[Callable[[dict], None]] = None
+        #: called with ``saved_parts()`` (what changed) after every hardware request and weed
+        #: spawn (the farm store)
+        self.on_change: Optional[Callable[[Dict[str, dict]], None]] = None
 
     # --- lifecycle -------------------------------------------------------------
     @property
@@ -258,11 +261,25 @@ class SimulatedFarmbot:
         """The device and its garden, enough for ``restore`` to go on as if never stopped."""
         with self._lock:
             self._advance()
-            return {"clock": self.clock.now(), "position": list(self._position),
-                    "mounted_tool": self._mounted.name if self._mounted else None,
-                    "pins": {str(p): dict(v) for p, v in self._pins.items()}, "holding_seed": self._holding_seed,
-                    "detected": list(self._detected), "seeds_dropped": self._seeds_dropped, "moves": self.moves,
-                    "move_seconds": self.move_seconds, "garden": self.garden.to_json()}
+            return dict(self._device_state(), garden=self.garden.to_json())
+
+    def saved_parts(self, everything: bool = False) -> Dict[str, dict]:
+        """``snapshot`` as the farm store keeps it (issue 20): part ``sim``, the device and the
+        garden's small state with every plant's moisture and stress packed, and the garden's
+        chunks of plants and weeds (``SIM_GARDEN + name``) changed since the last call, all of
+        them with ``everything``. ``snapshot_of(parts)`` is the snapshot again."""
+        with self._lock:
+            self._advance()
+            main, chunks = self.garden.to_parts(everything)
+            return {SIM_PART: dict(self._device_state(), garden=main),
+                    **{SIM_GARDEN + name: chunk for name, chunk in chunks.items()}}
+
+    def _device_state(self) -> dict:
+        return {"clock": self.clock.now(), "position": list(self._position),
+                "mounted_tool": self._mounted.name if self._mounted else None,
+                "pins": {str(p): dict(v) for p, v in self._pins.items()}, "holding_seed": self._holding_seed,
+                "detected": list(self._detected), "seeds_dropped": self._seeds_dropped, "moves": self.moves,
+                "move_seconds": self.move_seconds}
 
     def restore(self, data: dict) -> None:
         """Back to a ``snapshot`` (before ``start``): position, tool, pins, clock and garden.
@@ -289,7 +306,7 @@ class SimulatedFarmbot:
     def _changed(self) -> None:
         if self.on_change is not None:
             try:
-                self.on_change(self.snapshot())
+                self.on_change(self.saved_parts())
             except FarmbotRosplanError as err:   # a full or read-only disk: said in one line, not a traceback
                 LOG.error("sim %s: saving the state failed: %s", self.config.device, err)
             except Exception:  # a failing store must not stop the device
@@ -762,6 +779,22 @@ class SimulatedFarmbot:
                  "x": x, "y": y, "z": z, "created_at": int(time.time()),
                  "major_version": major, "minor_version": minor, "patch_version": patch}
         self._publish(f"{self.topic}/logs", json.dumps(entry))
+
+
+def snapshot_of(parts: Dict[str, dict]) -> Optional[dict]:
+    """The ``snapshot`` kept as ``saved_parts`` (or, in a store written before them, whole in
+    part ``sim``); None when there is none. DeviceError when the parts do not fit together."""
+    data = parts.get(SIM_PART)
+    if not data:
+        return None
+    garden = data.get("garden") if isinstance(data, dict) else None
+    if not isinstance(garden, dict) or "plants" in garden:
+        return data
+    chunks = {name[len(SIM_GARDEN):]: part for name, part in parts.items() if name.startswith(SIM_GARDEN)}
+    try:
+        return dict(data, garden=join_parts(garden, chunks))
+    except InputError as err:
+        raise DeviceError(f"malformed simulated device state: {err}") from None
 
 
 def _near(p: Vec, q: Vec, reach: float) -> bool:

@@ -24,8 +24,10 @@ probability, so a weed is spawned when ``random < spawn_probability``.
 """
 from __future__ import annotations
 
+import base64
 import math
 import random
+from array import array
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
@@ -147,6 +149,9 @@ class GardenState:
         self._next_plant = 1
         self._next_weed = 1
         self._rounds = 0
+        #: the chunks (PLANTS_CHUNK / WEEDS_CHUNK + str(id // CHUNK)) changed since ``to_parts`` last
+        #: took them: a plant added or its weeds changed, a weed grown or pulled
+        self._dirty: set = set()
 
     # --- changes -------------------------------------------------------------
     def add_plant(self, x: float, y: float, soil: Optional[Soil] = None) -> SimPlant:
@@ -155,6 +160,7 @@ class GardenState:
                          soil=None if soil == self.default_soil else soil)
         self.plants[plant.id] = plant
         self._next_plant += 1
+        self._dirty.add(_chunk(PLANTS_CHUNK, plant.id))
         return plant
 
     def soil_of(self, plant: SimPlant) -> Soil:
@@ -216,9 +222,11 @@ class GardenState:
             return None
         weed = best[1]
         del self.weeds[weed.id]
+        self._dirty.add(_chunk(WEEDS_CHUNK, weed.id))
         plant = self.plants.get(weed.plant_id)
         if plant is not None and weed.id in plant.weeds:
             plant.weeds.remove(weed.id)
+            self._dirty.add(_chunk(PLANTS_CHUNK, plant.id))
         return weed
 
     def spawn_rounds(self, rounds: int, probability: Optional[float] = None) -> int:
@@ -298,6 +306,36 @@ class GardenState:
         self.rng, self.plants, self.weeds = rng, plants, weeds
         self.time, self._rounds, self._next_plant, self._next_weed = values
         self.water_ml, self.runoff_ml = water
+        self._dirty = {_chunk(PLANTS_CHUNK, i) for i in plants} | {_chunk(WEEDS_CHUNK, i) for i in weeds}
+
+    def to_parts(self, everything: bool = False) -> Tuple[dict, Dict[str, dict]]:
+        """``to_json`` in parts, for a store that rewrites only what changed (issue 20): (the
+        small state, every plant's moisture and stress packed as float64 arrays, which change
+        with every simulated second; {chunk name: its plants or weeds} of the chunks changed
+        since the last call, every chunk with ``everything``). ``join_parts`` puts them back
+        together; a chunk of ``CHUNK`` ids is rewritten when one of its plants or weeds changed."""
+        version, internal, gauss = self.rng.getstate()
+        plants = list(self.plants.values())
+        main = {"time": self.time, "rounds": self._rounds, "next_plant": self._next_plant,
+                "next_weed": self._next_weed, "rng": [version, list(internal), gauss],
+                "water_ml": self.water_ml, "runoff_ml": self.runoff_ml,
+                "plant_ids": _pack("q", [p.id for p in plants]),
+                "moisture": _pack("d", [p.moisture for p in plants]),
+                "stress_s": _pack("d", [p.stress_s for p in plants])}
+        names = (set(_chunk_names(main)) | self._dirty) if everything else self._dirty
+        self._dirty = set()
+        chunks: Dict[str, dict] = {}
+        for name in names:
+            k = int(name.rsplit("/", 1)[1])
+            ids = range(k * CHUNK, (k + 1) * CHUNK)
+            if name.startswith(PLANTS_CHUNK):
+                mine = [self.plants[i] for i in ids if i in self.plants]
+                chunks[name] = {"plants": [[p.id, p.x, p.y, list(p.weeds)] for p in mine],
+                                "soils": [[p.id, p.soil.to_json()] for p in mine if p.soil]}
+            else:
+                chunks[name] = {"weeds": [[w.id, w.x, w.y, w.radius, w.plant_id]
+                                          for w in (self.weeds.get(i) for i in ids) if w is not None]}
+        return main, chunks
 
     # --- internals -----------------------------------------------------------
     def _soil_at(self, x: float, y: float) -> Soil:
@@ -339,5 +377,58 @@ class GardenState:
                 self._next_weed += 1
                 self.weeds[weed.id] = weed
                 plant.weeds.append(weed.id)
+                self._dirty.update((_chunk(WEEDS_CHUNK, weed.id), _chunk(PLANTS_CHUNK, plant.id)))
                 spawned = True
         return spawned
+
+
+#: the names of the stored chunks of ``GardenState.to_parts``: PLANTS_CHUNK + str(id // CHUNK)
+PLANTS_CHUNK, WEEDS_CHUNK, CHUNK = "plants/", "weeds/", 100
+
+
+def _chunk(prefix: str, ident: int) -> str:
+    return f"{prefix}{ident // CHUNK}"
+
+
+def _chunk_names(main: dict) -> List[str]:
+    """Every chunk a garden with these next ids can have (the empty ones are stored empty)."""
+    return [f"{prefix}{k}" for prefix, nxt in ((PLANTS_CHUNK, main["next_plant"]), (WEEDS_CHUNK, main["next_weed"]))
+            for k in range((int(nxt) - 1) // CHUNK + 1)]
+
+
+def _pack(code: str, values) -> str:
+    return base64.b64encode(array(code, values).tobytes()).decode("ascii")
+
+
+def _unpack(code: str, text: str) -> List:
+    values = array(code)
+    values.frombytes(base64.b64decode(text.encode("ascii"), validate=True))
+    return values.tolist()
+
+
+def join_parts(main: dict, chunks: Dict[str, dict]) -> dict:
+    """``to_parts``'s (main, chunks) as one ``to_json`` state (``GardenState.restore`` reads it).
+    InputError when they do not fit together."""
+    try:
+        ids = _unpack("q", main["plant_ids"])
+        moisture, stress = _unpack("d", main["moisture"]), _unpack("d", main["stress_s"])
+        if not len(ids) == len(moisture) == len(stress):
+            raise ValueError(f"{len(ids)} plant ids, {len(moisture)} moisture and {len(stress)} stress values")
+        rows, soils, weeds = {}, [], []
+        for name in _chunk_names(main):      # a chunk outside them is another garden's, left over
+            chunk = chunks.get(name) or {}
+            if name.startswith(PLANTS_CHUNK):
+                rows.update((int(r[0]), r) for r in chunk.get("plants", ()))
+                soils += chunk.get("soils", [])
+            else:
+                weeds += chunk.get("weeds", [])
+        plants = []
+        for i, m in zip(ids, moisture):
+            pid, x, y, ws = rows[i]
+            plants.append([pid, x, y, m, ws])
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        raise InputError(f"stored simulated garden in parts does not fit together: {err!r}",
+                         "garden_state.join_parts") from None
+    state = {k: v for k, v in main.items() if k not in ("plant_ids", "moisture", "stress_s")}
+    return dict(state, plants=plants, weeds=sorted(weeds), stress_s=[[i, v] for i, v in zip(ids, stress)],
+                soils=soils)
