@@ -247,10 +247,13 @@ def test_the_simulated_device_is_saved_in_parts_and_only_the_changed_chunks_are_
     a.garden.spawn_rounds(3, 0.5)
     with fresh_store(tmp_path / "farm.db", ID) as store:
         first = _saved(store, a, everything=True)
-        assert sorted(first) == ["sim"] + [f"sim/garden/plants/{k}" for k in range(3)] + \
+        assert sorted(first) == ["sim"] + [f"sim/garden/plants/{k}" for k in range(3)] + ["sim/garden/rng"] + \
             [f"sim/garden/weeds/{k}" for k in range((len(a.garden.weeds) - 1) // 100 + 1)]
-        a.clock.set(500.0)                                 # everything dries; no plant or weed changes
+        assert len(json.dumps(first["sim"])) < 10_000      # moisture and stress: 2 x 250 float64, packed
+        a.clock.set(10.0)                                  # everything dries; no plant or weed changes
         assert list(_saved(store, a)) == ["sim"]
+        a.clock.set(45.0)                                  # two spawn rounds drew from the generator
+        assert sorted(_saved(store, a)) == ["sim", "sim/garden/rng"]
         assert _stored_sim(store) == json.loads(json.dumps(a.snapshot()))
         weed = a.garden.weeds[150]                         # pulled: its chunk and its plant's
         a.garden.remove_weed_near(weed.x, weed.y, 0.0)

@@ -152,6 +152,7 @@ class GardenState:
         #: the chunks (PLANTS_CHUNK / WEEDS_CHUNK + str(id // CHUNK)) changed since ``to_parts`` last
         #: took them: a plant added or its weeds changed, a weed grown or pulled
         self._dirty: set = set()
+        self._rng_saved: Optional[tuple] = None
 
     # --- changes -------------------------------------------------------------
     def add_plant(self, x: float, y: float, soil: Optional[Soil] = None) -> SimPlant:
@@ -307,25 +308,30 @@ class GardenState:
         self.time, self._rounds, self._next_plant, self._next_weed = values
         self.water_ml, self.runoff_ml = water
         self._dirty = {_chunk(PLANTS_CHUNK, i) for i in plants} | {_chunk(WEEDS_CHUNK, i) for i in weeds}
+        self._rng_saved = None
 
     def to_parts(self, everything: bool = False) -> Tuple[dict, Dict[str, dict]]:
         """``to_json`` in parts, for a store that rewrites only what changed (issue 20): (the
         small state, every plant's moisture and stress packed as float64 arrays, which change
         with every simulated second; {chunk name: its plants or weeds} of the chunks changed
-        since the last call, every chunk with ``everything``). ``join_parts`` puts them back
-        together; a chunk of ``CHUNK`` ids is rewritten when one of its plants or weeds changed."""
-        version, internal, gauss = self.rng.getstate()
-        plants = list(self.plants.values())
+        since the last call, every chunk with ``everything``, and ``RNG_CHUNK`` when a spawn
+        round drew from the random generator). ``join_parts`` puts them back together; a
+        chunk of ``CHUNK`` ids is rewritten when one of its plants or weeds changed."""
+        plants = list(self.plants.values())      # in the order of their ids, as they were added
         main = {"time": self.time, "rounds": self._rounds, "next_plant": self._next_plant,
-                "next_weed": self._next_weed, "rng": [version, list(internal), gauss],
-                "water_ml": self.water_ml, "runoff_ml": self.runoff_ml,
-                "plant_ids": _pack("q", [p.id for p in plants]),
+                "next_weed": self._next_weed, "water_ml": self.water_ml, "runoff_ml": self.runoff_ml,
                 "moisture": _pack("d", [p.moisture for p in plants]),
                 "stress_s": _pack("d", [p.stress_s for p in plants])}
         names = (set(_chunk_names(main)) | self._dirty) if everything else self._dirty
         self._dirty = set()
         chunks: Dict[str, dict] = {}
+        rng = self.rng.getstate()            # 625 numbers, changed only by a spawn round
+        if everything or rng != self._rng_saved:
+            version, internal, gauss = self._rng_saved = rng
+            chunks[RNG_CHUNK] = {"rng": [version, list(internal), gauss]}
         for name in names:
+            if name == RNG_CHUNK:
+                continue
             k = int(name.rsplit("/", 1)[1])
             ids = range(k * CHUNK, (k + 1) * CHUNK)
             if name.startswith(PLANTS_CHUNK):
@@ -384,6 +390,8 @@ class GardenState:
 
 #: the names of the stored chunks of ``GardenState.to_parts``: PLANTS_CHUNK + str(id // CHUNK)
 PLANTS_CHUNK, WEEDS_CHUNK, CHUNK = "plants/", "weeds/", 100
+#: the stored chunk of the random generator's state
+RNG_CHUNK = "rng"
 
 
 def _chunk(prefix: str, ident: int) -> str:
@@ -410,10 +418,8 @@ def join_parts(main: dict, chunks: Dict[str, dict]) -> dict:
     """``to_parts``'s (main, chunks) as one ``to_json`` state (``GardenState.restore`` reads it).
     InputError when they do not fit together."""
     try:
-        ids = _unpack("q", main["plant_ids"])
         moisture, stress = _unpack("d", main["moisture"]), _unpack("d", main["stress_s"])
-        if not len(ids) == len(moisture) == len(stress):
-            raise ValueError(f"{len(ids)} plant ids, {len(moisture)} moisture and {len(stress)} stress values")
+        rng = chunks[RNG_CHUNK]["rng"]
         rows, soils, weeds = {}, [], []
         for name in _chunk_names(main):      # a chunk outside them is another garden's, left over
             chunk = chunks.get(name) or {}
@@ -422,6 +428,9 @@ def join_parts(main: dict, chunks: Dict[str, dict]) -> dict:
                 soils += chunk.get("soils", [])
             else:
                 weeds += chunk.get("weeds", [])
+        ids = sorted(rows)
+        if not len(ids) == len(moisture) == len(stress):
+            raise ValueError(f"{len(ids)} plants, {len(moisture)} moisture and {len(stress)} stress values")
         plants = []
         for i, m in zip(ids, moisture):
             pid, x, y, ws = rows[i]
@@ -429,6 +438,6 @@ def join_parts(main: dict, chunks: Dict[str, dict]) -> dict:
     except (KeyError, TypeError, ValueError, IndexError) as err:
         raise InputError(f"stored simulated garden in parts does not fit together: {err!r}",
                          "garden_state.join_parts") from None
-    state = {k: v for k, v in main.items() if k not in ("plant_ids", "moisture", "stress_s")}
-    return dict(state, plants=plants, weeds=sorted(weeds), stress_s=[[i, v] for i, v in zip(ids, stress)],
+    state = {k: v for k, v in main.items() if k not in ("moisture", "stress_s")}
+    return dict(state, rng=rng, plants=plants, weeds=sorted(weeds), stress_s=[[i, v] for i, v in zip(ids, stress)],
                 soils=soils)
