@@ -19,7 +19,10 @@ check is being dispatched, and resumed with resume:=true six simulated hours aft
 began (start_time:=2026-06-03T13:00:00+02:00). The checks then allow what the missed-run policy
 does: the check killed is realized again for its due time (its record keeps its start), the 09:00
 look for weeds (no window) runs once, late, after the resume; every other run on time, none twice,
-the rest of the week as if uninterrupted. wall_s is the two launches' wall time together."""
+the rest of the week as if uninterrupted; and the garden aged over the downtime (the resume's
+catch-up: the device waited the gap in event time before any run, and the garden's time at the
+device's second 0 is the same after the resume as before the kill). wall_s is the two launches'
+wall time together."""
 import json
 import os
 import signal
@@ -132,6 +135,23 @@ def launch(out, name, work, args, kill_when=None):
     return status if status is not None else proc.returncode, time.monotonic() - begin
 
 
+def downtime(log, db, killed):
+    """--kill: did the garden age over the downtime? The catch-up's log line (the gap the device
+    waited in event time before any run) and the garden's time at the device's second 0 (the
+    store's calendar epoch) the same after the resume as before the kill: the device's clock then
+    counts the whole week, downtime included."""
+    try:
+        said = [line.split("app_controller: ", 1)[1].strip() for line in Path(log).read_text(errors="replace")
+                .splitlines() if "so that the garden ages over the downtime" in line]
+        program, _ = peek(db)
+        before, after = (killed.get("calendar") or {}).get("epoch"), (program.get("calendar") or {}).get("epoch")
+        shift = (datetime.fromisoformat(after) - datetime.fromisoformat(before)).total_seconds()
+    except (OSError, TypeError, ValueError, AttributeError, IndexError) as err:
+        return {"downtime_made_up": False, "downtime": f"unreadable: {err}"}
+    return {"downtime_made_up": bool(said) and abs(shift) < 60, "catch_up": said[-1] if said else "",
+            "epoch_shift_s": round(shift, 1)}
+
+
 def main():
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
@@ -145,14 +165,20 @@ def main():
     load_before = os.getloadavg()
     result = {}
     if kill:
+        killed_program = {}
+
         def during_the_check(program):
             run = (program.get("calendar") or {}).get("run") or {}
-            return (program.get("pending"), run.get("due")) == KILLED and program.get("phase") == "dispatching"
+            if (program.get("pending"), run.get("due")) == KILLED and program.get("phase") == "dispatching":
+                killed_program.update(program)
+                return True
+            return False
         first, wall1 = launch(out, "part1", work, args + [f"start_time:={START.isoformat()}", *extra],
                               during_the_check)
         status, wall2 = launch(out, "part2", work, args + ["resume:=true", f"start_time:={RESUMED_AT.isoformat()}",
                                                            *extra])
         result.update(part1=first, part1_wall_s=round(wall1, 1), part2_wall_s=round(wall2, 1))
+        result.update(downtime(out / "roslaunch_part2.log", work / "farm.db", killed_program))
         wall = wall1 + wall2
     else:
         status, wall = launch(out, "week", work, args + [f"start_time:={START.isoformat()}", *extra])
@@ -166,7 +192,8 @@ def main():
     ok = result.get("completed") and result.get("every_due_run") and result.get("none_twice") \
         and not result.get("late") and not result.get("overlaps") and not result.get("failed") \
         and (not kill or (result.get("part1") == "killed" and [
-            tuple(m[:2]) for m in result["run_once_late_after_the_resume"]] == [LATE_BY_POLICY]))
+            tuple(m[:2]) for m in result["run_once_late_after_the_resume"]] == [LATE_BY_POLICY]
+            and result.get("downtime_made_up")))
     sys.exit(0 if ok else 1)
 
 
