@@ -169,3 +169,18 @@ def test_bad_models_say_where():
         WeedModel(spawn_probability=2)
     with pytest.raises(InputError, match="AxisMotion"):
         AxisMotion(0, 1)
+
+
+def test_the_stress_measure_is_summed_once_per_simulated_time_and_follows_drying_adding_and_restoring():
+    g = GardenState(MoistureModel(initial=55.0), WeedModel(spawn_probability=0.0))
+    g.add_plant(100, 100)
+    g.advance_to(500.0)                                    # 250 s above the threshold of 50 %, then below
+    assert g.measures()["stress_plant_s"] == pytest.approx(250.0)
+    assert g.measures() == g.measures()
+    g.add_plant(200, 100)
+    g.advance_to(600.0)
+    assert g.measures()["stress_plant_s"] == pytest.approx(350.0 + 0.0)    # the new plant: 55 % - 2 % at 600 s
+    state = g.to_json()
+    g.advance_to(900.0)
+    g.restore(state)
+    assert g.measures()["stress_plant_s"] == pytest.approx(350.0)

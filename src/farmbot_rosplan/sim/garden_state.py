@@ -153,6 +153,8 @@ class GardenState:
         #: took them: a plant added or its weeds changed, a weed grown or pulled
         self._dirty: set = set()
         self._rng_saved: Optional[tuple] = None
+        #: the plants' stress summed (measures), None once drying or a restore changed it
+        self._stress_sum: Optional[float] = None
 
     # --- changes -------------------------------------------------------------
     def add_plant(self, x: float, y: float, soil: Optional[Soil] = None) -> SimPlant:
@@ -161,6 +163,7 @@ class GardenState:
                          soil=None if soil == self.default_soil else soil)
         self.plants[plant.id] = plant
         self._next_plant += 1
+        self._stress_sum = None
         self._dirty.add(_chunk(PLANTS_CHUNK, plant.id))
         return plant
 
@@ -209,8 +212,9 @@ class GardenState:
     def measures(self) -> Dict[str, float]:
         """What the run has cost the plants so far: stress_plant_s (plant-seconds below their
         threshold), water_ml (dispensed) and runoff_ml (of it, lost)."""
-        return {"stress_plant_s": sum(p.stress_s for p in self.plants.values()),
-                "water_ml": self.water_ml, "runoff_ml": self.runoff_ml}
+        if self._stress_sum is None:     # the status asks several times a request, at one time
+            self._stress_sum = sum(p.stress_s for p in self.plants.values())
+        return {"stress_plant_s": self._stress_sum, "water_ml": self.water_ml, "runoff_ml": self.runoff_ml}
 
     def remove_weed_near(self, x: float, y: float, reach: float) -> Optional[Weed]:
         """The nearest weed whose circle is within ``reach`` of (x, y) is pulled out."""
@@ -308,7 +312,7 @@ class GardenState:
         self.time, self._rounds, self._next_plant, self._next_weed = values
         self.water_ml, self.runoff_ml = water
         self._dirty = {_chunk(PLANTS_CHUNK, i) for i in plants} | {_chunk(WEEDS_CHUNK, i) for i in weeds}
-        self._rng_saved = None
+        self._rng_saved = self._stress_sum = None
 
     def to_parts(self, everything: bool = False) -> Tuple[dict, Dict[str, dict]]:
         """``to_json`` in parts, for a store that rewrites only what changed (issue 20): (the
@@ -355,6 +359,7 @@ class GardenState:
     def _dry(self, dt: float) -> None:
         if dt <= 0:
             return
+        self._stress_sum = None
         floor = self.moisture_model.minimum
         for plant in self.plants.values():
             soil = self.soil_of(plant)
