@@ -75,3 +75,51 @@ def test_end_waits_for_the_last_feedback():
     records, _ = pairing.end(settle=5.0)
     late.join()
     assert [r.action_id for r in records] == [0]
+
+
+def test_the_inbox_loses_no_action_behind_a_slow_hook_and_times_each_by_its_arrival():
+    # issue 20's farm benchmark: a maintenance check after each action (a KB query of 1,000 goals)
+    # held up the subscriber, and the record counted 401 of 1,002 moves; the inbox only queues
+    from farmbot_rosplan.app.pairing import PairingInbox
+
+    clock = iter(range(0, 10_000)).__next__          # arrival stamps 0, 1, 2, ...: one per message
+    pairing = ActionPairing(time_scale=1.0)
+    inbox = PairingInbox(pairing, clock=lambda: float(clock()))
+    gate = threading.Event()
+    seen = []
+
+    def slow_hook(rec):
+        gate.wait(5)                                  # the first action's hook holds the worker
+        seen.append(rec.action_id)
+
+    pairing.begin(slow_hook)
+    for i in range(300):                              # as fast as the dispatcher sends them
+        inbox.dispatched(i, "move", ("a", "b"))
+        inbox.finished(i, True, [("move_mm", "10")])
+    assert not inbox.drain(0.05)                      # still queued behind the hook: not paired yet
+    gate.set()
+    assert inbox.drain(10)
+    records, abort = pairing.end(settle=0.0)
+    assert abort is None and len(records) == 300
+    assert seen[-1] == 299 and len(seen) < 300         # once a batch: after the last success of the batch
+    assert {r.wall for r in records} == {1.0}          # from the stamps at arrival, not when paired
+
+
+def test_a_put_off_check_runs_once_for_the_last_success_and_still_aborts():
+    cancels, seen = [], []
+    pairing = ActionPairing(1.0, cancel=lambda: cancels.append(1))
+    pairing.begin(lambda rec: seen.append(rec.action_id) or ("violated" if rec.action_id >= 2 else None))
+    for i in range(4):
+        pairing.dispatched(i, "move", ("a", "b"), at=float(i), check=False)
+    pairing.finished(0, True, [], at=0.5, check=False)
+    pairing.finished(1, True, [], at=1.5, check=False)
+    assert seen == [] and not pairing.settled()        # a check is owed
+    pairing.check_owed()
+    assert seen == [1] and cancels == []
+    pairing.finished(2, True, [], at=2.5, check=False)
+    pairing.finished(3, False, [], at=3.5, check=False)   # a failure owes no check
+    pairing.check_owed()
+    pairing.check_owed()                                  # nothing owed any more
+    assert seen == [1, 2] and cancels == [1] and pairing.settled()
+    records, abort = pairing.end(settle=0.0)
+    assert abort == "violated" and [r.action_id for r in records] == [0, 1, 2, 3]

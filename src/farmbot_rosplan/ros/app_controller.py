@@ -66,7 +66,7 @@ from ..app.assembly import TOTAL_COST, after_signal, plan_outcome, total_cost, u
 from ..app.controller import AppController, ControllerConfig, DispatchOutcome, KbKnowledge, PlanOutcome, RunReport
 from ..app.loader import load_program, vocabulary_from
 from ..pddl.reader import load_domain, load_problem
-from ..app.pairing import ActionPairing
+from ..app.pairing import ActionPairing, PairingInbox
 from ..app.report import progress_line, table, to_json
 from ..app.totals import KEPT_RECORDS
 from ..errors import FarmbotRosplanError, InputError, KnowledgeError, clip
@@ -183,6 +183,7 @@ class RosDispatch:
         self._client = actionlib.ActionClient(f"{DI}/dispatch_plan_action", NonBlockingDispatchAction)
         self._cancel = PersistentService(f"{DI}/cancel_dispatch", Empty, repeat=False)
         self._pairing = ActionPairing(time_scale, self._cancel_dispatch)
+        self._inbox = PairingInbox(self._pairing)   # the callbacks only queue (app.pairing.PairingInbox)
         # set by a SIGINT/SIGTERM: the dispatcher sends no further action, the current one runs on ...
         self.stopping = threading.Event()
         # ... until the grace has passed: then the dispatch is given up (a stuck action)
@@ -190,6 +191,9 @@ class RosDispatch:
         self._grace = 0.0
         rospy.Subscriber(ACTION_DISPATCH, ActionDispatch, self._on_dispatch)
         rospy.Subscriber(ACTION_FEEDBACK, ActionFeedback, self._on_feedback)
+
+    #: seconds to wait, after the dispatch, for the queued feedback to be paired (each with its hook)
+    DRAIN_TIMEOUT = 300.0
 
     #: set by main(), as RosPlanning.on_stop
     on_stop: Optional[Callable[[], None]] = None
@@ -214,15 +218,16 @@ class RosDispatch:
         timer.start()
 
     def _on_dispatch(self, msg: ActionDispatch):
-        self._pairing.dispatched(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
+        self._inbox.dispatched(msg.action_id, msg.name, [kv.value for kv in msg.parameters])
 
     def _on_feedback(self, fb: ActionFeedback):
         if fb.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED):
             return
-        self._pairing.finished(fb.action_id, fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
-                               [(kv.key, kv.value) for kv in fb.information])
+        self._inbox.finished(fb.action_id, fb.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE,
+                             [(kv.key, kv.value) for kv in fb.information])
 
     def dispatch(self, after_action):
+        self._inbox.drain(self.DRAIN_TIMEOUT)     # a late message of the last dispatch goes to it, not this one
         self._pairing.begin(after_action)
         start = time.monotonic()
         done = threading.Event()
@@ -245,9 +250,13 @@ class RosDispatch:
                     pass
                 reason = ("stopped: shut down during dispatch" if rospy.is_shutdown() else
                           f"stopped: the action in progress did not finish within {self._grace:g} s; cancelled")
+                self._inbox.drain(self._grace)
                 return DispatchOutcome(False, False, reason, self._pairing.records, wall=time.monotonic() - start)
         wall = time.monotonic() - start
         result = goal.get_result()
+        if not self._inbox.drain(self.DRAIN_TIMEOUT):
+            rospy.logwarn("app_controller: the actions' feedback was still being paired %g s after the dispatch "
+                          "ended; the record has the actions paired by then", self.DRAIN_TIMEOUT)
         records, abort_reason = self._pairing.end(settle=1.0)
         if abort_reason:
             return DispatchOutcome(False, False, abort_reason, records, aborted=True, wall=wall)
