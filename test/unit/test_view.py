@@ -323,6 +323,51 @@ def test_websocket_pushes_the_state_on_change(served):
     asyncio.run(run())
 
 
+def _restore(kept, msg):
+    """view.js's withParts, in Python: a lite state with the kept parts put back."""
+    if not msg.get("lite"):
+        kept.update(garden=msg["garden"], program=msg["program"]["program"], actions=msg["plan"]["actions"])
+        return msg
+    out = dict(msg, garden=kept["garden"])
+    out["program"] = dict(msg["program"], program=kept["program"])
+    statuses = [s for s, n in msg["plan"]["statuses"] for _ in range(n)]
+    plan = {k: v for k, v in msg["plan"].items() if k != "statuses"}
+    plan["actions"] = [dict(a, status=st) for a, st in zip(kept["actions"], statuses)]
+    out["plan"] = plan
+    del out["lite"]
+    return out
+
+
+def test_the_large_parts_go_once_and_each_state_is_the_whole_one_again_on_the_page(served):
+    # at 1,000 plants the layout, the program and the plan's texts were 0.7 of 1 MB a push
+    state, server, url = served
+    ws_url = url.replace("http", "ws") + "ws"
+    state.on_app({"program": {"states": ["p0", "p1"], "transitions": [{"name": "d0"}]}, "state": "p0"})
+    state.on_plan([(i, "move", ["position1", "position2"]) for i in range(50)])
+
+    async def run():
+        ws = await tornado.websocket.websocket_connect(ws_url)
+        kept = {}
+        first = json.loads(await ws.read_message())
+        assert not first.get("lite") and len(first["plan"]["actions"]) == 50
+        _restore(kept, first)
+        state.on_dispatch(0, "move", ["position1", "position2"])
+        state.on_feedback(0, 2)                                    # ACTION_SUCCEEDED_TO_GOAL_STATE
+        state.on_dispatch(1, "move", ["position1", "position2"])
+        lite = await _receive(ws, lambda d: d.get("lite") and d["plan"]["done"] == 1)
+        assert "garden" not in lite and "program" not in lite["program"] and "actions" not in lite["plan"]
+        assert lite["plan"]["statuses"][0] == ["done", 1] and sum(n for _, n in lite["plan"]["statuses"]) == 50
+        assert len(json.dumps(lite)) < len(json.dumps(first)) / 2
+        whole = json.loads(get(url + f"api/state?version={lite['version']}")[2])
+        assert _restore(kept, lite) == whole                       # what the page renders: the whole state
+        state.on_plan([(i, "water_plant", ["position3", "plant3"]) for i in range(7)])   # a new plan: sent whole
+        again = await _receive(ws, lambda d: d["plan"]["count"] != first["plan"]["count"])
+        assert not again.get("lite") and len(again["plan"]["actions"]) == 7
+        ws.close()
+
+    asyncio.run(run())
+
+
 def _hung_client(ws_url_port):
     """A WebSocket client that completes the handshake and then never reads."""
     s = socket.create_connection(("127.0.0.1", ws_url_port))

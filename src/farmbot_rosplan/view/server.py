@@ -19,7 +19,7 @@ import socket
 import threading
 import time
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Any, Dict, List, Optional
 
 import tornado.httpserver
 import tornado.netutil
@@ -47,21 +47,44 @@ class _Hub:
         # a page that shows version N was given (a script can check a page exactly).
         self.recent: "collections.OrderedDict[int, str]" = collections.OrderedDict()
         self.sent = self.skipped = self.dropped = 0
+        # The large parts that change seldom, sent to a client only when they changed (_lite)
+        self.client_parts: Dict["StateSocket", Dict[str, int]] = {}   # client -> the parts it has
+        self._parts: Dict[str, int] = {}
+        self._part_values: Dict[str, Any] = {}
+        self._part_counter = 0
+        self._lite = ""
 
     def text(self) -> str:
-        """The state as JSON, serialised once per version."""
+        """The state as JSON, serialised once per version (the whole state: ``/api/state``, a new page)."""
         version = self.state.version
         if version != self._version:
             snap = self.state.snapshot()
-            try:
-                self._text = json.dumps(snap, separators=(",", ":"), allow_nan=False, default=_jsonable)
-            except ValueError:   # NaN or inf from a bad record: the page's JSON.parse rejects them
-                self._text = json.dumps(_finite(snap), separators=(",", ":"), default=_jsonable)
+            self._parts = self._part_keys(snap)
+            snap["parts"] = dict(self._parts)
+            self._text = _dumps(snap)
+            self._lite = _dumps(_lite(snap))
             self._version = version
             self.recent[version] = self._text
             while len(self.recent) > RECENT_VERSIONS:
                 self.recent.popitem(last=False)
         return self._text
+
+    def text_for(self, client: "StateSocket") -> str:
+        """What to send this client: the state without the parts it already has (``_lite``), or the
+        whole state when one of those has changed since its last message."""
+        text = self.text()
+        return self._lite if self.client_parts.get(client) == self._parts else text
+
+    def _part_keys(self, snap) -> Dict[str, int]:
+        """A number for each large part that changes seldom (LITE_PARTS), new when the part changes."""
+        keys = {"actions": snap["plan"]["count"]}      # the plan's own number: its texts change with it
+        for name, value in (("garden", snap["garden"]), ("program", snap["program"].get("program"))):
+            last = self._part_values.get(name)
+            if last is None or not (last[0] is value or last[0] == value):
+                self._part_counter += 1
+                last = self._part_values[name] = (value, self._part_counter)
+            keys[name] = last[1]
+        return keys
 
     def push(self, force: bool = False) -> None:
         if not self.clients:
@@ -82,14 +105,17 @@ class _Hub:
                 else:
                     self.skipped += 1
                 continue
-            self.send(client, text, now)
+            self.send(client, now)
 
-    def send(self, client: "StateSocket", text: str, now: float) -> None:
+    def send(self, client: "StateSocket", now: float) -> None:
+        text = self.text_for(client)
         try:
             future = client.write_message(text)
         except tornado.websocket.WebSocketClosedError:
             self.clients.pop(client, None)
+            self.client_parts.pop(client, None)
             return
+        self.client_parts[client] = dict(self._parts)
         self.sent += 1
         self.clients[client] = now
         future.add_done_callback(lambda f, c=client: self._written(c, f))
@@ -99,6 +125,33 @@ class _Hub:
             self.clients[client] = None
         if future.exception() is not None:
             self.clients.pop(client, None)
+
+
+def _dumps(snap) -> str:
+    try:
+        return json.dumps(snap, separators=(",", ":"), allow_nan=False, default=_jsonable)
+    except ValueError:   # NaN or inf from a bad record: the page's JSON.parse rejects them
+        return json.dumps(_finite(snap), separators=(",", ":"), default=_jsonable)
+
+
+def _lite(snap) -> Dict[str, Any]:
+    """The state without the large parts that change seldom (the garden's layout, the program's
+    definition, the plan's action texts), which a page keeps from the last whole state it was sent
+    (``parts`` says which): at 1,000 plants they were 0.7 of the 1 MB pushed five times a second
+    (tools/view_scale.py). The plan's statuses go as runs, ``[["done", 1200], ["current", 1], ...]``."""
+    out = dict(snap, lite=True)
+    del out["garden"]
+    out["program"] = {k: v for k, v in snap["program"].items() if k != "program"}
+    plan = dict(snap["plan"])
+    runs: List[List[Any]] = []
+    for a in plan.pop("actions"):
+        if runs and runs[-1][0] == a["status"]:
+            runs[-1][1] += 1
+        else:
+            runs.append([a["status"], 1])
+    plan["statuses"] = runs
+    out["plan"] = plan
+    return out
 
 
 def _finite(value):
@@ -128,13 +181,14 @@ class StateSocket(tornado.websocket.WebSocketHandler):
             self.close(code=1013, reason="too many viewers")
             return
         self.hub.clients[self] = None
-        self.hub.send(self, self.hub.text(), time.monotonic())
+        self.hub.send(self, time.monotonic())
 
     def on_message(self, message):
         pass   # the page only listens
 
     def on_close(self):
         self.hub.clients.pop(self, None)
+        self.hub.client_parts.pop(self, None)
 
 
 class StateHandler(tornado.web.RequestHandler):

@@ -127,7 +127,7 @@ function drawWeeds(group, weeds) {
 
 function renderBed(state) {
   const garden = state.garden;
-  const key = JSON.stringify(garden) + state.moisture_threshold;
+  const key = (state.parts ? `garden ${state.parts.garden}` : JSON.stringify(garden)) + state.moisture_threshold;
   if (key !== bedKey) { drawBedStatic(garden, state.moisture_threshold); bedKey = key; }
   const threshold = state.moisture_threshold;
   let weedCount = 0;
@@ -233,7 +233,7 @@ function drawProgram(program) {
 function renderProgram(state) {
   const p = state.program || {};
   const program = p.program || { states: [], transitions: [] };
-  const key = JSON.stringify(program);
+  const key = state.parts ? `program ${state.parts.program}` : JSON.stringify(program);
   if (key !== programKey) { drawProgram(program); programKey = key; }
   for (const [s, g] of Object.entries(graph.states || {})) set(g, "class", "state" + (s === p.state ? " current" : ""));
   const current = p.current && p.running ? p.current.name : null;
@@ -380,6 +380,30 @@ function render(state) {
   document.body.dataset.version = state.version;
 }
 
+// The large parts that change seldom (the garden's layout, the program's definition, the plan's
+// action texts) come only in a whole state; a "lite" state has the rest and says by `parts` which
+// of them it goes with (view/server.py _lite), and the plan's statuses as runs.
+const kept = { parts: null, garden: null, program: null, actions: [] };
+
+function withParts(state) {
+  if (!state.lite) {
+    kept.parts = state.parts || null;
+    kept.garden = state.garden;
+    kept.program = state.program ? state.program.program : null;
+    kept.actions = (state.plan && state.plan.actions) || [];
+    return state;
+  }
+  state.garden = kept.garden;
+  if (state.program) state.program.program = kept.program;
+  const actions = [];
+  let i = 0;
+  for (const [status, n] of (state.plan && state.plan.statuses) || []) {
+    for (let k = 0; k < n && i < kept.actions.length; k++, i++) actions.push(Object.assign({}, kept.actions[i], { status }));
+  }
+  if (state.plan) state.plan.actions = actions;
+  return state;
+}
+
 let retry = 500;
 
 function connect() {
@@ -389,7 +413,7 @@ function connect() {
   ws.onmessage = (event) => {
     let state;
     try { state = JSON.parse(event.data); } catch (err) { console.warn("farm view: bad state message", err); return; }
-    render(state);
+    render(withParts(state));
   };
   ws.onclose = () => {
     badge.textContent = "reconnecting…"; badge.className = "badge off";
