@@ -54,6 +54,18 @@ function drawMoistureScale(threshold) {
 let bedKey = null;
 const bed = {};
 
+// The smallest distance between two positions (a sweep along x), Infinity for fewer than two.
+function closest(positions) {
+  const ps = positions.slice().sort((a, b) => a.x - b.x);
+  let best = Infinity;
+  for (let i = 0; i < ps.length; i++) {
+    for (let j = i + 1; j < ps.length && ps[j].x - ps[i].x < best; j++) {
+      best = Math.min(best, Math.hypot(ps[j].x - ps[i].x, ps[j].y - ps[i].y));
+    }
+  }
+  return best;
+}
+
 function drawBedStatic(garden, threshold) {
   const svg = $("bed");
   clear(svg);
@@ -88,17 +100,20 @@ function drawBedStatic(garden, threshold) {
   el("circle", { cx: garden.home.x, cy: garden.home.y, r: 30, fill: "#fff", stroke: "#333", "stroke-width": 8, id: "home" }, svg);
   bed.routeBefore = el("polyline", { class: "route-before", id: "route-before", points: "" }, svg);
   bed.route = el("polyline", { class: "route", id: "route", points: "" }, svg);
-  // Plant positions.
+  // Plant positions, drawn smaller where they stand closer than the drawing's 300 mm (a dense bed
+  // of hundreds of plants: else each row's discs cover the row before), and unlabelled when tiny.
   bed.positions = {};
   const plants = el("g", { id: "plants" }, svg);
+  const size = Math.min(1, closest(garden.positions) / 300);
+  const scale = size < 1 ? ` scale(${size.toFixed(3)})` : "";
   for (const p of garden.positions) {
-    const g = el("g", { class: "position", "data-name": p.name, transform: `translate(${p.x},${p.y})` }, plants);
+    const g = el("g", { class: "position", "data-name": p.name, transform: `translate(${p.x},${p.y})${scale}` }, plants);
     const parts = {
       disc: el("circle", { class: "disc", r: 120, cx: 0, cy: 0, fill: moistureColour(null, threshold), stroke: "#4a3520" }, g),
       ring: el("circle", { class: "needs-water", r: 150, cx: 0, cy: 0, visibility: "hidden" }, g),
       leaf: el("circle", { class: "leaf", r: 60, cx: 0, cy: 0 }, g),
       empty: el("circle", { class: "empty", r: 60, cx: 0, cy: 0 }, g),
-      label: el("text", { x: 0, y: -170 }, g, p.name.replace(/^position/, "")),
+      label: el("text", { x: 0, y: -170, visibility: size < 0.5 ? "hidden" : "visible" }, g, p.name.replace(/^position/, "")),
       m: el("text", { class: "m", x: 0, y: 215 }, g, ""),
       weeds: el("g", { class: "weeds" }, svg),
     };
