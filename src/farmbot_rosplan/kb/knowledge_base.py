@@ -26,7 +26,7 @@ from farmbot_rosplan.kb.items import AssignOp, Expression, ItemKind, KnowledgeIt
 from farmbot_rosplan.kb.numeric_goals import comparison_to_json, to_comparison, to_inequality
 from farmbot_rosplan.pddl.model import Expression as PddlExpression
 from farmbot_rosplan.pddl.model import (OBJECT, PDDL_NAME_RULE, Atom, Domain, FunctionTerm, Literal, Operator,
-                                        Problem, Signature, TypedName, is_pddl_name)
+                                        Problem, Signature, TypedName, evaluate, is_pddl_name)
 
 log = logging.getLogger(__name__)
 
@@ -627,29 +627,10 @@ class KnowledgeBase:
 
     def _evaluate(self, expr) -> float:
         """A numeric expression (pddl.model.Expression) over the current function values."""
-        args = []
-        for a in expr.args:
-            if isinstance(a, FunctionTerm):
-                args.append(self._lookup(a.name.lower(), tuple(x.lower() for x in a.args)))
-            elif isinstance(a, PddlExpression):
-                args.append(self._evaluate(a))
-            else:
-                args.append(float(a))
-        if expr.op == "-" and len(args) == 1:
-            return -args[0]
-        value = args[0]
-        for b in args[1:]:
-            if expr.op == "+":
-                value += b
-            elif expr.op == "-":
-                value -= b
-            elif expr.op == "*":
-                value *= b
-            elif b == 0:
-                raise KnowledgeError(f"division by zero in {expr}")
-            else:
-                value /= b
-        return value
+        try:
+            return evaluate(expr, lambda t: self._lookup(t.name.lower(), tuple(x.lower() for x in t.args)))
+        except PddlError as err:          # division by zero: the KB's own error, as before
+            raise KnowledgeError(str(err)) from None
 
     # ------------------------------------------------------------------ problem
 
