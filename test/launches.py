@@ -15,7 +15,7 @@ import xmlrpc.client
 from pathlib import Path
 from typing import Callable, Dict, List, Sequence
 
-from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.procs import free_port, kill_launch
 from farmbot_rosplan.store.db import peek
 
 FARM_LAUNCH = ("roslaunch", "farmbot_rosplan", "farm.launch")
@@ -27,34 +27,9 @@ def ros_env(tmp_path: Path, name: str) -> Dict[str, str]:
                 ROS_HOME=str(tmp_path / f"ros_{name}"))
 
 
-def processes_of(master_uri: str) -> List[int]:
-    """PIDs of every process of one launch: all carry its ROS_MASTER_URI in their environment."""
-    marker = f"ROS_MASTER_URI={master_uri}".encode()
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and int(entry.name) != os.getpid():
-            try:
-                if marker in (entry / "environ").read_bytes().split(b"\0"):
-                    pids.append(int(entry.name))
-            except OSError:
-                pass
-    return pids
-
-
 def kill_all(master_uri: str) -> None:
     """SIGKILL every process of the launch, frozen first so that none runs on meanwhile."""
-    for _ in range(3):           # a planner started while we were killing is caught next round
-        pids = processes_of(master_uri)
-        if not pids:
-            return
-        for sig in (signal.SIGSTOP, signal.SIGKILL):
-            for pid in pids:
-                try:
-                    os.kill(pid, sig)
-                except ProcessLookupError:
-                    pass
-        time.sleep(0.3)
-    assert not processes_of(master_uri), "processes of the launch survived SIGKILL"
+    assert not kill_launch(master_uri), "processes of the launch survived SIGKILL"
 
 
 class Launch:

@@ -18,10 +18,7 @@ from farmbot_rosplan.paths import APPS_DIR
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
 
-try:        # test/launches.py, the launch-level tests' one home for stopping a launch (when it is there)
-    from launches import kill_all as _kill_all
-except ImportError:
-    from test_resume import _kill_all
+from launches import kill_all as _kill_all
 
 START = "2026-06-01T05:00:00+02:00"
 #: one day: sowing, the 07:00 check and its watering, the 09:00 look for weeds and the pulling,

@@ -34,7 +34,7 @@ from pathlib import Path
 from zoneinfo import ZoneInfo
 
 from farmbot_rosplan.paths import APPS_DIR
-from farmbot_rosplan.procs import free_port
+from farmbot_rosplan.procs import free_port, kill_launch
 from farmbot_rosplan.store.db import peek
 
 START = datetime(2026, 6, 1, 5, 0, tzinfo=ZoneInfo("Europe/Berlin"))
@@ -79,32 +79,6 @@ def checks(report, resumed_at=None):
             "last_started": records[-1]["started"] if records else ""}
 
 
-def ours(master):
-    marker = f"ROS_MASTER_URI={master}".encode()
-    found = []
-    for e in Path("/proc").iterdir():
-        if e.name.isdigit() and int(e.name) != os.getpid():
-            try:
-                if marker in (e / "environ").read_bytes().split(b"\0"):
-                    found.append(int(e.name))
-            except OSError:
-                pass
-    return found
-
-
-def kill_all(master):
-    """SIGKILL every process of the launch, frozen first so that none runs on meanwhile."""
-    for _ in range(3):
-        pids = ours(master)
-        for sig in (signal.SIGSTOP, signal.SIGKILL):
-            for pid in pids:
-                try:
-                    os.kill(pid, sig)
-                except ProcessLookupError:
-                    pass
-        time.sleep(0.3)
-
-
 def launch(out, name, work, args, kill_when=None):
     """One farm.launch with its own master; ``kill_when(program part)``: SIGKILL it all when true.
     Returns (roslaunch's exit status, or "killed", wall seconds)."""
@@ -123,7 +97,7 @@ def launch(out, name, work, args, kill_when=None):
                 except Exception:          # the store being written: look again  # noqa: BLE001
                     program = None
                 if program and kill_when(program):
-                    kill_all(master)
+                    kill_launch(master)
                     status = "killed"
                     break
             time.sleep(0.02 if kill_when else 0.5)
@@ -131,7 +105,7 @@ def launch(out, name, work, args, kill_when=None):
             os.killpg(proc.pid, signal.SIGINT)
             proc.wait(60)
         proc.wait(30)
-    kill_all(master)               # anything of this launch left behind
+    kill_launch(master)               # anything of this launch left behind
     return status if status is not None else proc.returncode, time.monotonic() - begin
 
 

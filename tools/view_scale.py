@@ -78,7 +78,7 @@ def main(argv=None) -> int:
 
     from farmbot_rosplan.bench.scale_farm import grid_garden
     from farmbot_rosplan.paths import PACKAGE_ROOT
-    from farmbot_rosplan.procs import free_port
+    from farmbot_rosplan.procs import free_port, stop_process_group
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--plants", type=int, default=1000)
@@ -135,13 +135,7 @@ def main(argv=None) -> int:
     finally:
         if driver is not None:
             driver.quit()
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(60)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+        stop_process_group(proc, signal.SIGINT, timeout=60)    # as Ctrl-C; SIGKILL after 60 s
         log.close()
     report = work / "work" / "report.json"
     done = json.loads(report.read_text())["transitions"] if report.exists() else []

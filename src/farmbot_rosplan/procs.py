@@ -1,4 +1,5 @@
-"""Child processes: a free port for them, and stopping one with its process group.
+"""Child processes: a free port for them, stopping one with its process group, and finding and
+killing every process of one ROS launch by its master URI.
 
 The benchmarks, the simulator's broker, the planner adapter and the tests start
 children in sessions of their own (``start_new_session=True``: the child's pid
@@ -10,7 +11,9 @@ import os
 import signal
 import socket
 import subprocess
-from typing import Optional
+import time
+from pathlib import Path
+from typing import List, Optional
 
 
 def free_port(host: str = "127.0.0.1") -> int:
@@ -43,3 +46,36 @@ def stop_process_group(proc: subprocess.Popen, first_signal: int = signal.SIGTER
     except subprocess.TimeoutExpired:
         signal_group(proc, signal.SIGKILL)
         proc.wait(timeout=kill_timeout)
+
+
+def processes_of(master_uri: str) -> List[int]:
+    """PIDs of every process of one launch but this one: all carry its ROS_MASTER_URI in their
+    environment (roslaunch starts its nodes in sessions of their own, outside its process group)."""
+    marker = f"ROS_MASTER_URI={master_uri}".encode()
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != os.getpid():
+            try:
+                if marker in (entry / "environ").read_bytes().split(b"\0"):
+                    pids.append(int(entry.name))
+            except OSError:
+                pass
+    return pids
+
+
+def kill_launch(master_uri: str, rounds: int = 3) -> List[int]:
+    """SIGKILL every process of the launch (``processes_of``), each frozen first so that none runs on
+    meanwhile; again up to ``rounds`` times (a planner started meanwhile is caught next round).
+    Returns the PIDs still there."""
+    for _ in range(rounds):
+        pids = processes_of(master_uri)
+        if not pids:
+            return []
+        for sig in (signal.SIGSTOP, signal.SIGKILL):
+            for pid in pids:
+                try:
+                    os.kill(pid, sig)
+                except ProcessLookupError:
+                    pass
+        time.sleep(0.3)
+    return processes_of(master_uri)

@@ -104,7 +104,7 @@ def action_rate(ros_home: Path) -> Dict:
 def run(garden: str, transitions: int, seconds: Optional[float], extra: Sequence[str], workdir: Path,
         interval: float = 0.5, weed_spawn_probability: Optional[float] = None, timeout: float = 7200) -> Dict:
     from farmbot_rosplan.paths import PACKAGE_ROOT
-    from farmbot_rosplan.procs import free_port
+    from farmbot_rosplan.procs import free_port, stop_process_group
     ros_home = workdir / "ros_home"
     ros_home.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, ROS_HOME=str(ros_home), ROS_IP="127.0.0.1",
@@ -129,13 +129,7 @@ def run(garden: str, transitions: int, seconds: Optional[float], extra: Sequence
                 stopped = True
             time.sleep(interval)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(60)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+        stop_process_group(proc, signal.SIGINT, timeout=60)    # as Ctrl-C; SIGKILL after 60 s
         log.close()
     wall = time.monotonic() - t0
     report_path = workdir / "work" / "report.json"
