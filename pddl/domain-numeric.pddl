@@ -11,6 +11,9 @@
 ; and brings it to its target. The metric is (total-cost): move distances plus
 ; (water-weight) per millilitre. Effects are evaluated in the state before the
 ; action (PDDL 2.1), so the increases see the moisture before the assign.
+; It is planned at task level (routes/tasks.py): the planner is given it
+; without `move` and `farmbot-at`, the moves are written after it and the
+; route optimiser orders them; VAL checks the whole plan against this file.
 ; Declarations in the order every planner takes (ENHSP wants :predicates before
 ; :functions). See pddl/README.md.
 (define (domain numeric-domain-farmbot)
@@ -50,6 +53,9 @@
     (need-water ?x - position ?p - plant)
     (not-need-water ?x - position ?p - plant)
     (watered ?x - position ?p - plant)
+    ; static: plant ?p grows at ?x (the garden's layout), as in the task-level
+    ; domain: place_seed grounds once per plant, not once per (position, plant)
+    (plant-site ?p - plant ?x - position)
   )
   (:functions
     (move-distance ?x - position ?y - position) - number
@@ -124,6 +130,7 @@
       (carry-seed ?s)
       (farmbot-at ?x)
       (match-seed-type-n-plant-type ?s ?p)
+      (plant-site ?p ?x)
       (carry-tool seeder)
       (not (seeder-free)))
     :effect (and

@@ -3,11 +3,15 @@
 numeric planner transition by transition (docs/results.md, "Moisture as a number"):
 
     python tools/numeric_problems.py large OUT_DIR      # OUT_DIR/d0.pddl ... d4.pddl
+    python tools/numeric_problems.py large OUT_DIR --varied   # every plant's reading its own
     plan --planner enhsp -t 600 pddl/domain-numeric.pddl OUT_DIR/d2.pddl
 
 d0 sows every position from the initial world; d1-d4 start from every plant sown at the thesis's
 20 % moisture (the soil check's reading): d1 checks the soil, d2 waters every plant (all below the
 threshold), d3 looks for weeds, d4 removes weeds at every plant. Goals are the APP's achievement goals.
+With ``--varied`` plant I reads 20 + I/10 % instead (the readings of a run differ from plant to
+plant): no two plants are then interchangeable, and the planner plans every one of them (the task
+level plans one plant per class of plants with the same facts and numbers).
 """
 import json
 import subprocess
@@ -25,6 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv):
+    varied = "--varied" in argv
+    argv = [a for a in argv if a != "--varied"]
     if len(argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
         return 2
@@ -36,7 +42,9 @@ def main(argv):
         subprocess.run([str(ROOT / "scripts" / "prepare_world"), "--what", "app", "--garden", argv[0], "--domain",
                         "numeric", "--app=", "-o", str(app_path)], check=True, stdout=subprocess.DEVNULL)
         app = json.loads(app_path.read_text())
-    sown = numeric_watering_problem(garden, {p: 20.0 for p in garden.position_names}, domain=domain)
+    sown = numeric_watering_problem(garden, {p: 20.0 + (i / 10 if varied else 0.0)
+                                             for i, p in enumerate(garden.position_names, start=1)},
+                                    domain=domain)
     for t in app["Transitions"]:
         kb = KnowledgeBase(domain)
         kb.load_problem(initial_world_problem(garden, domain) if t["name"] == "d0" else sown)

@@ -199,3 +199,95 @@ def test_the_plan_command_takes_the_thesis_order_of_declarations(tmp_path, capsy
     out, err = capsys.readouterr()
     assert code == 0, err
     assert "VAL: valid" in out
+
+
+def test_the_numeric_domains_task_view_keeps_its_numbers_and_leaves_out_the_moves():
+    from farmbot_rosplan.routes.tasks import is_numeric, is_task_level, task_problem, task_view
+
+    domain = numeric_domain()
+    assert is_task_level(domain) and is_numeric(domain)
+    view = task_view(domain)
+    assert "move" not in {o.name for o in view.operators}
+    assert view.operator("water_plant").numeric_precondition == domain.operator("water_plant").numeric_precondition
+    assert view.operator("water_plant").numeric_effects == domain.operator("water_plant").numeric_effects
+    assert {f.name for f in view.functions} == {f.name for f in domain.functions} - {"move-distance"}
+    assert "plant-site" in {l.atom.predicate for l in view.operator("place_seed").precondition}
+    problem = numeric_watering_problem(_garden(3), {"position1": 20, "position2": 55, "position3": 37.5},
+                                       domain=domain)
+    assert any(t.name == "move-distance" for t, _ in problem.functions)
+    reduced = task_problem(problem, view)
+    assert not any(t.name == "move-distance" for t, _ in reduced.functions)
+    assert reduced.function_value(FunctionTerm("moisture", ("plant3",))) == 37.5
+    assert reduced.metric == problem.metric and not any(a.predicate == "farmbot-at" for a in reduced.init)
+    from farmbot_rosplan import paths
+
+    assert not is_numeric(load_domain(paths.domain_path("task")))   # only total-cost, or nothing
+    assert is_numeric(load_domain(paths.domain_path("cost")))               # it reads move-distance
+    assert not is_numeric(task_view(load_domain(paths.domain_path("cost"))))  # its view only adds to total-cost
+
+
+@pytest.mark.planners
+def test_enhsp_at_task_level_plans_the_view_and_val_checks_the_whole_plan(tmp_path):
+    from farmbot_rosplan.routes.tasks import TaskLevelPlanner
+
+    planner = _installed()
+    garden = _garden(3, {0: "carrot", 2: "lettuce"})
+    domain = numeric_domain()
+    readings = {"position1": 20, "position2": 55, "position3": 37.5}
+    path = write_problem(numeric_watering_problem(garden, readings, domain=domain), domain, tmp_path / "p.pddl")
+    result = TaskLevelPlanner(planner).solve(NUMERIC_DOMAIN, path, time_limit=60)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert "the view lifted" in result.message and "moves written" in result.message
+    assert result.best.validation.valid, result.best.validation.message   # against pddl/domain-numeric.pddl
+    actions = [(a.name, a.args) for a in result.plan.actions]
+    assert {args[0] for name, args in actions if name == "water_plant"} == {"position1", "position3"}
+    moves = [args for name, args in actions if name == "move"]
+    assert moves and moves[0][0] == "home"
+    crops = plant_crops(garden)
+    water = sum(crops[garden.plant_name(p)].water_ml(readings[p]) for p in ("position1", "position3"))
+    assert result.best.validation.value == pytest.approx(sum(garden.distance(*m) for m in moves) + water)
+
+
+@pytest.mark.planners
+def test_the_plan_command_plans_the_numeric_domain_at_task_level_unless_whole(tmp_path, capsys):
+    import json
+
+    from farmbot_rosplan.cli.plan import main
+
+    _installed()
+    domain = numeric_domain()
+    path = write_problem(numeric_watering_problem(_garden(2), {"position1": 20, "position2": 45}, domain=domain),
+                         domain, tmp_path / "problem.pddl")
+    notes = {}
+    for flags in ([], ["--whole"]):
+        code = main(["--planner", "enhsp", "--json", "--time-limit", "60", *flags, str(NUMERIC_DOMAIN), str(path)])
+        out, err = capsys.readouterr()
+        assert code == 0, err
+        data = json.loads(out)
+        assert data["plans"][data["best"]]["valid"] is True
+        notes[bool(flags)] = data.get("message", "")
+    assert "task level" in notes[False] and "task level" not in notes[True]
+
+
+def test_plants_with_other_numbers_are_not_interchangeable():
+    from farmbot_rosplan.routes.tasks import reduce_symmetric, task_problem, task_view
+
+    domain = numeric_domain()
+    view = task_view(domain)
+    garden = _garden(4, {3: "tomato"})
+    same = task_problem(numeric_watering_problem(garden, {p: 20 for p in garden.position_names}, domain=domain), view)
+    reduction = reduce_symmetric(same)
+    # plants 1-3 (default crop, 20 %) are one class, the tomato its own: two classes of plants (and home)
+    assert (reduction.classes, reduction.units) == (3, 5)
+    kept = {t.args[0] for t, _ in reduction.problem.functions if t.name == "moisture"}
+    assert kept == {o.name for o in reduction.problem.objects if o.type == "plant"} and len(kept) == 2
+    readings = {"position1": 20, "position2": 20.5, "position3": 20, "position4": 20}
+    varied = reduce_symmetric(task_problem(numeric_watering_problem(garden, readings, domain=domain), view))
+    assert (varied.classes, varied.units) == (4, 5)    # plant2's reading differs: its own class
+    from dataclasses import replace
+
+    from farmbot_rosplan.pddl.model import Comparison
+
+    goal = Comparison(">=", FunctionTerm("moisture", ("plant1",)), 50.0)
+    kept_all = reduce_symmetric(replace(same, numeric_goal=(goal,)))
+    assert kept_all.classes == kept_all.units and kept_all.problem.numeric_goal == (goal,)   # not reduced

@@ -16,6 +16,11 @@ generated and planned ``--repeats`` times, each run in a fresh process:
                them (routes/tasks.py), as the planner interface runs ``domain:=task``
 ``task-all``   the same with every plant planned at once (no classes): the planner's
                own scaling on the linear task (``--all-limit``; stops as ``thesis`` does)
+``numeric``    the numeric domain (pddl/domain-numeric.pddl, issue 21) at task level with
+               ENHSP, as ``domain:=numeric`` runs it; watering with plant I's soil at
+               20 + I/1000 % (every reading its own, as in a run: no two plants alike, so
+               every plant is planned), sowing as ``task`` (one plant per class). Not in the
+               default ``--formulations``; ``--time-limit``
 
 Tasks: ``watering`` (every plant needs water, the thesis's benchmark) and
 ``sowing`` (the APP's first transition: sow every position); ``--tasks``.
@@ -44,7 +49,8 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
-FORMULATIONS = ("thesis", "task", "task-all")
+FORMULATIONS = ("thesis", "task", "task-all", "numeric")
+DEFAULT_FORMULATIONS = ("thesis", "task", "task-all")
 TASKS = ("watering", "sowing")
 
 
@@ -54,7 +60,15 @@ def _problem(formulation: str, task: str, n: int):
     from farmbot_rosplan.pddl.model import Atom, Literal
 
     garden = layout("block", n)
-    domain = resolve_domain("cost" if formulation == "thesis" else "task")
+    if formulation == "numeric":
+        from farmbot_rosplan.garden.numeric import numeric_domain, numeric_watering_problem
+
+        domain = numeric_domain()
+        if task == "watering":
+            readings = {p: 20.0 + i / 1000 for i, p in enumerate(garden.position_names, start=1)}
+            return garden, domain, numeric_watering_problem(garden, readings, domain=domain)
+    else:
+        domain = resolve_domain("cost" if formulation == "thesis" else "task")
     if task == "watering":
         return garden, domain, watering_garden_problem(garden, domain)
     world = initial_world_problem(garden, domain)
@@ -77,9 +91,11 @@ def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float
     garden, domain, problem = _problem(formulation, task, n)
     path = write_problem(problem, domain, workdir / f"{formulation}-{task}-{n}.pddl")
     generated = time.perf_counter() - started
-    domain_path = paths.domain_path("cost" if formulation == "thesis" else "task")
+    domain_path = paths.domain_path({"thesis": "cost", "numeric": "numeric"}.get(formulation, "task"))
     if formulation == "thesis":
         planner = RoutePlanner(make_planner("lama-first"))
+    elif formulation == "numeric":
+        planner = RoutePlanner(TaskLevelPlanner(make_planner("enhsp")), fallback_distance=garden.distance)
     else:
         planner = RoutePlanner(TaskLevelPlanner(make_planner(planner_name), symmetry=formulation == "task"),
                                fallback_distance=garden.distance)
@@ -134,7 +150,7 @@ def measure(sizes: Sequence[int], formulations: Sequence[str], tasks: Sequence[s
                     row["valid"] = all(r["valid"] for r in found)
                 rows.append(row)
                 progress(format_row(row), flush=True)
-                if not found and formulation != "task":
+                if not found and formulation not in ("task", "numeric"):
                     break                     # larger sizes will not finish either
     return rows
 
@@ -162,7 +178,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m farmbot_rosplan.bench.scale",
                                      description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", default="100,200,500,1000")
-    parser.add_argument("--formulations", default=",".join(FORMULATIONS))
+    parser.add_argument("--formulations", default=",".join(DEFAULT_FORMULATIONS),
+                        help=f"some of {', '.join(FORMULATIONS)} (default {','.join(DEFAULT_FORMULATIONS)})")
     parser.add_argument("--tasks", default="watering,sowing")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--planner", default="ff", help="the task formulations' planner (default ff)")
@@ -188,7 +205,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.error(f"{err} (formulations: {', '.join(FORMULATIONS)}; tasks: {', '.join(TASKS)})")
     print(f"load average {os.getloadavg()[0]:.1f} at the start", flush=True)
     print(HEADER, flush=True)
-    limits = {"thesis": args.thesis_limit, "task": args.time_limit, "task-all": args.all_limit}
+    limits = {"thesis": args.thesis_limit, "task": args.time_limit, "task-all": args.all_limit,
+              "numeric": args.time_limit}
     rows = measure(sizes, formulations, tasks, args.repeats, args.planner, limits)
     print(f"load average {os.getloadavg()[0]:.1f} at the end", flush=True)
     if args.json:

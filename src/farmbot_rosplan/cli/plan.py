@@ -7,6 +7,10 @@
     plan --planner lama-first+route DOMAIN PROBLEM       # the same: NAME+route, as everywhere
     plan --json ...
 
+A task-level domain (the task and numeric domains, routes.tasks.TASK_DOMAINS) is
+planned as the planner interface plans it: the planner is given the domain without
+its moves, which are written after it; ``--whole`` gives it the whole domain.
+
 Bad input (a missing file, a PDDL syntax error, an unknown planner, a planner
 that is not installed, an unsolvable problem) prints one line to stderr and
 exits non-zero; see EXIT_CODES.
@@ -69,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "valid and cheaper; --json reports the move cost before and after")
     parser.add_argument("--route-solver", default=None, metavar="NAME",
                         help=f"the optimiser's solver (default {DEFAULT_SOLVER}; see docs/routes.md); implies --route")
+    parser.add_argument("--whole", action="store_true",
+                        help="give the planner the whole domain, moves included, also where the planner "
+                             "interface plans at task level (the task and numeric domains: docs/scale.md)")
     parser.add_argument("--no-validate", action="store_true", help="do not run VAL")
     parser.add_argument("--no-check", action="store_true",
                         help="do not read the PDDL first (the check gives file:line for syntax errors)")
@@ -211,6 +218,10 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
     name, suffixed = split_route_suffix(args.planner)
     planner = command_planner(args.planner_command) if args.planner_command else make_planner(name)
     problem = _check_inputs(args)
+    if not args.whole:
+        from farmbot_rosplan.routes.tasks import at_task_level
+
+        planner = at_task_level(planner, args.domain)   # as the planner interface plans it
     distance = _distance(args, problem)
     route = None
     if args.route or args.route_solver or suffixed:

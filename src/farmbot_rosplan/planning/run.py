@@ -25,7 +25,7 @@ from farmbot_rosplan.planners.results import PlanStatus
 from farmbot_rosplan.planning.interface import PlanningOutcome, PlanningRequest, RouteSummary
 from farmbot_rosplan.routes.planning import RoutePlanner
 from farmbot_rosplan.routes.optimizer import GardenDistance
-from farmbot_rosplan.routes.tasks import TaskLevelPlanner, is_task_level
+from farmbot_rosplan.routes.tasks import at_task_level
 
 
 @dataclass(frozen=True)
@@ -69,8 +69,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         return PlanningOutcome(False, "error", "no domain_path is set", planner=planner.name)
     if not config.problem_path:
         return PlanningOutcome(False, "error", "no problem_path is set", planner=planner.name)
-    if Path(config.domain_path).is_file() and is_task_level(_domain(config.domain_path)):
-        planner = TaskLevelPlanner(planner)   # issue 20: the planner plans tasks, the moves are written after it
+    planner = at_task_level(planner, config.domain_path)   # issues 20, 21: the moves are written after it
     if problem_text is not None:
         try:
             Path(config.problem_path).parent.mkdir(parents=True, exist_ok=True)

@@ -29,15 +29,17 @@ from pathlib import Path
 from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 from farmbot_rosplan.errors import FarmbotRosplanError, PddlError
-from farmbot_rosplan.pddl.model import Atom, Domain, GroundOperator, Literal, Operator, Problem, Signature
+from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, GroundOperator, Literal, Operator, Problem, Signature
 from farmbot_rosplan.pddl.plan import Plan, PlanAction, move_cost
 from farmbot_rosplan.planners.base import Distance, Planner
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
 from farmbot_rosplan.routes.visits import AT, MOVE, Grounder, replay, start_position
 
 PathLike = Union[str, Path]
-#: The domain names planned at task level (pddl/domain-task.pddl).
-TASK_DOMAINS = frozenset({"task-domain-farmbot"})
+TOTAL_COST = "total-cost"
+#: The domain names planned at task level: pddl/domain-task.pddl, and pddl/domain-numeric.pddl,
+#: whose 3,192 ground moves at 50 positions took ENHSP 8-50 s a transition (issue 21).
+TASK_DOMAINS = frozenset({"task-domain-farmbot", "numeric-domain-farmbot"})
 #: The view's name: the domain's with this suffix.
 VIEW_SUFFIX = "-view"
 
@@ -57,18 +59,41 @@ def task_view(domain: Domain) -> Domain:
         raise PddlError(f"domain {domain.name} has no {MOVE} operator: it cannot be planned at task level",
                         domain.source)
     operators = tuple(
-        Operator(op.name, op.parameters, _without_at(op.precondition), _without_at(op.add_effects),
-                 _without_at(op.del_effects), op.numeric_effects)
+        replace(op, precondition=_without_at(op.precondition), add_effects=_without_at(op.add_effects),
+                del_effects=_without_at(op.del_effects))
         for op in domain.operators if op.name != MOVE)
+    # a function only the moves read (move-distance) is left out; total-cost stays when an action adds to it
+    used = {t.name for op in operators for t in _operator_terms(op)}
     return replace(domain, name=domain.name + VIEW_SUFFIX,
                    predicates=tuple(p for p in domain.predicates if p.name != AT), operators=operators,
-                   source=None)
+                   functions=tuple(f for f in domain.functions if f.name in used), source=None)
+
+
+def _operator_terms(op: Operator) -> Iterator:
+    for c in op.numeric_precondition:
+        yield from c.terms()
+    for e in op.numeric_effects:
+        yield e.fluent
+        if isinstance(e.value, FunctionTerm):
+            yield e.value
+        elif hasattr(e.value, "terms"):     # an Expression
+            yield from e.value.terms()
+
+
+def is_numeric(domain: Domain) -> bool:
+    """Whether an action of ``domain`` reads or changes a number other than ``total-cost``."""
+    return any(t.name != TOTAL_COST for op in domain.operators for t in _operator_terms(op))
 
 
 def task_problem(problem: Problem, view: Domain) -> Problem:
-    """``problem`` for ``task_view``: its ``farmbot-at`` facts and goals left out."""
+    """``problem`` for ``task_view``: its ``farmbot-at`` facts and goals left out, and the values of
+    functions the view does not declare (the move distances); no metric when the view has no
+    ``total-cost``."""
+    declared = {f.name for f in view.functions}
+    metric = problem.metric if problem.metric is None or problem.metric[1].name in declared else None
     return replace(problem, domain_name=view.name, init=frozenset(a for a in problem.init if a.predicate != AT),
-                   goal=_without_at(problem.goal))
+                   goal=_without_at(problem.goal), metric=metric,
+                   functions=tuple(f for f in problem.functions if f[0].name in declared))
 
 
 @dataclass(frozen=True)
@@ -258,9 +283,10 @@ class Reduction:
     """A problem with one representative per class of interchangeable plants (``problem``), and
     how to give each member of a class the representative's actions (``replicate``).
 
-    Objects linked by facts or goals (position5, plant5, seed5) form a *unit*; two units are
-    interchangeable when their facts and goals are the same with every object replaced by its
-    type (units with two objects of one type are never merged). The planner then plans one unit
+    Objects linked by facts, goals or function values (position5, plant5, seed5) form a *unit*;
+    two units are interchangeable when their facts, goals and numbers (a plant's moisture and its
+    crop's values) are the same with every object replaced by its type (units with two objects of
+    one type are never merged; a problem with numeric goals is not reduced). The planner then plans one unit
     of each class; ``replicate`` repeats each run of actions on a representative for every member
     of its class. Whether that is a plan is not assumed: the caller replays and validates it, and
     plans the whole problem when it is not."""
@@ -311,10 +337,15 @@ def reduce_symmetric(problem: Problem) -> Reduction:
             a = parent[a]
         return a
 
+    if problem.numeric_goal:     # conditions over numbers: not split into units here
+        return Reduction(problem, {}, {}, len(objects), len(objects))
     statements = [(a, None) for a in problem.init] + [(l.atom, l.negated) for l in problem.goal
                                                      if l.atom.predicate != "="]
-    for atom, _ in statements:
-        own = [x for x in atom.args if x in objects]
+    # a function's value belongs to its objects' unit: plants with other numbers (moisture, a
+    # crop's target) are not interchangeable
+    values = [(term, value) for term, value in problem.functions]
+    for args in [a.args for a, _ in statements] + [t.args for t, _ in values]:
+        own = [x for x in args if x in objects]
         for x in own[1:]:
             parent[find(x)] = find(own[0])
     units: Dict[str, List[str]] = {}
@@ -325,6 +356,11 @@ def reduce_symmetric(problem: Problem) -> Reduction:
     for atom, negated in statements:
         own = [x for x in atom.args if x in objects]
         (unit_facts[find(own[0])] if own else shared).append((atom, negated))
+    unit_values: Dict[str, list] = {root: [] for root in units}
+    for term, value in values:
+        own = [x for x in term.args if x in objects]
+        if own:
+            unit_values[find(own[0])].append((term, value))
     classes: Dict[object, List[str]] = {}
     for root, names in units.items():
         types = [objects[n] for n in names]
@@ -332,7 +368,8 @@ def reduce_symmetric(problem: Problem) -> Reduction:
             key: object = ("alone", root)      # not canonical by type, or nothing to plan: kept as it is
         else:
             key = frozenset((a.predicate, tuple(objects.get(x, "=" + x) for x in a.args), neg)
-                            for a, neg in unit_facts[root])
+                            for a, neg in unit_facts[root]) | frozenset(
+                ("=" + t.name, tuple(objects.get(x, "=" + x) for x in t.args), v) for t, v in unit_values[root])
         classes.setdefault(key, []).append(root)
     keep: Set[str] = set()
     members: Dict[str, Tuple[Dict[str, str], ...]] = {}
@@ -348,7 +385,8 @@ def reduce_symmetric(problem: Problem) -> Reduction:
                      and all(find(x) in keep for x in a.args if x in objects))
     goal = tuple(l for l in problem.goal
                  if l.atom.predicate == "=" or all(find(x) in keep for x in l.atom.args if x in objects))
-    reduced = replace(problem, objects=kept_objects, init=init, goal=goal)
+    functions = tuple((t, v) for t, v in values if all(find(x) in keep for x in t.args if x in objects))
+    reduced = replace(problem, objects=kept_objects, init=init, goal=goal, functions=functions)
     return Reduction(reduced, members, rep_of, len(classes), len(units))
 
 
@@ -432,6 +470,7 @@ class TaskLevelPlanner(Planner):
         notes: List[str] = []
         plan: Optional[Plan] = None
         result: Optional[PlanResult] = None
+        validation: Optional[Validation] = None
         reduction = reduce_symmetric(whole) if self.symmetry else None
         if reduction is not None and reduction.classes < reduction.units:
             result, lifted, grounded = self._plan_view(view, reduction.problem, time_limit, started, validate)
@@ -441,8 +480,14 @@ class TaskLevelPlanner(Planner):
                 if copied is not None:
                     plan = expand(full, prob, copied, grounder)
                     reason = replay(full, prob, plan, grounder)
+                    if not reason and validate and is_numeric(view):   # the numbers replay only in VAL
+                        try:
+                            validation = val.validate(domain, problem, plan)
+                        except FarmbotRosplanError as err:
+                            return failed(PlanStatus.ERROR, _join(result.message, f"task level: VAL: {err}"), result)
+                        reason = "" if validation.valid else f"VAL: {validation.message}"
                 if reason:
-                    plan = None
+                    plan, validation = None, None
                     notes.append(f"the plan of one plant per class is no plan of all ({reason}): "
                                  f"planned all {reduction.units} units")
                 else:
@@ -460,9 +505,11 @@ class TaskLevelPlanner(Planner):
             if reason:
                 return failed(PlanStatus.ERROR, _join(result.message, f"task level: the expanded plan does "
                                                                       f"not replay: {reason}"), result)
-            notes.append(f"{len(grounded.actions)} ground actions, {len(lifted.actions)} in the plan")
+            notes.append((f"{len(grounded.actions)} ground actions" if grounded is not None else "the view lifted")
+                         + f", {len(lifted.actions)} in the plan")
         try:
-            validation: Optional[Validation] = val.validate(domain, problem, plan) if validate else None
+            if validation is None and validate:
+                validation = val.validate(domain, problem, plan)
         except FarmbotRosplanError as err:
             return failed(PlanStatus.ERROR, _join(result.message, f"task level: VAL: {err}"), result)
         if validation is not None and not validation.valid:
@@ -481,23 +528,40 @@ class TaskLevelPlanner(Planner):
         the view's actions (None when there is none)."""
         from farmbot_rosplan.pddl.writer import format_domain, format_problem
 
-        try:
-            grounded = ground_view(view, problem)
-        except FarmbotRosplanError as err:
-            return PlanResult(self.name, PlanStatus.ERROR, (), None, 0.0, f"task level: {err}"), None, None
+        grounded: Optional[GroundView] = None
+        if is_numeric(view):
+            # numbers per object (moisture): the planner grounds the view itself, which without the
+            # moves is linear in the plants (ENHSP: 1.1 s instead of 8-50 s at 50 positions)
+            files = (view, problem)
+        else:
+            try:
+                grounded = ground_view(view, problem)
+            except FarmbotRosplanError as err:
+                return PlanResult(self.name, PlanStatus.ERROR, (), None, 0.0, f"task level: {err}"), None, None
+            files = (grounded.domain, grounded.problem)
         with tempfile.TemporaryDirectory(prefix="farmbot-task-") as tmp:
             domain_path = Path(tmp) / "domain-view.pddl"
             problem_path = Path(tmp) / "problem-view.pddl"
-            domain_path.write_text(format_domain(grounded.domain))
-            problem_path.write_text(format_problem(grounded.problem, grounded.domain))
+            domain_path.write_text(format_domain(files[0]))
+            problem_path.write_text(format_problem(files[1], files[0]))
             left = max(0.1, time_limit - (time.perf_counter() - started))
             result = self.inner.solve(domain_path, problem_path, left, validate=validate)
         if result.best is None:
             return result, None, grounded
+        if grounded is None:
+            return result, result.best.plan, None
         try:
             return result, grounded.lift(result.best.plan), grounded
         except FarmbotRosplanError as err:
             return replace(result, message=_join(result.message, f"task level: {err}")), None, grounded
+
+
+def at_task_level(planner: Planner, domain: PathLike) -> Planner:
+    """``planner`` wrapped in ``TaskLevelPlanner`` when the domain file is planned at task level
+    (``TASK_DOMAINS``), else itself: the planner interface and the ``plan`` command both ask here."""
+    if Path(domain).is_file() and is_task_level(_domain_file(str(domain))):
+        return TaskLevelPlanner(planner)
+    return planner
 
 
 def _domain_file(path: str) -> Domain:
