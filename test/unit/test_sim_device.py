@@ -340,3 +340,29 @@ def test_cli_config_from_a_garden():
     assert len(build_config("small", "all").plants) == 15
     args = parser().parse_args(["--port", "1884", "--time-scale", "inf", "--device", "device_3"])
     assert (args.port, args.time_scale, args.device) == (1884, math.inf, "device_3")
+
+
+def test_the_snapshot_shows_the_water_valve_open_and_the_ml_it_let_out_so_far(make):
+    # issue 21: the valve's water reaches the soil only when it closes; the snapshot shows it meanwhile
+    sim, client = make(plants=((1500.0, 1000.0),))
+    assert sim.snapshot()["valve"] == {"open": False, "opened_at": None, "at": None, "ml_so_far": 0.0,
+                                       "ml_total": 0.0}
+    client.mount_tool("Watering Nozzle")
+    client.move_absolute(1500, 1000, -200)
+    client.write_pin(8, 1)
+    opened = sim.sim_time()
+    client.request(celery.wait(2000))
+    valve = sim.snapshot()["valve"]
+    assert valve["open"] is True and valve["opened_at"] == pytest.approx(opened) and valve["at"] == [1500, 1000]
+    assert valve["ml_so_far"] == pytest.approx(2.0 * sim.config.flow_rate, abs=0.01) == valve["ml_total"]
+    again = SimulatedFarmbot(sim.config)                   # a restored device closes it where it opened
+    again.restore(json.loads(json.dumps(sim.snapshot())))
+    assert again.snapshot()["valve"] == sim.snapshot()["valve"]
+    client.write_pin(8, 0)
+    valve = sim.snapshot()["valve"]
+    assert (valve["open"], valve["opened_at"], valve["ml_so_far"]) == (False, None, 0.0)
+    assert valve["ml_total"] == pytest.approx(2.0 * sim.config.flow_rate, abs=0.01)
+    assert valve["ml_total"] == pytest.approx(sim.snapshot()["garden"]["water_ml"], abs=0.001)
+    client.dismount_tool()
+    client.write_pin(8, 1)                                 # pin 8 on without the nozzle lets nothing out
+    assert sim.snapshot()["valve"]["open"] is False and sim.pin(8) == 1

@@ -258,7 +258,12 @@ class SimulatedFarmbot:
             return {"clock": round(self.clock.now(), 3), **self.garden.snapshot(weeds=False)}
 
     def snapshot(self) -> dict:
-        """The device and its garden, enough for ``restore`` to go on as if never stopped."""
+        """The device and its garden, enough for ``restore`` to go on as if never stopped.
+        ``valve`` is the water valve (issue 21): ``open`` (water flowing through the mounted
+        nozzle; pin 8 on without it lets nothing out), ``opened_at`` (event-clock s) and ``at``
+        ([x, y] where it opened), null when closed; ``ml_so_far``, what it let out since it
+        opened at the nozzle's flow (0 when closed; it reaches the soil when the valve closes);
+        ``ml_total``, all the valve let out in this run (the garden's ``water_ml`` + ml_so_far)."""
         with self._lock:
             self._advance()
             return dict(self._device_state(), garden=self.garden.to_json())
@@ -279,10 +284,20 @@ class SimulatedFarmbot:
                 "mounted_tool": self._mounted.name if self._mounted else None,
                 "pins": {str(p): dict(v) for p, v in self._pins.items()}, "holding_seed": self._holding_seed,
                 "detected": list(self._detected), "seeds_dropped": self._seeds_dropped, "moves": self.moves,
-                "move_seconds": self.move_seconds}
+                "move_seconds": self.move_seconds, "valve": self._valve_state()}
+
+    def _valve_state(self) -> dict:
+        """The water valve in ``snapshot`` (lock held); ml_so_far and ml_total are derived, not restored."""
+        so_far = 0.0
+        if self._valve is not None:
+            so_far = max(0.0, self.clock.now() - self._valve[0]) * self.config.flow_rate
+        return {"open": self._valve is not None,
+                "opened_at": self._valve[0] if self._valve is not None else None,
+                "at": list(self._valve[1:]) if self._valve is not None else None,
+                "ml_so_far": round(so_far, 3), "ml_total": round(self.garden.water_ml + so_far, 3)}
 
     def restore(self, data: dict) -> None:
-        """Back to a ``snapshot`` (before ``start``): position, tool, pins, clock and garden.
+        """Back to a ``snapshot`` (before ``start``): position, tool, pins, valve, clock and garden.
         DeviceError on a malformed snapshot, and the device is unchanged."""
         try:
             position = tuple(float(v) for v in data["position"])
@@ -293,6 +308,10 @@ class SimulatedFarmbot:
             clock = float(data["clock"])
             rest = (bool(data["holding_seed"]), list(data["detected"]), int(data["seeds_dropped"]),
                     int(data["moves"]), float(data["move_seconds"]))
+            valve = data.get("valve") or {}     # a snapshot from before issue 21 has none: closed
+            valve = (float(valve["opened_at"]), *(float(v) for v in valve["at"])) if valve.get("open") else None
+            if valve is not None and len(valve) != 3:
+                raise ValueError(f"valve opened at {valve[1:]}")
             if len(position) != 3:
                 raise ValueError(f"position {position}")
         except (KeyError, TypeError, ValueError, AttributeError) as err:
@@ -300,7 +319,7 @@ class SimulatedFarmbot:
         with self._lock:
             self.garden.restore(data["garden"])
             self.clock.set(clock)
-            self._position, self._mounted, self._pins = position, tool, pins
+            self._position, self._mounted, self._pins, self._valve = position, tool, pins, valve
             (self._holding_seed, self._detected, self._seeds_dropped, self.moves, self.move_seconds) = rest
 
     def _changed(self) -> None:
