@@ -14,7 +14,8 @@ import tornado.websocket
 from farmbot_rosplan.app.controller import AppController, ControllerConfig
 from farmbot_rosplan.app.loader import load_program
 from farmbot_rosplan.farmbot.constants import ANALOG_MAX, SOIL_PIN
-from farmbot_rosplan.garden import load_garden
+from farmbot_rosplan.garden import garden_from_dict, garden_to_dict, load_garden
+from farmbot_rosplan.garden.crops import DEFAULT_CROP, load_crops
 from farmbot_rosplan.view.app_state import AppStateTracker, KnowledgeWatch
 from farmbot_rosplan.view.server import ViewServer
 from farmbot_rosplan.view.state import FAILED, SUCCEEDED, ViewState
@@ -138,6 +139,26 @@ def test_soil_reading_is_the_moisture_of_the_plant_being_checked(garden):
     v.on_feedback(6, SUCCEEDED)
     assert v.snapshot()["plants"][4]["moisture"] == pytest.approx(307 * 100 / ANALOG_MAX, abs=0.01)
     assert v.snapshot()["moisture_threshold"] == 50
+
+
+def test_each_plant_carries_its_crops_threshold_and_its_reading():
+    # issue 21: a plant's moisture read against its own crop's threshold, as the soil check does
+    data = garden_to_dict(load_garden("small"))
+    data["positions"][0]["crop"], data["positions"][2]["crop"] = "lettuce", "tomato"
+    v = ViewState(garden_from_dict(data), moisture_threshold=40)
+    crops = load_crops()
+    plants = v.snapshot()["plants"]
+    assert (plants[0]["crop"], plants[0]["threshold"]) == ("lettuce", crops.crop("lettuce").threshold)
+    assert (plants[2]["crop"], plants[2]["threshold"]) == ("tomato", crops.crop("tomato").threshold)
+    # no crop named: the default crop, at the garden-wide threshold the soil check uses for it
+    assert (plants[1]["crop"], plants[1]["threshold"]) == (DEFAULT_CROP, 40)
+    assert plants[0]["moisture"] is None and v.snapshot()["moisture_threshold"] == 40
+    v.on_plan([(1, "check_need_water", ["position1", "plant1"])])
+    v.on_dispatch(1, "check_need_water", ["position1", "plant1"])
+    v.on_status(status(1000, 300, soil=563))
+    p1 = v.snapshot()["plants"][0]
+    assert p1["moisture"] == pytest.approx(563 * 100 / ANALOG_MAX, abs=0.01) and p1["threshold"] == 60
+    assert ViewState(load_garden("small")).snapshot()["plants"][0]["threshold"] == 50   # the thesis's
 
 
 def test_kb_facts_say_sown_needs_water_tools_and_position(garden):

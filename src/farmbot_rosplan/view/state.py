@@ -21,6 +21,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 from ..farmbot.action_interface import FarmbotActionConfig
 from ..farmbot.constants import SOIL_PIN, analog_to_moisture
 from ..farmbot.client import _weed_points
+from ..garden.crops import DEFAULT_CROP, load_crops
 
 Fact = Tuple[str, Tuple[str, ...]]
 
@@ -47,6 +48,16 @@ def garden_layout(garden) -> Dict[str, Any]:
         "seed_tray": loc(garden.seed_tray),
         "seed_bin": loc(garden.seed_bin),
     }
+
+
+def _position_crops(garden, positions: Sequence[str], threshold: float) -> Dict[str, Tuple[str, float]]:
+    """position -> (its crop, the moisture % below which it needs water). A position whose garden
+    names no crop grows the default crop at ``threshold``, the garden-wide one the soil check
+    uses for it (farmbot.action_interface: the thesis's 50 %, the default crop's)."""
+    named = dict(getattr(garden, "crops", ()))
+    table = load_crops() if named else None     # the thesis's gardens name none: no file read
+    return {p: (named[p], table.crop(named[p]).threshold) if p in named else (DEFAULT_CROP, threshold)
+            for p in positions}
 
 
 def action_text(name: str, args: Sequence[str]) -> str:
@@ -78,6 +89,9 @@ class ViewState:
         for tool in self.layout["tools"]:
             self._points[tool["slot"]] = (tool["x"], tool["y"])
         self._plant_positions = [p["name"] for p in self.layout["positions"]]
+        # Each position's crop and the threshold its soil check uses (the action interface's rule:
+        # the crop's from common/crops.json where the garden names one, else moisture_threshold)
+        self._crops = _position_crops(garden, self._plant_positions, self.threshold)
         self._tool_names = {t["name"]: t["display_name"] for t in self.layout["tools"]}
         self.version = 0
         self.errors = 0
@@ -413,10 +427,12 @@ class ViewState:
             name = p["name"]
             plant = planted.get(name)
             m = self._moisture.get(name)
+            crop, threshold = self._crops[name]
             out.append({
                 "position": name, "x": p["x"], "y": p["y"],
                 "sown": plant is not None, "plant": plant[1] if plant and len(plant) > 1 else None,
                 "moisture": m["value"] if m else None,
+                "crop": crop, "threshold": threshold,
                 "needs_water": True if name in need else (False if name in enough else None),
                 "watered": name in watered,
                 "weeds_checked": name in no_weed or name in checked_weeds,

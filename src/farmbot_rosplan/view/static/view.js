@@ -109,12 +109,15 @@ function drawBedStatic(garden, threshold) {
   for (const p of garden.positions) {
     const g = el("g", { class: "position", "data-name": p.name, transform: `translate(${p.x},${p.y})${scale}` }, plants);
     const parts = {
+      // the tooltip of the whole disc (first, as SVG has it): position, plant, crop, reading, threshold
+      title: el("title", {}, g, p.name),
       disc: el("circle", { class: "disc", r: 120, cx: 0, cy: 0, fill: moistureColour(null, threshold), stroke: "#4a3520" }, g),
       ring: el("circle", { class: "needs-water", r: 150, cx: 0, cy: 0, visibility: "hidden" }, g),
       leaf: el("circle", { class: "leaf", r: 60, cx: 0, cy: 0 }, g),
       empty: el("circle", { class: "empty", r: 60, cx: 0, cy: 0 }, g),
       label: el("text", { x: 0, y: -170, visibility: size < 0.5 ? "hidden" : "visible" }, g, p.name.replace(/^position/, "")),
-      m: el("text", { class: "m", x: 0, y: 215 }, g, ""),
+      // the last reading as a number; too small to read in a dense bed, where the tooltip says it
+      m: el("text", { class: "m", x: 0, y: 215, visibility: size < 0.5 ? "hidden" : "visible" }, g, ""),
       weeds: el("g", { class: "weeds" }, svg),
     };
     bed.positions[p.name] = parts;
@@ -145,25 +148,40 @@ function renderBed(state) {
   const key = (state.parts ? `garden ${state.parts.garden}` : JSON.stringify(garden)) + state.moisture_threshold;
   if (key !== bedKey) { drawBedStatic(garden, state.moisture_threshold); bedKey = key; }
   const threshold = state.moisture_threshold;
-  let weedCount = 0;
+  let weedCount = 0, ownThresholds = 0;
   for (const p of state.plants || []) {
     if (p.position === null) { drawWeeds(bed.strayWeeds, p.weeds); weedCount += (p.weeds || []).length; continue; }
     const parts = bed.positions[p.position];
     if (!parts) continue;
-    set(parts.disc, "fill", moistureColour(p.moisture, threshold));
+    // the plant's own threshold (its crop's), else the garden-wide one (a state from before crops)
+    const own = typeof p.threshold === "number" ? p.threshold : threshold;
+    if (own !== threshold) ownThresholds++;
+    const read = typeof p.moisture === "number";
+    set(parts.disc, "fill", moistureColour(p.moisture, own));
     set(parts.leaf, "visibility", p.sown ? "visible" : "hidden");
     set(parts.empty, "visibility", p.sown ? "hidden" : "visible");
-    const dry = typeof p.moisture === "number" ? p.moisture < threshold : p.needs_water === true;
+    const dry = read ? p.moisture < own : p.needs_water === true;
     set(parts.ring, "visibility", p.sown && dry ? "visible" : "hidden");
-    text(parts.m, typeof p.moisture === "number" ? `${fmt(p.moisture, 0)}%` : "");
     const g = parts.disc.parentNode;
     set(g, "class", "position" + (p.sown ? " sown" : ""));
-    set(g, "data-plant", p.plant || "");
-    set(g, "data-moisture", typeof p.moisture === "number" ? p.moisture : "");
+    // The reading's texts only when what they say changed: 1,000 plants re-rendered 5 times a second
+    const shown = parts.shown;
+    if (!shown || shown.moisture !== p.moisture || shown.own !== own || shown.plant !== p.plant || shown.crop !== p.crop) {
+      parts.shown = { moisture: p.moisture, own, plant: p.plant, crop: p.crop };
+      text(parts.m, read ? `${fmt(p.moisture, 0)} %` : "");
+      set(parts.m, "class", read && dry ? "m dry" : "m");
+      text(parts.title, `${p.position}${p.plant ? ` (${p.plant})` : ""}${p.crop ? `, ${p.crop}` : ""}: moisture `
+        + `${read ? `${fmt(p.moisture, 1)} %` : "not read yet"}, threshold ${fmt(own, Number.isInteger(own) ? 0 : 1)} %`);
+      set(g, "data-plant", p.plant || "");
+      set(g, "data-moisture", read ? p.moisture : "");
+      set(g, "data-threshold", own);
+    }
     drawWeeds(parts.weeds, p.weeds);
     weedCount += (p.weeds || []).length;
   }
   bed.weedCount = weedCount;
+  text($("moisture-note"), ownThresholds
+    ? `${ownThresholds} plant${ownThresholds === 1 ? "" : "s"} coloured by their crop's own threshold (in each disc's tooltip)` : "");
   // Tools in their slots, from the KB.
   const inSlots = (state.kb && state.kb.tools_in_slots) || {};
   for (const [tool, g] of Object.entries(bed.slots)) set(g, "class", "slot" + (inSlots[tool] ? " full" : ""));
