@@ -24,6 +24,8 @@ DOMAIN_FILES = {
     "task": PDDL_DIR / "domain-task.pddl",
     # issue 21: moisture as a number, watering by the deficit in ml (planned by enhsp)
     "numeric": PDDL_DIR / "domain-numeric.pddl",
+    # issue 21: the numeric domain with drying as a PDDL+ process until the next visit (enhsp)
+    "processes": PDDL_DIR / "domain-processes.pddl",
 }
 
 

@@ -141,7 +141,7 @@ def _finish(problem: Problem, domain: Domain, garden: Garden) -> Problem:
         # the numeric domain (issue 21): each plant's crop values and the water counters
         from farmbot_rosplan.garden.numeric import with_crops
 
-        problem = with_crops(problem, garden)
+        problem = with_crops(problem, garden, domain=domain)
     problem.check(domain)
     return problem
 

@@ -392,9 +392,12 @@ class Domain:
     functions: Tuple[Signature, ...] = ()
     operators: Tuple[Operator, ...] = ()
     source: Optional[str] = field(default=None, compare=False)
+    #: PDDL+ ``(:process ...)`` sections as written (issue 21: drying), kept for the planner and VAL;
+    #: this package does not interpret them (the KB and the dispatcher execute the actions only)
+    processes: Tuple[str, ...] = ()
 
     def __post_init__(self):
-        for attr in ("requirements", "types", "constants", "predicates", "functions", "operators"):
+        for attr in ("requirements", "types", "constants", "predicates", "functions", "operators", "processes"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         _name(self.name, "domain name")
         where = self.source or f"domain {self.name}"

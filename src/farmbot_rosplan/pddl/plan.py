@@ -27,6 +27,10 @@ class PlanAction:
         return "(" + " ".join((self.name,) + self.args) + ")"
 
 
+#: Seconds between two actions of a timed plan (``Plan.timed_text``), VAL's default tolerance.
+TIMED_EPSILON = 0.001
+
+
 @dataclass(frozen=True)
 class Plan:
     actions: Tuple[PlanAction, ...] = ()
@@ -47,6 +51,18 @@ class Plan:
     def to_text(self) -> str:
         """One ``(name a b)`` per line, as VAL reads a sequential plan."""
         return "".join(f"{a}\n" for a in self.actions)
+
+    def timed_text(self, epsilon: float = TIMED_EPSILON) -> str:
+        """``time: (name a b)`` per line, as VAL reads a PDDL+ plan: each action at its start time
+        (the planner's; never before the one before it) plus ``epsilon`` times its index, so that
+        no two actions share a time (VAL would take them as one happening) and the time between
+        two of them is never shorter than the planner's. Only a domain's processes make the time
+        between actions matter (its waits)."""
+        lines, base = [], 0.0
+        for i, a in enumerate(self.actions):
+            base = max(base, a.start_time)
+            lines.append(f"{base + i * epsilon:.6f}: {a}\n")
+        return "".join(lines)
 
     @classmethod
     def from_steps(cls, steps: Iterable[Tuple[str, ...]]) -> "Plan":

@@ -241,6 +241,8 @@ def _function_term(t, params) -> Union[FunctionTerm, float, Expression]:
             return float(t.name)
         except (TypeError, ValueError):
             pass
+    if isinstance(t, (int, float)) and not isinstance(t, bool):   # tarski's value of (assign (f) 0)
+        return float(t)
     raise PddlError(f"unsupported numeric expression {t}")
 
 
@@ -366,6 +368,7 @@ def _parse(path: Path, rule: str, reader, recorder):
     if rule == "problem":
         text = _take_function_values(text, recorder)
     else:
+        text, recorder.processes, recorder.timed = _take_processes(text, str(path))
         text, recorder.line_of = _in_grammar_order(text, str(path))
     try:
         tree, _ = recorder.parse_string(text, rule)
@@ -386,6 +389,44 @@ def _parse(path: Path, rule: str, reader, recorder):
 
 def _same_line(line: int) -> int:
     return line
+
+
+_TIME_REQUIREMENT = re.compile(r"(\(\s*:requirements\b[^()]*?)\s:time\b")
+
+
+_PROCESS_KEY = re.compile(r"\(\s*:process\b", re.IGNORECASE)
+
+
+def declares_processes(path: PathLike) -> bool:
+    """Whether the domain file has a PDDL+ ``(:process ...)`` (in a comment it does not count):
+    a quick look at the text, for ENHSP's setting and VAL's timed plan, without parsing."""
+    try:
+        text = Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    return any(_PROCESS_KEY.search(line.split(";", 1)[0]) for line in text.splitlines())
+
+
+def _take_processes(text: str, source: str) -> Tuple[str, Tuple[str, ...], bool]:
+    """The domain ``text`` without its PDDL+ ``(:process ...)`` sections and its ``:time``
+    requirement, which tarski's grammar does not take (each replaced by blanks of the same lines,
+    so that line numbers stay); the sections as written (whitespace normalised), and whether
+    ``:time`` was required. A process needs ``:time``."""
+    sections = _top_sections(text, source) or []
+    processes = []
+    out = text
+    for start, end in reversed(sections):
+        match = _SECTION_KEY.match(text, start)
+        if match and match.group(1) == ":process":
+            block = "\n".join(line.split(";", 1)[0].rstrip() for line in text[start:end].splitlines())
+            processes.append(" ".join(block.split()))
+            out = out[:start] + re.sub(r"[^\n]", " ", out[start:end]) + out[end:]
+    timed = bool(_TIME_REQUIREMENT.search(out))
+    if timed:
+        out = _TIME_REQUIREMENT.sub(lambda m: m.group(1) + "      ", out, count=1)
+    if processes and not timed:
+        raise PddlError("a (:process ...) needs :time in the :requirements", source)
+    return out, tuple(reversed(processes)), timed
 
 
 #: The order of a domain's declarations in the PDDL BNF, and tarski's grammar.
@@ -588,13 +629,14 @@ def _domain_from(reader, recorder, source: str) -> Domain:
     try:
         return Domain(
             name=(problem.domain_name or "").lower(),
-            requirements=tuple(recorder.req_order),
+            requirements=tuple(recorder.req_order) + ((":time",) if getattr(recorder, "timed", False) else ()),
             types=types,
             constants=constants,
             predicates=tuple(recorder.predicate_decls),
             functions=tuple(recorder.function_decls),
             operators=tuple(operators),
             source=source,
+            processes=tuple(getattr(recorder, "processes", ())),
         )
     except PddlError as exc:
         raise PddlError(exc.reason, source) from None
@@ -646,7 +688,8 @@ def load_problem(path: PathLike, domain: Domain) -> Problem:
         from farmbot_rosplan.pddl.writer import format_domain
 
         try:
-            tree, _ = recorder.parse_string(format_domain(domain).lower(), "domain")
+            text, _, _ = _take_processes(format_domain(domain).lower(), f"domain {domain.name}")
+            tree, _ = recorder.parse_string(text, "domain")
             recorder.visit(tree)
         except Exception as exc:
             raise PddlError(f"cannot re-read domain {domain.name}: {exc}") from None

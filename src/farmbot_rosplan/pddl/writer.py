@@ -168,6 +168,7 @@ def format_domain(domain: Domain) -> str:
         lines.extend(f"    {_signature_text(f)} - number" for f in domain.functions)
         lines.append("  )")
     lines.extend(format_operator(op) for op in domain.operators)
+    lines.extend(f"  {process}" for process in domain.processes)   # PDDL+, as read
     lines.append(")")
     return "\n".join(lines) + "\n"
 

@@ -1,7 +1,7 @@
 """ENHSP (the jar of the up-enhsp wheel, run by Java 17): numeric planning, PDDL 2.1.
 
 Run as ``java -jar enhsp.jar -o DOMAIN -f PROBLEM -sp PLAN -gro naive -planner
-sat-hmrphj``: the naive grounder, because ENHSP's internal one took 33 s where
+sat-hmrphj`` (``sat-hmrph`` for a PDDL+ domain: ``PDDL_PLUS_SETTING``): the naive grounder, because ENHSP's internal one took 33 s where
 it takes 1.5 s on the small garden's numeric problem (issue 21); sat-hmrphj
 (greedy search on the MRP heuristic with helpful actions and transitions),
 the fastest of ENHSP's satisficing settings there. ENHSP exits 0 whatever
@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 from typing import List, Sequence, Tuple
 
+from farmbot_rosplan.pddl.reader import declares_processes
 from farmbot_rosplan.planners import tools
 from farmbot_rosplan.planners.base import COST_REQUIREMENTS, ExternalPlanner, Run
 from farmbot_rosplan.planners.results import PlanStatus
@@ -22,6 +23,12 @@ from farmbot_rosplan.planners.results import PlanStatus
 #: the parallel collector's and the optimising compiler's threads cost more than they save
 #: (50-position garden: 6.3 s of CPU instead of 9.6, wall 0.42x, medians of 3, machine loaded).
 JVM_OPTIONS = ("-XX:+UseSerialGC", "-XX:TieredStopAtLevel=1")
+#: The satisficing setting: greedy search on MRP with helpful actions and transitions.
+SETTING = "sat-hmrphj"
+#: For a PDDL+ domain (processes): the same without helpful transitions, whose plan extraction
+#: fails on a plan that waits (ClassCastException ImmutablePair -> TransitionGround, ENHSP 0.1.1's
+#: jar); time is discretised in ENHSP's default 1 s steps.
+PDDL_PLUS_SETTING = "sat-hmrph"
 _EXCEPTION = re.compile(r"^(?:Exception in thread \S+ )?((?:[a-z]\w*\.)+\w*(?:Exception|Error)\b.*)$", re.MULTILINE)
 
 
@@ -38,7 +45,8 @@ class EnhspPlanner(ExternalPlanner):
 
     def command(self, domain: Path, problem: Path, workdir: Path, time_limit: float) -> Sequence[str]:
         return [str(tools.java_binary()), *JVM_OPTIONS, "-jar", str(tools.enhsp_jar()), "-o", str(domain),
-                "-f", str(problem), "-sp", str(workdir / "plan"), "-gro", "naive", "-planner", "sat-hmrphj"]
+                "-f", str(problem), "-sp", str(workdir / "plan"), "-gro", "naive",
+                "-planner", PDDL_PLUS_SETTING if declares_processes(domain) else SETTING]
 
     def plan_files(self, workdir: Path) -> List[Path]:
         return [workdir / "plan"]
@@ -55,3 +63,4 @@ class EnhspPlanner(ExternalPlanner):
             reason = run.last_line(r"(?i)unsolvable")
             return PlanStatus.UNSOLVABLE, f"enhsp: {reason}"
         return super().explain_failure(run)
+

@@ -37,6 +37,8 @@ _FF_STEP = re.compile(r"^\s*(?:step\s+)?(?P<index>\d+)\s*:\s*(?P<body>\S.*?)\s*$
 _FD_STDOUT_STEP = re.compile(r"^(?P<body>[^\s()\[\]][^()\[\]]*?) \((?P<cost>" + _NUMBER + r")\)$")
 _FD_PLAN_LENGTH = re.compile(r"Plan length: \d+ step\(s\)\.")
 _FF_START = "found legal plan as follows"
+#: ENHSP's last line of a PDDL+ plan: ``1000.0: @PlanEND`` (the time the plan ends, after its waits)
+_PLAN_END = re.compile(r"^\s*(?:" + _NUMBER + r"\s*:\s*)?@planend\s*$", re.IGNORECASE)
 
 
 def _action(body: str, source: Optional[str], line: int, time: float = 0.0, duration: float = 0.0) -> PlanAction:
@@ -57,11 +59,12 @@ def _strip_comment(text: str) -> str:
 
 
 def parse_plan_file(text: str, source: Optional[str] = None) -> Plan:
-    """A plan file of FD, FF (-P), LAPKT or ROSPlan: every line an action or a comment."""
+    """A plan file of FD, FF (-P), LAPKT, ENHSP or ROSPlan: every line an action or a comment
+    (ENHSP's ``@PlanEND`` line is skipped; times are kept as the actions' start times)."""
     actions: List[PlanAction] = []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = _strip_comment(raw)
-        if not line:
+        if not line or _PLAN_END.match(line):
             continue
         match = _ACTION_LINE.match(line)
         if not match:

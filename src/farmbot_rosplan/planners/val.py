@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import Optional, Union
 
 from farmbot_rosplan.errors import PlannerError
-from farmbot_rosplan.pddl.plan import Plan
+from farmbot_rosplan.pddl.plan import TIMED_EPSILON, Plan
+from farmbot_rosplan.pddl.reader import declares_processes
 from farmbot_rosplan.planners import tools
 from farmbot_rosplan.planners.results import Validation
 
@@ -58,14 +59,15 @@ def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Pl
     """
     binary = val or tools.val_binary()
     with tempfile.TemporaryDirectory(prefix="farmbot_rosplan-val-") as tmp:
+        timed = declares_processes(domain)   # a PDDL+ domain's processes run between the actions
         if isinstance(plan, Plan):
             plan_path = Path(tmp) / "plan"
-            plan_path.write_text(plan.to_text())
+            plan_path.write_text(plan.timed_text() if timed else plan.to_text())
         else:
             plan_path = Path(plan)
         try:
             run = subprocess.run(
-                [str(binary), "-v", str(Path(domain).resolve()), str(Path(problem).resolve()), str(plan_path.resolve())],
+                [str(binary), "-v", *(("-t", f"{TIMED_EPSILON:g}") if timed else ()), str(Path(domain).resolve()), str(Path(problem).resolve()), str(plan_path.resolve())],
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                 timeout=timeout, cwd=tmp, check=False,
             )

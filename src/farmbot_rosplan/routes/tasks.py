@@ -39,7 +39,7 @@ PathLike = Union[str, Path]
 TOTAL_COST = "total-cost"
 #: The domain names planned at task level: pddl/domain-task.pddl, and pddl/domain-numeric.pddl,
 #: whose 3,192 ground moves at 50 positions took ENHSP 8-50 s a transition (issue 21).
-TASK_DOMAINS = frozenset({"task-domain-farmbot", "numeric-domain-farmbot"})
+TASK_DOMAINS = frozenset({"task-domain-farmbot", "numeric-domain-farmbot", "processes-domain-farmbot"})
 #: The view's name: the domain's with this suffix.
 VIEW_SUFFIX = "-view"
 
@@ -307,7 +307,8 @@ class Reduction:
             if run:
                 renamings = self.members[run_rep]
                 for renaming in renamings:
-                    out.extend(PlanAction(a.name, tuple(renaming.get(x, x) for x in a.args)) for a in run)
+                    out.extend(PlanAction(a.name, tuple(renaming.get(x, x) for x in a.args), a.start_time,
+                                          a.duration) for a in run)
                 run.clear()
 
         for action in plan.actions:
