@@ -291,4 +291,42 @@
       (not (tended ?x ?p))
       (not (filled ?x ?p))
       (watered ?x ?p)))
+
+  ; The action interface adds (weed-at ?x) when the camera saw weeds around
+  ; the plant at ?x (it keeps their coordinates), else (no-weed-at ?x).
+  (:action detect_weed
+    :parameters (?x - position ?p - plant)
+    :precondition (and
+      (carry-camera)
+      (farmbot-at ?x)
+      (tool-mount-free)
+      (plant-at ?x ?p))
+    :effect (and
+      (not (weed-removed ?x))
+      (checked-weed-exist ?x)))
+
+  ; Appendix B: removes every weed detected around the plant at ?x; the
+  ; action interface visits each of them with the weeder.
+  (:action remove_weed
+    :parameters (?x - position)
+    :precondition (and
+      (farmbot-at ?x)
+      (carry-tool weeder)
+      (weed-at ?x))
+    :effect (and
+      (weed-removed ?x)
+      (not (weed-at ?x))
+      (not (checked-weed-exist ?x))))
+
+  ; Bookkeeping as in thesis Appendix A: the camera saw no weed at ?x.
+  (:action skip_removing_weed
+    :parameters (?x - position)
+    :precondition (and
+      (farmbot-at ?x)
+      (carry-tool weeder)
+      (no-weed-at ?x))
+    :effect (and
+      (weed-removed ?x)
+      (not (no-weed-at ?x))
+      (not (checked-weed-exist ?x))))
 )

@@ -1,4 +1,4 @@
-"""Issue 21 at the launch level: ``farm.launch domain:=numeric`` (ENHSP, the simulated FarmBot on a
+"""Issue 21 at the launch level: ``farm.launch domain:=numeric`` (and ``domain:=processes``) (ENHSP, the simulated FarmBot on a
 real broker, event time) seeds, checks the soil and waters the small garden by the millilitre. The
 report's records and totals carry what the simulator measured (water_ml > 0 in the watering, runoff
 and stress alongside), and the KB's moisture is a number per plant, visible through ROSPlan's
@@ -9,6 +9,7 @@ import signal
 import subprocess
 import time
 
+import pytest
 import yaml
 
 from farmbot_rosplan.launchcheck import read_fresh_report
@@ -64,6 +65,53 @@ def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_num
     assert sum(v == 60.0 for v in moisture.values()) == watered, (moisture, watered)
     stored = json.loads((work / "report.json").read_text())
     assert stored["config"].get("transitions") == 3
+
+
+def test_a_processes_run_waters_what_lasts_until_the_measured_next_visit(tmp_path):
+    """domain:=processes (PDDL+): before d2 the controller writes (horizon), the device's seconds
+    since the run began (d0 and d1: d2 has not run yet); ENHSP's plan waters each plant to its
+    threshold plus what it loses over that time, waits for the next visit and confirms it."""
+    work = tmp_path / "work"
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
+               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    out = tmp_path / "stdout.log"
+    since = time.time()
+    with open(out, "wb") as f:
+        proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small",
+                                 "domain:=processes", "transitions:=3", "seed:=1", "view:=false",
+                                 "planner_time_limit:=60", "shutdown_on_finish:=false"],
+                                env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 400
+        report = None
+        while report is None or report.get("transition_count", 0) < 3:
+            assert proc.poll() is None, f"roslaunch ended early:\n{out.read_text()[-3000:]}"
+            assert time.monotonic() < deadline, f"no report of 3 transitions in 400 s:\n{out.read_text()[-3000:]}"
+            time.sleep(1.0)
+            report = read_fresh_report(str(work / "report.json"), since)
+        calls = {name: subprocess.run(["rosservice", "call", "/rosplan_knowledge_base/state/functions",
+                                       f"predicate_name: '{name}'"], env=env, capture_output=True, text=True,
+                                      timeout=60) for name in ("horizon", "moisture")}
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(40)
+    finally:
+        stop_process_group(proc, signal.SIGINT, timeout=20)
+
+    assert report["completed"], report.get("stop_reason")
+    d0, d1, d2 = report["transitions"]
+    assert d2["succeeded"] and d2["planner"] == "enhsp", d2
+    actions = d2["actions"]
+    assert actions.get("water_plant", 0) + actions.get("fill_plant", 0) == 15, actions
+    assert actions.get("wait_for_next_visit") == 1 and actions.get("confirm_watered", 0) + \
+        actions.get("confirm_filled", 0) == 15, actions
+    assert d2["water_ml"] > 0
+    for call in calls.values():
+        assert call.returncode == 0, call.stdout + call.stderr
+    (horizon,) = [item["function_value"] for item in yaml.safe_load(calls["horizon"].stdout)["attributes"]]
+    assert horizon == round(d0["exec_device"] + d1["exec_device"]), (horizon, d0["exec_device"], d1["exec_device"])
+    # each plant was raised to what lasts `horizon` s: the default crop's 50 % + 0.02 %/s
+    moisture = [item["function_value"] for item in yaml.safe_load(calls["moisture"].stdout)["attributes"]]
+    assert len(moisture) == 15 and all(v == pytest.approx(min(100.0, 50 + 0.02 * horizon)) for v in moisture), moisture
 
 
 def test_a_crop_missing_from_the_table_is_refused_before_any_node_starts(tmp_path):

@@ -252,3 +252,43 @@ def test_a_numeric_planner_that_cannot_start_is_refused_by_the_launch_check(monk
     assert len(lines) == 1, lines
     assert lines[0].startswith("farm.launch: planner:=enhsp cannot start: Java is not installed")
     assert "tools/setup.sh" in lines[0] and "default-jre-headless" in lines[0] and "domain:=" not in lines[0]
+
+
+# --- the processes domain (pddl/domain-processes.pddl): what lasts until the next visit -------
+
+def test_on_the_processes_domain_water_and_fill_pour_what_lasts_and_the_wait_sends_nothing(broker):
+    from farmbot_rosplan import paths
+    from farmbot_rosplan.kb.items import UpdateKind, function
+    from farmbot_rosplan.pddl.reader import load_domain
+
+    garden = load_garden("small")
+    domain = load_domain(paths.domain_path("processes"))
+    kb = KnowledgeBase(domain)
+    kb.load_problem(numeric_watering_problem(garden, {p: 20.0 for p in garden.position_names}, domain=domain))
+    cfg = SimConfig.from_garden(garden, plants=garden.position_names, mounted_tool="Watering Nozzle",
+                                time_scale=math.inf, device="device_8")
+    sim = SimulatedFarmbot(cfg, port=broker.port).start()
+    client = FarmbotClient(BrokerConfig(port=broker.port, device="device_8"), request_timeout=60).connect()
+    try:
+        interface = FarmbotActionInterface(client, garden, domain, FarmbotActionConfig())
+        interface.sync_with_device(kb)
+        assert {"fill_plant", "wait_for_next_visit", "next_visit", "confirm_watered"} <= interface.action_names
+        kb.update(UpdateKind.ADD_KNOWLEDGE, function("horizon", value=1000.0))
+        _at(client, garden, "position2")
+        water = interface.execute(DispatchAction(0, 0, "water_plant", (("x", "position2"), ("p", "plant2"))), kb)
+        assert water.success, water.reason
+        # the default crop: threshold 50 %, 0.02 %/s, 10 ml a %: 50 + 20 - 20 = 50 % of soil, 500 ml
+        assert float(dict(water.info)[INFO_PLANNED_ML]) == pytest.approx(500.0)
+        kb.update(UpdateKind.ADD_KNOWLEDGE, function("horizon", value=3000.0))   # 50 + 60 > the maximum 100
+        _at(client, garden, "position3")
+        fill = interface.execute(DispatchAction(1, 0, "fill_plant", (("x", "position3"), ("p", "plant3"))), kb)
+        assert fill.success, fill.reason
+        assert float(dict(fill.info)[INFO_PLANNED_ML]) == pytest.approx(800.0)     # 20 -> 100 %
+        before = sim.state_tree()["sim"]["measures"]["water_ml"]
+        for i, name in enumerate(("wait_for_next_visit", "next_visit"), start=2):
+            out = interface.execute(DispatchAction(i, 0, name, ()), kb)
+            assert out.success and out.updates == (), out.reason
+        assert sim.state_tree()["sim"]["measures"]["water_ml"] == before     # nothing was sent
+    finally:
+        client.close()
+        sim.stop()

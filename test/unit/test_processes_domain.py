@@ -122,3 +122,13 @@ def test_enhsp_waters_what_lasts_until_the_next_visit_and_val_checks_the_drying(
     late = Plan(tuple(replace(a, start_time=1500.0) if a.start_time >= 1000 else a for a in result.plan.actions))
     verdict = val.validate(DOMAIN, path, late)
     assert not verdict.valid and "confirm_watered" in verdict.message and "moisture" in verdict.message
+
+
+def test_every_action_but_the_watering_is_the_numeric_domains():
+    processes, numeric = load_domain(DOMAIN), load_domain(paths.domain_path("numeric"))
+    changed = {"check_need_water", "water_plant", "skip_watering_plant"}
+    added = {"fill_plant", "wait_for_next_visit", "next_visit", "confirm_watered", "confirm_filled"}
+    assert {o.name for o in processes.operators} == {o.name for o in numeric.operators} | added
+    for op in numeric.operators:
+        if op.name not in changed:
+            assert processes.operator(op.name) == op, op.name

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Callable, Deque, Dict, List, Optional, Protoco
 from farmbot_rosplan.dispatch.actions import INFO_MOVE_MM, INFO_WEEDS_FOUND, INFO_WEEDS_REMOVED
 from farmbot_rosplan.errors import InputError, KnowledgeError, is_estop, is_fault
 from farmbot_rosplan.kb.interface import KnowledgeInterface
-from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind
+from farmbot_rosplan.kb.items import ItemKind, KnowledgeItem, UpdateKind, function
 from farmbot_rosplan.params import PLANNER_TIME_LIMIT
 
 from .model import Program, Proposition, Transition
@@ -104,6 +104,10 @@ class KnowledgePort(Protocol):
     def set_goals(self, props: Sequence[Proposition]) -> None:
         """Replaces the KB's goals by ``props``."""
 
+    def set_value(self, name: str, value: float) -> bool:
+        """``(= (name) value)`` for a function of no arguments the KB holds; False when it holds
+        none (a port without numbers need not have this method: the controller then writes none)."""
+
 
 class KbKnowledge:
     """KnowledgePort over the one KB contract: ``query`` for the conditions; ``goals`` then one
@@ -125,6 +129,18 @@ class KbKnowledge:
             return ()
         result = self.kb.query([self._fact(p) for p in props])
         return tuple(p for p, ok in zip(props, result.results) if not ok)
+
+    def set_value(self, name: str, value: float) -> bool:
+        """``(= (name) value)`` when the KB holds a value of ``name`` (a function of no arguments);
+        False, and nothing written, when it does not (a domain without it)."""
+        with self._lock:
+            if not any(not item.values for item in self.kb.functions(name)):
+                return False
+            try:
+                self.kb.update(UpdateKind.ADD_KNOWLEDGE, function(name, value=value))
+            except KnowledgeError as err:
+                raise KnowledgeError(f"the KB refused ({name}) = {value:g}: {err.reason}") from None
+            return True
 
     def set_goals(self, props: Sequence[Proposition]) -> None:
         with self._lock:
@@ -333,6 +349,10 @@ class AppController:
         self.dropped: Deque["Dropped"] = deque(maxlen=KEPT_RECORDS)
         #: the last runs taken from the calendar: (Run, started), for the view
         self.recent: Deque[Tuple["Run", object]] = deque(maxlen=20)
+        #: the garden's seconds so far (flat out: the device's seconds of every action) and when each
+        #: transition last started in them, for (horizon): the processes domain's next visit
+        self._device_elapsed = 0.0
+        self._last_started: Dict[str, float] = {}
         self._garden_now = None            # the garden's time when the calendar was last asked
         self._waiting = ""                 # what the controller waits for ("" = it is not waiting)
         # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
@@ -467,6 +487,7 @@ class AppController:
                                  missed_count=int(self._run_fields.get("missed_count", 0)))
             records.append(record)
             totals = totals.plus(record)
+            self._device_elapsed += record.exec_device
             if record.succeeded:
                 self.state = transition.end
             self._pending = None
@@ -588,9 +609,30 @@ class AppController:
                 log.info("%s; retrying in %.1f s", err, self.config.retry_interval)
                 self._sleep(self.config.retry_interval)
 
+    def _garden_seconds(self) -> float:
+        if self.garden_clock is not None:
+            return self.garden_clock.now().timestamp()
+        return self._device_elapsed
+
+    def _write_horizon(self, name: str) -> None:
+        """``(horizon)``, the seconds until this transition's next run, as the time since its last
+        run began (the program's cycle as it ran last; the first time, the time since the run
+        began), in whole seconds (ENHSP's time steps): the processes domain waters what lasts that
+        long. A KB without ``(horizon)`` (every other domain) is left alone; so is the first
+        transition of a run (nothing measured yet: the domain's default stays)."""
+        now = self._garden_seconds()
+        since = self._last_started.get(name, self._last_started.get("", now))
+        self._last_started.setdefault("", now)
+        self._last_started[name] = now
+        gap = round(now - since)
+        set_value = getattr(self.knowledge, "set_value", None)   # a KnowledgePort may keep no numbers
+        if gap >= 1 and set_value is not None and set_value("horizon", float(gap)):
+            log.info("%s: (horizon) = %d s, the time since its last run began", name, gap)
+
     def _realize(self, t: Transition, index: int) -> TransitionRecord:
         cfg = self.config
         begin = self._clock()
+        self._write_horizon(t.name)
         self.knowledge.set_goals(t.achievement)
         planning_time = last_plan_time = planner_limit = 0.0
         actions: List[ActionRecord] = []

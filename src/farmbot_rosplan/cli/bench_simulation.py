@@ -20,7 +20,7 @@ def _pairs(text: str) -> List[Tuple[str, str]]:
         if "/" not in item:
             raise InputError(f"--pairs: {item!r} is not DOMAIN/PLANNER (e.g. cost/lama)")
         domain, planner = item.split("/", 1)
-        if domain not in ("classical", "cost", "numeric"):
+        if domain not in ("classical", "cost", "numeric", "processes"):
             raise InputError(f"--pairs: unknown domain {domain!r} in {item!r}")
         pairs.append((domain, planner))
     return pairs

@@ -33,7 +33,9 @@ Each action's feedback also carries what the simulated device measured since the
 (its status ``sim.measures``): `stress_plant_s`, `water_ml`, `runoff_ml` (issue 21).
 | detect_weed ?x ?p | execute_script plant-detection; the weeds within weed_match_radius of ?x are kept as the plant's weeds: (weed-at ?x), else (no-weed-at ?x); feedback `weeds_found` = weeds not seen before |
 | remove_weed ?x | visits each kept weed of ?x in a short order (nearest neighbour, then 2-opt) with the weeder at working height (?x's z): across, down by weeding_depth, up; one request per weed, all queued at once, so each reply says whether that weed was pulled; any failure fails the action with the weeds still standing, which a replan removes; feedback `weeds_removed` |
+| fill_plant ?x ?p | the processes domain (issue 21): as water_plant, the ml of its own (increase (water-used) ML) (to the crop's maximum) |
 | skip_watering_plant, skip_removing_weed | nothing is sent (thesis VII-B) |
+| wait_for_next_visit, next_visit, confirm_watered, confirm_filled | nothing is sent: the processes domain's wait for the plants' next visit, which the transitions after it are |
 """
 from __future__ import annotations
 
@@ -62,9 +64,12 @@ from farmbot_rosplan.pddl.model import FunctionTerm, evaluate
 LOG = logging.getLogger(__name__)
 Vec = Tuple[float, float, float]
 
-NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed"})
+NO_DEVICE_COMMAND = frozenset({"skip_watering_plant", "skip_removing_weed",
+                               # the processes domain's wait for the next visit (issue 21): the
+                               # transitions that follow are the wait
+                               "wait_for_next_visit", "next_visit", "confirm_watered", "confirm_filled"})
 SERVED = frozenset({"move", "pick_up_tool", "put_down_tool", "pick_up_seed", "place_seed", "drop_seed",
-                    "check_need_water", "water_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
+                    "check_need_water", "water_plant", "fill_plant", "detect_weed", "remove_weed"}) | NO_DEVICE_COMMAND
 
 
 class ActionFailed(FarmbotRosplanError):
@@ -444,19 +449,23 @@ class FarmbotActionInterface(ActionInterface):
         from farmbot_rosplan.garden.crops import load_crops
         return load_crops().crop(crop).threshold
 
-    def _do_water_plant(self, args: "Args", kb) -> "_Done":
+    def _do_water_plant(self, args: "Args", kb, operator: str = "water_plant") -> "_Done":
         position = args.first("position")
         self.point(position)
-        ml = self._planned_ml(args, kb)
+        ml = self._planned_ml(args, kb, operator)
         if ml is None:         # the thesis's fixed watering
             ms = self.config.watering_ms
             self._send(celery.write_pin(WATER_PIN, 1), celery.wait(ms), celery.write_pin(WATER_PIN, 0),
                        timeout=self.config.command_timeout + ms / 1000.0)
             return _Done()
         commands, seconds = dispense_commands(ml, self.flow_rate())
-        LOG.info("water_plant at %s: %.1f ml at %g ml/s: valve open %.2f s", position, ml, self.flow_rate(), seconds)
+        LOG.info("%s at %s: %.1f ml at %g ml/s: valve open %.2f s", operator, position, ml, self.flow_rate(), seconds)
         self._send(*commands, timeout=self.config.command_timeout + seconds)
         return _Done((), ((INFO_PLANNED_ML, f"{ml:.3f}"),))
+
+    def _do_fill_plant(self, args: "Args", kb) -> "_Done":
+        """The processes domain's watering to the crop's maximum: as water_plant, by its own amount."""
+        return self._do_water_plant(args, kb, "fill_plant")
 
     def flow_rate(self) -> float:
         """ml/s of the garden's watering nozzle (its flow_rate_ml_per_s; DEFAULT_FLOW_RATE_ML_PER_S if none)."""
@@ -465,14 +474,14 @@ class FarmbotActionInterface(ActionInterface):
                 return float(tool.flow_rate_ml_per_s)
         return DEFAULT_FLOW_RATE_ML_PER_S
 
-    def _planned_ml(self, args: "Args", kb) -> Optional[float]:
-        """The millilitres the plan dispenses with this water_plant: its operator's
+    def _planned_ml(self, args: "Args", kb, operator: str = "water_plant") -> Optional[float]:
+        """The millilitres the plan dispenses with this water_plant (or fill_plant): its operator's
         ``(increase (water-used) X)`` evaluated over the KB's function values before the action
         (PDDL 2.1); None for a domain without (water-used) (the thesis's fixed watering)."""
         if self.domain is None:
             return None
         try:
-            op = self.domain.operator("water_plant")
+            op = self.domain.operator(operator)
         except PddlError:
             return None
         effects = [e for e in op.ground(args.values).numeric_effects

@@ -157,7 +157,7 @@ PLANNER_TIME_LIMIT = 5.0
 #: farm.launch's limit, when none is given, on a domain whose planner needs more: ENHSP on the numeric
 #: domain (a JVM start and its grounding took 2-6 s per transition of the small garden, up to 14 s at a
 #: load average over 7; issue 21), so its first transition did not fail under load
-DOMAIN_TIME_LIMITS = {"numeric": 30.0}
+DOMAIN_TIME_LIMITS = {"numeric": 30.0, "processes": 30.0}
 
 BOOL = Bool()
 TIME_SCALE = TimeScale()

@@ -34,14 +34,14 @@ _EXCEPTION = re.compile(r"^(?:Exception in thread \S+ )?((?:[a-z]\w*\.)+\w*(?:Ex
 
 class EnhspPlanner(ExternalPlanner):
     name = "enhsp"
-    requirements = COST_REQUIREMENTS | {":numeric-fluents", ":fluents"}
+    requirements = COST_REQUIREMENTS | {":numeric-fluents", ":fluents", ":time"}   # :time: PDDL+ processes
 
     def check_installed(self) -> None:
         tools.enhsp_jar()
         tools.java_binary()
 
     def supports(self, domain_kind: str) -> bool:
-        return domain_kind in ("numeric", "cost", "classical")
+        return domain_kind in ("numeric", "processes", "cost", "classical")
 
     def command(self, domain: Path, problem: Path, workdir: Path, time_limit: float) -> Sequence[str]:
         return [str(tools.java_binary()), *JVM_OPTIONS, "-jar", str(tools.enhsp_jar()), "-o", str(domain),

@@ -54,6 +54,10 @@ class KnowledgeWatch:
     def false_of(self, props):
         return self._inner.false_of(props)
 
+    def set_value(self, name: str, value: float) -> bool:
+        set_value = getattr(self._inner, "set_value", None)
+        return bool(set_value and set_value(name, value))
+
     def set_goals(self, props) -> None:
         self._inner.set_goals(props)
         try:
