@@ -27,8 +27,11 @@ JVM_OPTIONS = ("-XX:+UseSerialGC", "-XX:TieredStopAtLevel=1")
 SETTING = "sat-hmrphj"
 #: For a PDDL+ domain (processes): the same without helpful transitions, whose plan extraction
 #: fails on a plan that waits (ClassCastException ImmutablePair -> TransitionGround, ENHSP 0.1.1's
-#: jar); time is discretised in ENHSP's default 1 s steps.
+#: jar). Time is discretised in steps of the problem's ``(horizon)`` when it has one (``time_step``):
+#: the processes domain waits once, that long, and its processes are linear, so one step is exact;
+#: in ENHSP's default 1 s steps a day's wait took 12.5 s (86,433 steps) instead of 1.2 s.
 PDDL_PLUS_SETTING = "sat-hmrph"
+_HORIZON = re.compile(r"\(\s*=\s*\(\s*horizon\s*\)\s*([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?)\s*\)", re.IGNORECASE)
 _EXCEPTION = re.compile(r"^(?:Exception in thread \S+ )?((?:[a-z]\w*\.)+\w*(?:Exception|Error)\b.*)$", re.MULTILINE)
 
 
@@ -46,7 +49,14 @@ class EnhspPlanner(ExternalPlanner):
     def command(self, domain: Path, problem: Path, workdir: Path, time_limit: float) -> Sequence[str]:
         return [str(tools.java_binary()), *JVM_OPTIONS, "-jar", str(tools.enhsp_jar()), "-o", str(domain),
                 "-f", str(problem), "-sp", str(workdir / "plan"), "-gro", "naive",
-                "-planner", PDDL_PLUS_SETTING if declares_processes(domain) else SETTING]
+                *self._setting(domain, problem)]
+
+    @staticmethod
+    def _setting(domain: Path, problem: Path) -> Sequence[str]:
+        if not declares_processes(domain):
+            return ("-planner", SETTING)
+        step = time_step(problem)
+        return ("-planner", PDDL_PLUS_SETTING) + (("-delta", f"{step:g}") if step else ())
 
     def plan_files(self, workdir: Path) -> List[Path]:
         return [workdir / "plan"]
@@ -64,3 +74,12 @@ class EnhspPlanner(ExternalPlanner):
             return PlanStatus.UNSOLVABLE, f"enhsp: {reason}"
         return super().explain_failure(run)
 
+
+def time_step(problem: Path) -> float:
+    """The problem's ``(= (horizon) H)`` when it is a positive number (0 when there is none)."""
+    try:
+        text = Path(problem).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return 0.0
+    match = _HORIZON.search(text)
+    return float(match.group(1)) if match and float(match.group(1)) > 0 else 0.0

@@ -517,10 +517,12 @@ class TaskLevelPlanner(Planner):
             return failed(PlanStatus.ERROR, _join(result.message, f"task level: VAL rejected the expanded "
                                                                   f"plan ({validation.message})"), result)
         moved = move_cost(plan, distance) if distance is not None else None
+        # FoundPlan's cost: VAL's value where the problem has a metric (the numeric domains: moves and water)
+        cost = validation.value if validation is not None and validation.value is not None and prob.metric else moved
         elapsed = time.perf_counter() - started
         moves = sum(1 for a in plan.actions if a.name == MOVE)
         message = _join(result.message, "task level: " + "; ".join(notes) + f"; {moves} moves written")
-        return PlanResult(self.name, PlanStatus.SOLVED, (FoundPlan(plan, elapsed, validation, moved, moved),),
+        return PlanResult(self.name, PlanStatus.SOLVED, (FoundPlan(plan, elapsed, validation, cost, moved),),
                           result.exit_code, elapsed, message, result.log)
 
     def _plan_view(self, view: Domain, problem: Problem, time_limit: float, started: float,
