@@ -132,3 +132,36 @@ def test_every_action_but_the_watering_is_the_numeric_domains():
     for op in numeric.operators:
         if op.name not in changed:
             assert processes.operator(op.name) == op, op.name
+
+
+def test_kairos_failures_are_read_from_its_exit_status():
+    from farmbot_rosplan.planners.base import Run
+    from farmbot_rosplan.planners.kairos import KairosPlanner
+
+    planner = KairosPlanner()
+    status, message = planner.explain_failure(Run(("kairos",), 10, 1.0, False, "", "unsolvable: goal unreachable\n"))
+    assert status is PlanStatus.UNSOLVABLE and message.startswith("kairos: unsolvable (proved)")
+    status, message = planner.explain_failure(Run(("kairos",), 2, 1.0, False, "", "error: d.pddl:3:1: bad\n"))
+    assert status is PlanStatus.ERROR and "invalid input" in message and "d.pddl:3:1" in message
+    assert planner.unread_requirements(load_domain(DOMAIN).requirements) == ()
+    assert make_planner("lama-first").unread_requirements(load_domain(DOMAIN).requirements) == (
+        ":numeric-fluents", ":time")
+
+
+@pytest.mark.planners
+def test_kairos_plans_the_processes_domain_at_task_level_and_val_accepts_it(tmp_path):
+    from farmbot_rosplan.routes.tasks import TaskLevelPlanner
+
+    planner = make_planner("kairos")
+    try:
+        planner.check_installed()
+    except PlannerError as err:
+        pytest.skip(str(err))
+    garden = _garden(3)
+    path = _problem(garden, {"position1": 20, "position2": 55, "position3": 75}, horizon=1000.0, tmp_path=tmp_path)
+    result = TaskLevelPlanner(planner).solve(DOMAIN, path, time_limit=60)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.best.validation.valid, result.best.validation.message
+    names = [(a.name, a.args[:1]) for a in result.plan.actions]
+    assert ("water_plant", ("position2",)) in names and ("skip_watering_plant", ("position3",)) in names
+    assert result.plan.actions[[a.name for a in result.plan.actions].index("next_visit")].start_time == 1000.0

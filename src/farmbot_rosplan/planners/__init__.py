@@ -13,6 +13,7 @@ from farmbot_rosplan.planners.command import CommandPlanner
 from farmbot_rosplan.planners.enhsp import EnhspPlanner
 from farmbot_rosplan.planners.fast_downward import LamaFd26Planner, LamaFirstPlanner, LamaPlanner
 from farmbot_rosplan.planners.ff import FFPlanner
+from farmbot_rosplan.planners.kairos import KairosPlanner
 from farmbot_rosplan.planners.lapkt import BfwsPlanner, DualBfwsPlanner
 from farmbot_rosplan.planners.parsers import PlanParseError, parse_plan_file, split_plans
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
@@ -27,6 +28,7 @@ _PLANNERS: Tuple[Tuple[str, type], ...] = (
     ("dual-bfws", DualBfwsPlanner),
     ("lama-fd26", LamaFd26Planner),
     ("enhsp", EnhspPlanner),  # numeric (pddl/domain-numeric.pddl)
+    ("kairos", KairosPlanner),  # numeric and PDDL+ (pddl/domain-processes.pddl)
 )
 PLANNER_NAMES: Tuple[str, ...] = tuple(name for name, _ in _PLANNERS)
 
@@ -57,7 +59,7 @@ def command_planner(command: str) -> Planner:
 
 
 __all__ = [
-    "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "EnhspPlanner", "ExternalPlanner", "FFPlanner", "FoundPlan",
+    "BfwsPlanner", "CommandPlanner", "Distance", "DualBfwsPlanner", "EnhspPlanner", "ExternalPlanner", "FFPlanner", "KairosPlanner", "FoundPlan",
     "LamaFd26Planner", "LamaFirstPlanner", "LamaPlanner", "PLANNER_NAMES", "PlanParseError", "PlanResult",
     "PlanStatus", "Planner", "ROUTE_SUFFIX", "Validation", "command_planner", "make_planner", "parse_plan_file",
     "problem_has_metric", "split_plans", "split_route_suffix", "validate",

@@ -120,3 +120,19 @@ def java_binary() -> Path:
                            "installs Debian's default-jre-headless (listed in tools/apt-packages.txt): "
                            f"{_SETUP_HINT}")
     return Path(java)
+
+
+KAIROS_PIN = "kairos-planner==1.0.6"
+
+
+def kairos_binary() -> Path:
+    """The ``kairos`` command the kairos-planner wheel installs into the venv's bin."""
+    binary = venv_dir() / "bin" / "kairos"
+    if not binary.is_file():
+        import shutil
+
+        found = shutil.which("kairos")
+        if found is None:
+            raise PlannerError(f"Kairos is not installed: no {binary} ({KAIROS_PIN}; {_SETUP_HINT})")
+        binary = Path(found)
+    return _executable(binary, "Kairos", KAIROS_PIN)

@@ -40,6 +40,11 @@ TOTAL_COST = "total-cost"
 #: The domain names planned at task level: pddl/domain-task.pddl, and pddl/domain-numeric.pddl,
 #: whose 3,192 ground moves at 50 positions took ENHSP 8-50 s a transition (issue 21).
 TASK_DOMAINS = frozenset({"task-domain-farmbot", "numeric-domain-farmbot", "processes-domain-farmbot"})
+#: One plant per class is planned only when that leaves out at least a quarter of the units: with
+#: almost every plant its own class (the numeric domains' readings differ from plant to plant) the
+#: smaller problem saves nothing, and a planner's search on it may even be slower (ENHSP: 11 s for
+#: 49 classes of 51 units, 5 s for all 51, the large garden's watering with the readings of a run).
+REDUCE_AT_MOST = 0.75
 #: The view's name: the domain's with this suffix.
 VIEW_SUFFIX = "-view"
 
@@ -473,7 +478,7 @@ class TaskLevelPlanner(Planner):
         result: Optional[PlanResult] = None
         validation: Optional[Validation] = None
         reduction = reduce_symmetric(whole) if self.symmetry else None
-        if reduction is not None and reduction.classes < reduction.units:
+        if reduction is not None and reduction.classes <= REDUCE_AT_MOST * reduction.units:
             result, lifted, grounded = self._plan_view(view, reduction.problem, time_limit, started, validate)
             if lifted is not None:
                 copied = reduction.replicate(lifted)
