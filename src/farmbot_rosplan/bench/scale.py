@@ -17,7 +17,7 @@ generated and planned ``--repeats`` times, each run in a fresh process:
 ``task-all``   the same with every plant planned at once (no classes): the planner's
                own scaling on the linear task (``--all-limit``; stops as ``thesis`` does)
 ``numeric``    the numeric domain (pddl/domain-numeric.pddl, issue 21) at task level with
-               ENHSP, as ``domain:=numeric`` runs it; watering with plant I's soil at
+               Kairos (``--planner enhsp`` for ENHSP), as ``domain:=numeric`` runs it; watering with plant I's soil at
                20 + I/1000 % (every reading its own, as in a run: no two plants alike, so
                every plant is planned), sowing as ``task`` (one plant per class). Not in the
                default ``--formulations``; ``--time-limit``
@@ -51,6 +51,8 @@ from typing import Dict, List, Optional, Sequence
 
 FORMULATIONS = ("thesis", "task", "task-all", "numeric")
 DEFAULT_FORMULATIONS = ("thesis", "task", "task-all")
+#: ``numeric``'s planner unless ``--planner`` names another (ff reads no numbers)
+NUMERIC_PLANNER = "kairos"
 TASKS = ("watering", "sowing")
 
 
@@ -95,7 +97,8 @@ def run_one(formulation: str, task: str, n: int, planner_name: str, limit: float
     if formulation == "thesis":
         planner = RoutePlanner(make_planner("lama-first"))
     elif formulation == "numeric":
-        planner = RoutePlanner(TaskLevelPlanner(make_planner("enhsp")), fallback_distance=garden.distance)
+        planner = RoutePlanner(TaskLevelPlanner(make_planner(NUMERIC_PLANNER if planner_name == "ff" else planner_name)),
+                               fallback_distance=garden.distance)
     else:
         planner = RoutePlanner(TaskLevelPlanner(make_planner(planner_name), symmetry=formulation == "task"),
                                fallback_distance=garden.distance)

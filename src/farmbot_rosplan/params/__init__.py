@@ -154,9 +154,10 @@ class Names:
 #: The planner's time limit (seconds) when none is given, for every node and launch file
 #: (the thesis's limit on the small garden); the launch files leave it to the nodes.
 PLANNER_TIME_LIMIT = 5.0
-#: farm.launch's limit, when none is given, on a domain whose planner needs more: ENHSP on the numeric
-#: domain (a JVM start and its grounding took 2-6 s per transition of the small garden, up to 14 s at a
-#: load average over 7; issue 21), so its first transition did not fail under load
+#: farm.launch's limit, when none is given, on a domain whose planner needs more: the numeric domains
+#: (ENHSP's JVM start and grounding took 2-6 s per transition of the small garden at the whole
+#: domain, up to 14 s at a load average over 7; at task level a watering of the large garden on the
+#: processes domain took Kairos and ENHSP up to 20 s; issue 21)
 DOMAIN_TIME_LIMITS = {"numeric": 30.0, "processes": 30.0}
 
 BOOL = Bool()
