@@ -26,10 +26,11 @@
   <!-- lama-first on the cost domain (README, "Which planner by default"): the route optimiser replaces LAMA's
        route in every transition, so LAMA's 5 s of anytime search bought 0.1 % of move time for 2x the wall time;
        planner:=lama is the thesis's configuration (bench_simulation runs it) -->
-  <!-- domain:=numeric and domain:=processes (PDDL+): Kairos, chosen by measurement over ENHSP (planner:=enhsp;
-       docs/results.md, "Moisture as a number"), and no fallback (only these two read :numeric-fluents, and a run
-       never falls back to another domain; issue 21) -->
-  <arg name="planner" default="$(eval {'cost': 'lama-first', 'auto': 'lama-first', 'numeric': 'kairos', 'processes': 'kairos'}.get(arg('domain'), 'ff'))" />
+  <!-- domain:=numeric: Kairos, domain:=processes (PDDL+): ENHSP, each chosen by measurement (docs/results.md,
+       "Moisture as a number": Kairos plans the numeric domain 3-5x faster; on processes it is faster on the small
+       garden but took 20-31 s for the large garden's watering against ENHSP's 6-17 s), and no fallback (only these
+       two read :numeric-fluents, and a run never falls back to another domain; issue 21) -->
+  <arg name="planner" default="$(eval {'cost': 'lama-first', 'auto': 'lama-first', 'numeric': 'kairos', 'processes': 'enhsp'}.get(arg('domain'), 'ff'))" />
   <arg name="fallback_planner" default="$(eval '' if arg('domain') in ('numeric', 'processes') else 'lama-first')" />
   <!-- "" = the nodes' one default (farmbot_rosplan.params.PLANNER_TIME_LIMIT, 5 s), or the domain's own
        (params.DOMAIN_TIME_LIMITS: domain:=numeric and processes 30 s: a watering of the large garden on processes took up to 20 s) -->

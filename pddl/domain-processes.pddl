@@ -198,7 +198,10 @@
       (assign (moisture ?p) (+ (threshold ?p) (* (loss-per-second ?p) (horizon))))))
 
   ; When not even the maximum lasts until the next visit: fill to the maximum
-  ; (the plant falls below its threshold before then, as late as it can).
+  ; (the plant falls below its threshold before then, as late as it can; a
+  ; plant at its maximum gets 0 ml). A reading above the maximum whose
+  ; horizon needs more than the maximum has no action: the problem is then
+  ; unsolvable (the plans here never water above a maximum).
   (:action fill_plant
     :parameters (?x - position ?p - plant)
     :precondition (and
@@ -208,7 +211,7 @@
       (farmbot-at ?x)
       (plant-at ?x ?p)
       (carry-tool wateringnozzle)
-      (< (moisture ?p) (maximum ?p))
+      (<= (moisture ?p) (maximum ?p))
       (> (+ (threshold ?p) (* (loss-per-second ?p) (horizon))) (maximum ?p)))
     :effect (and
       (not (need-water ?x ?p))

@@ -1,5 +1,5 @@
-"""Issue 21 at the launch level: ``farm.launch domain:=numeric`` (and ``domain:=processes``; Kairos,
-their default planner; the simulated FarmBot on a real broker, event time) seeds, checks the soil and waters the small garden by the millilitre. The
+"""Issue 21 at the launch level: ``farm.launch domain:=numeric`` (Kairos, its default planner) and
+``domain:=processes`` (ENHSP; the simulated FarmBot on a real broker, event time) seeds, checks the soil and waters the small garden by the millilitre. The
 report's records and totals carry what the simulator measured (water_ml > 0 in the watering, runoff
 and stress alongside), and the KB's moisture is a number per plant, visible through ROSPlan's
 ``/rosplan_knowledge_base/state/functions`` while the nodes run."""
@@ -99,7 +99,7 @@ def test_a_processes_run_waters_what_lasts_until_the_measured_next_visit(tmp_pat
 
     assert report["completed"], report.get("stop_reason")
     d0, d1, d2 = report["transitions"]
-    assert d2["succeeded"] and d2["planner"] == "kairos", d2
+    assert d2["succeeded"] and d2["planner"] == "enhsp", d2
     actions = d2["actions"]
     assert actions.get("water_plant", 0) + actions.get("fill_plant", 0) == 15, actions
     assert actions.get("wait_for_next_visit") == 1 and actions.get("confirm_watered", 0) + \
