@@ -63,3 +63,36 @@ def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
             written.append(path)
         plt.close(fig)
     return written
+
+
+def plot_moisture(csv_paths: List[Path], out: Path, garden: str = "small") -> List[Path]:
+    """Issue 21's figure: per domain/planner pair on ``garden``, each run's water stress
+    (plant-seconds below threshold) and water poured (ml), side by side; from bench_simulation's
+    runs.csv files (several, e.g. one per planner)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for p in csv_paths for r in _rows(Path(p)) if r["garden"] == garden and r.get("stress_plant_s")]
+    if not rows:
+        return []
+    pairs = list(dict.fromkeys((r["domain"], r["planner"]) for r in rows))
+    fig, axes = plt.subplots(1, 2, figsize=(max(8, 2.4 * len(pairs)), 4.5))
+    for ax, key, label in ((axes[0], "stress_plant_s", "water stress (plant-s below threshold)"),
+                           (axes[1], "water_ml", "water poured (ml)")):
+        for i, (domain, planner) in enumerate(pairs):
+            values = [float(r[key]) for r in rows if (r["domain"], r["planner"]) == (domain, planner)]
+            ax.bar([i + (k - (len(values) - 1) / 2) * 0.25 for k in range(len(values))], values, width=0.22,
+                   color="#1f77b4" if key == "stress_plant_s" else "#2ca02c")
+        ax.set_xticks(range(len(pairs)))
+        ax.set_xticklabels([f"{d}\n{p}" for d, p in pairs], fontsize="small")
+        ax.set_ylabel(label)
+    fig.suptitle(f"Moisture as a number: the {garden} garden, 9 transitions, a bar per seed")
+    fig.tight_layout()
+    written = []
+    for ext in ("png", "svg"):
+        path = out / f"moisture_{garden}.{ext}"
+        fig.savefig(path)
+        written.append(path)
+    plt.close(fig)
+    return written

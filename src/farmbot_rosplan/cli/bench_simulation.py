@@ -77,7 +77,10 @@ def main(argv=None) -> int:
                   f"(move {row.get('move', '-')}, planner {row.get('planner_time', '-')}, other "
                   f"{row.get('other', '-')}) wall {row['wall_time']} s  {status}", flush=True)
     if not args.no_plots:
-        from farmbot_rosplan.bench.simulation_plots import plot_simulation
+        from farmbot_rosplan.bench.simulation_plots import plot_moisture, plot_simulation
         for path in plot_simulation(csv_path, args.out):
             print(f"  plot: {path}")
+        for garden in gardens:   # issue 21: water stress and water per pair (the moisture figure)
+            for path in plot_moisture([csv_path], args.out, garden):
+                print(f"  plot: {path}")
     return 0
