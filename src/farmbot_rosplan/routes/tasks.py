@@ -18,6 +18,12 @@ on the garden's distances.
 ``TaskLevelPlanner(inner)`` wraps any planner so: VAL checks the task plan
 against the view (the inner planner's own check) and the expanded plan
 against the full domain.
+
+The numeric domains (issue 21: pddl/domain-numeric.pddl, domain-processes.pddl)
+are planned so too: their view keeps the numbers (moisture, the crops' values,
+the water in ``total-cost``; PDDL+ processes as written) and is given to the
+planner lifted (``ground_view`` grounds STRIPS only), which without the moves
+is linear in the plants; plants are one class only when their numbers match.
 """
 from __future__ import annotations
 
