@@ -16,16 +16,19 @@ from farmbot_rosplan.launchcheck import read_fresh_report
 from farmbot_rosplan.procs import free_port, stop_process_group
 
 
-def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_numbers(tmp_path):
-    work, ros_home = tmp_path / "work", tmp_path / "ros_home"
-    env = dict(os.environ, ROS_HOME=str(ros_home), ROS_IP="127.0.0.1",
+def _run_three(tmp_path, domain, functions):
+    """farm.launch domain:=DOMAIN on the small garden until its report has 3 transitions (d0 sows,
+    d1 checks the soil, d2 waters; the limit is generous for a loaded machine), then the KB's
+    values of each of ``functions`` through ROSPlan's service while the nodes still run:
+    (report, work_dir, {function: {args: value}})."""
+    work = tmp_path / "work"
+    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
                ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
     out = tmp_path / "stdout.log"
     since = time.time()
     with open(out, "wb") as f:
-        # d0 sows, d1 checks the soil, d2 waters; the limit is generous for a loaded machine (ENHSP's JVM)
         proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small",
-                                 "domain:=numeric", "transitions:=3", "seed:=1", "view:=false",
+                                 f"domain:={domain}", "transitions:=3", "seed:=1", "view:=false",
                                  "planner_time_limit:=60", "shutdown_on_finish:=false"],
                                 env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
     try:
@@ -36,14 +39,22 @@ def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_num
             assert time.monotonic() < deadline, f"no report of 3 transitions in 400 s:\n{out.read_text()[-3000:]}"
             time.sleep(1.0)
             report = read_fresh_report(str(work / "report.json"), since)
-        call = subprocess.run(["rosservice", "call", "/rosplan_knowledge_base/state/functions",
-                               "predicate_name: 'moisture'"], env=env, capture_output=True, text=True, timeout=60)
-        assert call.returncode == 0, call.stdout + call.stderr
+        values = {}
+        for name in functions:
+            call = subprocess.run(["rosservice", "call", "/rosplan_knowledge_base/state/functions",
+                                   f"predicate_name: '{name}'"], env=env, capture_output=True, text=True, timeout=60)
+            assert call.returncode == 0, call.stdout + call.stderr
+            values[name] = {tuple(v["value"] for v in item["values"]): item["function_value"]
+                            for item in yaml.safe_load(call.stdout)["attributes"]}
         os.killpg(proc.pid, signal.SIGINT)
         proc.wait(40)
     finally:
         stop_process_group(proc, signal.SIGINT, timeout=20)
+    return report, work, values
 
+
+def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_numbers(tmp_path):
+    report, work, values = _run_three(tmp_path, "numeric", ("moisture",))
     assert report["completed"], report.get("stop_reason")
     d2 = next(t for t in report["transitions"] if t["name"] == "d2")
     assert d2["succeeded"] and d2["planner"] == "kairos", d2
@@ -57,8 +68,7 @@ def test_a_numeric_run_waters_by_the_millilitre_and_the_kb_holds_moisture_as_num
 
     # (= (moisture plantN) X) for every plant: the soil check's readings, and after the watering the
     # numeric effect's (assign (moisture ?p) (target ?p)): the default crop's 60 %
-    items = yaml.safe_load(call.stdout)["attributes"]
-    moisture = {item["values"][0]["value"]: item["function_value"] for item in items}
+    moisture = {args[0]: value for args, value in values["moisture"].items()}
     assert set(moisture) == {f"plant{i}" for i in range(1, 16)}, moisture
     assert all(0 <= v <= 100 for v in moisture.values()), moisture
     watered = d2["actions"]["water_plant"]
@@ -71,32 +81,7 @@ def test_a_processes_run_waters_what_lasts_until_the_measured_next_visit(tmp_pat
     """domain:=processes (PDDL+): before d2 the controller writes (horizon), the device's seconds
     since the run began (d0 and d1: d2 has not run yet); ENHSP's plan waters each plant to its
     threshold plus what it loses over that time, waits for the next visit and confirms it."""
-    work = tmp_path / "work"
-    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros_home"), ROS_IP="127.0.0.1",
-               ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
-    out = tmp_path / "stdout.log"
-    since = time.time()
-    with open(out, "wb") as f:
-        proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", "garden:=small",
-                                 "domain:=processes", "transitions:=3", "seed:=1", "view:=false",
-                                 "planner_time_limit:=60", "shutdown_on_finish:=false"],
-                                env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 400
-        report = None
-        while report is None or report.get("transition_count", 0) < 3:
-            assert proc.poll() is None, f"roslaunch ended early:\n{out.read_text()[-3000:]}"
-            assert time.monotonic() < deadline, f"no report of 3 transitions in 400 s:\n{out.read_text()[-3000:]}"
-            time.sleep(1.0)
-            report = read_fresh_report(str(work / "report.json"), since)
-        calls = {name: subprocess.run(["rosservice", "call", "/rosplan_knowledge_base/state/functions",
-                                       f"predicate_name: '{name}'"], env=env, capture_output=True, text=True,
-                                      timeout=60) for name in ("horizon", "moisture")}
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(40)
-    finally:
-        stop_process_group(proc, signal.SIGINT, timeout=20)
-
+    report, _, values = _run_three(tmp_path, "processes", ("horizon", "moisture"))
     assert report["completed"], report.get("stop_reason")
     d0, d1, d2 = report["transitions"]
     assert d2["succeeded"] and d2["planner"] == "enhsp", d2
@@ -105,12 +90,10 @@ def test_a_processes_run_waters_what_lasts_until_the_measured_next_visit(tmp_pat
     assert actions.get("wait_for_next_visit") == 1 and actions.get("confirm_watered", 0) + \
         actions.get("confirm_filled", 0) == 15, actions
     assert d2["water_ml"] > 0
-    for call in calls.values():
-        assert call.returncode == 0, call.stdout + call.stderr
-    (horizon,) = [item["function_value"] for item in yaml.safe_load(calls["horizon"].stdout)["attributes"]]
+    (horizon,) = values["horizon"].values()
     assert horizon == round(d0["exec_device"] + d1["exec_device"]), (horizon, d0["exec_device"], d1["exec_device"])
     # each plant was raised to what lasts `horizon` s: the default crop's 50 % + 0.02 %/s
-    moisture = [item["function_value"] for item in yaml.safe_load(calls["moisture"].stdout)["attributes"]]
+    moisture = list(values["moisture"].values())
     assert len(moisture) == 15 and all(v == pytest.approx(min(100.0, 50 + 0.02 * horizon)) for v in moisture), moisture
 
 

@@ -6,7 +6,6 @@ import pytest
 
 from farmbot_rosplan import paths
 from farmbot_rosplan.errors import PddlError, PlannerError
-from farmbot_rosplan.garden import garden_from_dict, garden_to_dict, load_garden
 from farmbot_rosplan.garden.numeric import DEFAULT_HORIZON_S, numeric_watering_problem, plant_crops
 from farmbot_rosplan.pddl.model import FunctionTerm
 from farmbot_rosplan.pddl.plan import Plan, PlanAction
@@ -15,16 +14,10 @@ from farmbot_rosplan.pddl.writer import format_domain, write_problem
 from farmbot_rosplan.planners import PlanStatus, make_planner
 from farmbot_rosplan.planners.parsers import parse_plan_file
 
+from test_numeric_planning import _garden   # the small garden's first n positions, crops named
+
 pytest.importorskip("tarski")
 DOMAIN = paths.domain_path("processes")
-
-
-def _garden(n=3, crops=None):
-    data = garden_to_dict(load_garden("small"))
-    data["positions"] = data["positions"][:n]
-    for index, crop in (crops or {}).items():
-        data["positions"][index]["crop"] = crop
-    return garden_from_dict(data)
 
 
 def _problem(garden, readings, horizon=None, tmp_path=None, name="p.pddl"):
@@ -165,3 +158,18 @@ def test_kairos_plans_the_processes_domain_at_task_level_and_val_accepts_it(tmp_
     names = [(a.name, a.args[:1]) for a in result.plan.actions]
     assert ("water_plant", ("position2",)) in names and ("skip_watering_plant", ("position3",)) in names
     assert result.plan.actions[[a.name for a in result.plan.actions].index("next_visit")].start_time == 1000.0
+
+
+def test_the_moisture_figure_is_drawn_from_the_benchmark_rows(tmp_path):
+    pytest.importorskip("matplotlib")
+    from farmbot_rosplan.bench.simulation_plots import plot_moisture
+
+    csv_path = tmp_path / "runs.csv"
+    csv_path.write_text("garden,domain,planner,repetition,total_time,stress_plant_s,water_ml\n"
+                        "small,cost,lama-first+route,1,2520.5,30458.1,3000\n"
+                        "small,processes,enhsp+route,1,2796.6,13452.8,12104.9\n"
+                        "large,cost,lama-first+route,1,9160.7,382998,10000\n")
+    written = plot_moisture([csv_path], tmp_path)
+    assert [p.name for p in written] == ["moisture_small.png", "moisture_small.svg"]
+    assert all(p.stat().st_size > 1000 for p in written)
+    assert plot_moisture([csv_path], tmp_path, "nowhere") == []     # no rows of that garden: no figure

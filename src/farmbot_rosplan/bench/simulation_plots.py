@@ -56,12 +56,7 @@ def plot_simulation(csv_path: Path, out: Path) -> List[Path]:
         ax.set_ylabel("total time (s; execution in simulated s)")
         ax.set_title(f"Fig. {figno}: simulation on the {garden} garden ({len(mine)} runs)")
         ax.legend(loc="upper right", fontsize="small")
-        fig.tight_layout()
-        for ext in ("png", "svg"):
-            path = out / f"fig{figno}_simulation_{garden}.{ext}"
-            fig.savefig(path)
-            written.append(path)
-        plt.close(fig)
+        written += _save(fig, out / f"fig{figno}_simulation_{garden}")
     return written
 
 
@@ -87,12 +82,17 @@ def plot_moisture(csv_paths: List[Path], out: Path, garden: str = "small") -> Li
         ax.set_xticks(range(len(pairs)))
         ax.set_xticklabels([f"{d}\n{p}" for d, p in pairs], fontsize="small")
         ax.set_ylabel(label)
-    fig.suptitle(f"Moisture as a number: the {garden} garden, 9 transitions, a bar per seed")
+    fig.suptitle(f"Moisture as a number: the {garden} garden, a bar per run")
+    return _save(fig, out / f"moisture_{garden}")
+
+
+def _save(fig, stem: Path) -> List[Path]:
+    """``fig`` as STEM.png and STEM.svg, then closed."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
-    written = []
-    for ext in ("png", "svg"):
-        path = out / f"moisture_{garden}.{ext}"
+    paths = [stem.with_name(f"{stem.name}.{ext}") for ext in ("png", "svg")]
+    for path in paths:
         fig.savefig(path)
-        written.append(path)
     plt.close(fig)
-    return written
+    return paths
