@@ -46,3 +46,15 @@ def test_the_kb_port_writes_horizon_only_where_the_domain_has_it(kind, kept):
     assert kb.function_value("horizon") == (1234.0 if kept else None)
     if kept:
         assert DEFAULT_HORIZON_S == 500.0
+
+
+def test_the_kb_refuses_a_negative_horizon_naming_it():
+    pytest.importorskip("tarski")
+    from farmbot_rosplan.errors import KnowledgeError
+
+    domain = load_domain(paths.domain_path("processes"))
+    kb = KnowledgeBase(domain)
+    kb.load_problem(initial_world_problem(load_garden("small"), domain))
+    with pytest.raises(KnowledgeError, match=r"\(horizon\) = -5: an amount cannot be negative"):
+        KbKnowledge(kb).set_value("horizon", -5.0)
+    assert kb.function_value("horizon") == DEFAULT_HORIZON_S

@@ -51,10 +51,11 @@ class _State:
                       dict(self.goals), self.metric, self.numeric_goals)
 
 
-#: The numeric domain's amounts (pddl/domain-numeric.pddl): never negative; the
-#: percentages among them (soil moisture) at most 100. Checked on every write.
-AMOUNT_FUNCTIONS = frozenset({"moisture", "target", "maximum", "ml-per-percent", "water-used", "water-weight"})
-PERCENT_FUNCTIONS = frozenset({"moisture", "target", "maximum"})
+#: The numeric domains' amounts (pddl/domain-numeric.pddl, domain-processes.pddl): never negative;
+#: the percentages among them (soil moisture) at most 100. Checked on every write.
+AMOUNT_FUNCTIONS = frozenset({"moisture", "target", "maximum", "ml-per-percent", "water-used", "water-weight",
+                              "threshold", "loss-per-second", "horizon", "waited"})
+PERCENT_FUNCTIONS = frozenset({"moisture", "target", "maximum", "threshold"})
 
 
 def _check_amount(name: str, args: Sequence[str], value: float) -> None:
