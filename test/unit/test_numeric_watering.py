@@ -7,6 +7,7 @@
   the soil check writes ``(= (moisture plantN) X)`` from pin 59, water_plant opens the valve for the
   plant's deficit (target - moisture) x ml-per-percent, and each action's feedback carries what the
   simulator measured (stress_plant_s, water_ml, runoff_ml)."""
+import contextlib
 import math
 
 import pytest
@@ -89,21 +90,30 @@ def broker():
     b.stop()
 
 
-@pytest.fixture
-def rig(broker):
+@contextlib.contextmanager
+def _rig(broker, domain, mounted_tool, device):
+    """The small garden at 20 % in a KB of ``domain``, the simulated FarmBot on ``broker`` with
+    ``mounted_tool``, and the action interface synced with it: (garden, kb, sim, client, interface)."""
     garden = load_garden("small")
-    domain = numeric_domain()
     kb = KnowledgeBase(domain)
     kb.load_problem(numeric_watering_problem(garden, {p: 20.0 for p in garden.position_names}, domain=domain))
-    cfg = SimConfig.from_garden(garden, plants=garden.position_names, mounted_tool="Soil Sensor",
-                                time_scale=math.inf, device="device_7")
+    cfg = SimConfig.from_garden(garden, plants=garden.position_names, mounted_tool=mounted_tool,
+                                time_scale=math.inf, device=device)
     sim = SimulatedFarmbot(cfg, port=broker.port).start()
-    client = FarmbotClient(BrokerConfig(port=broker.port, device="device_7"), request_timeout=60).connect()
-    interface = FarmbotActionInterface(client, garden, domain, FarmbotActionConfig())
-    interface.sync_with_device(kb)
-    yield garden, kb, sim, client, interface
-    client.close()
-    sim.stop()
+    client = FarmbotClient(BrokerConfig(port=broker.port, device=device), request_timeout=60).connect()
+    try:
+        interface = FarmbotActionInterface(client, garden, domain, FarmbotActionConfig())
+        interface.sync_with_device(kb)
+        yield garden, kb, sim, client, interface
+    finally:
+        client.close()
+        sim.stop()
+
+
+@pytest.fixture
+def rig(broker):
+    with _rig(broker, numeric_domain(), "Soil Sensor", "device_7") as parts:
+        yield parts
 
 
 def _at(client, garden, position, z=0.0):
@@ -261,17 +271,8 @@ def test_on_the_processes_domain_water_and_fill_pour_what_lasts_and_the_wait_sen
     from farmbot_rosplan.kb.items import UpdateKind, function
     from farmbot_rosplan.pddl.reader import load_domain
 
-    garden = load_garden("small")
-    domain = load_domain(paths.domain_path("processes"))
-    kb = KnowledgeBase(domain)
-    kb.load_problem(numeric_watering_problem(garden, {p: 20.0 for p in garden.position_names}, domain=domain))
-    cfg = SimConfig.from_garden(garden, plants=garden.position_names, mounted_tool="Watering Nozzle",
-                                time_scale=math.inf, device="device_8")
-    sim = SimulatedFarmbot(cfg, port=broker.port).start()
-    client = FarmbotClient(BrokerConfig(port=broker.port, device="device_8"), request_timeout=60).connect()
-    try:
-        interface = FarmbotActionInterface(client, garden, domain, FarmbotActionConfig())
-        interface.sync_with_device(kb)
+    with _rig(broker, load_domain(paths.domain_path("processes")), "Watering Nozzle", "device_8") as parts:
+        garden, kb, sim, client, interface = parts
         assert {"fill_plant", "wait_for_next_visit", "next_visit", "confirm_watered"} <= interface.action_names
         kb.update(UpdateKind.ADD_KNOWLEDGE, function("horizon", value=1000.0))
         _at(client, garden, "position2")
@@ -289,6 +290,3 @@ def test_on_the_processes_domain_water_and_fill_pour_what_lasts_and_the_wait_sen
             out = interface.execute(DispatchAction(i, 0, name, ()), kb)
             assert out.success and out.updates == (), out.reason
         assert sim.state_tree()["sim"]["measures"]["water_ml"] == before     # nothing was sent
-    finally:
-        client.close()
-        sim.stop()

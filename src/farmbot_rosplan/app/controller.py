@@ -353,6 +353,7 @@ class AppController:
         #: transition last started in them, for (horizon): the processes domain's next visit
         self._device_elapsed = 0.0
         self._last_started: Dict[str, float] = {}
+        self._run_began: Optional[float] = None
         self._garden_now = None            # the garden's time when the calendar was last asked
         self._waiting = ""                 # what the controller waits for ("" = it is not waiting)
         # set by request_stop and ask: a wall-clock wait (the node's GardenClock) ends early on it
@@ -621,8 +622,9 @@ class AppController:
         long. A KB without ``(horizon)`` (every other domain) is left alone; so is the first
         transition of a run (nothing measured yet: the domain's default stays)."""
         now = self._garden_seconds()
-        since = self._last_started.get(name, self._last_started.get("", now))
-        self._last_started.setdefault("", now)
+        if self._run_began is None:
+            self._run_began = now
+        since = self._last_started.get(name, self._run_began)
         self._last_started[name] = now
         gap = round(now - since)
         set_value = getattr(self.knowledge, "set_value", None)   # a KnowledgePort may keep no numbers

@@ -272,6 +272,11 @@ class NumericEffect:
         if isinstance(self.value, int):
             object.__setattr__(self, "value", float(self.value))
 
+    def terms(self):
+        """Every FunctionTerm it reads or changes: the fluent, then those of the value."""
+        yield self.fluent
+        yield from _operand_terms(self.value)
+
     def __str__(self) -> str:
         return f"({self.op} {self.fluent} {_operand_text(self.value)})"
 

@@ -399,7 +399,17 @@ _PROCESS_KEY = re.compile(r"\(\s*:process\b", re.IGNORECASE)
 
 def declares_processes(path: PathLike) -> bool:
     """Whether the domain file has a PDDL+ ``(:process ...)`` (in a comment it does not count):
-    a quick look at the text, for ENHSP's setting and VAL's timed plan, without parsing."""
+    a quick look at the text, for ENHSP's setting and VAL's timed plan, without parsing; an
+    unchanged file (same time, size and inode) is not read again."""
+    try:
+        stat = Path(path).stat()
+    except OSError:
+        return False
+    return _declares_processes(str(path), stat.st_mtime_ns, stat.st_size, stat.st_ino)
+
+
+@functools.lru_cache(maxsize=16)
+def _declares_processes(path: str, _mtime_ns: int, _size: int, _inode: int) -> bool:
     try:
         text = Path(path).read_text(encoding="utf-8", errors="replace")
     except OSError:

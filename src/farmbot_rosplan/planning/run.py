@@ -94,7 +94,7 @@ def run_planner(config: PlannerConfig, problem_text: Optional[str]) -> PlanningO
         return PlanningOutcome(False, result.status.value, message, planner.name, limit, exit_code=result.exit_code,
                                wall_time=result.wall_time)
     try:
-        actions = parse_plan(best.plan, _domain(config.domain_path))
+        actions = parse_plan(best.plan, load_domain(config.domain_path))   # read again only when changed
     except (FarmbotRosplanError, OSError) as err:   # PlanDomainError: the plan does not fit the domain
         return PlanningOutcome(False, "error", f"the plan of {planner.name} does not fit the domain: {err}",
                                planner.name, limit, exit_code=result.exit_code, wall_time=result.wall_time)
@@ -148,17 +148,6 @@ def _garden_distance(garden: str):
 def _garden(name_or_file: str):
     from farmbot_rosplan.garden import load_garden
     return load_garden(name_or_file)
-
-
-def _domain(path: str):
-    """The domain model, read again only when the file has changed."""
-    stat = Path(path).stat()
-    return _domain_at(str(path), stat.st_mtime_ns, stat.st_size)
-
-
-@lru_cache(maxsize=4)
-def _domain_at(path: str, _mtime_ns: int, _size: int):
-    return load_domain(path)
 
 
 def _planner_of(c: PlannerConfig, name: str) -> Tuple[str, str, Optional[bool]]:

@@ -30,13 +30,13 @@ from __future__ import annotations
 import tempfile
 import time
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from pathlib import Path
 from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 from farmbot_rosplan.errors import FarmbotRosplanError, PddlError
-from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, GroundOperator, Literal, Operator, Problem, Signature
+from farmbot_rosplan.pddl.model import Atom, Domain, GroundOperator, Literal, Operator, Problem, Signature
 from farmbot_rosplan.pddl.plan import Plan, PlanAction, move_cost
+from farmbot_rosplan.pddl.reader import load_domain
 from farmbot_rosplan.planners.base import Distance, Planner
 from farmbot_rosplan.planners.results import FoundPlan, PlanResult, PlanStatus, Validation
 from farmbot_rosplan.routes.visits import AT, MOVE, Grounder, replay, start_position
@@ -81,14 +81,8 @@ def task_view(domain: Domain) -> Domain:
 
 
 def _operator_terms(op: Operator) -> Iterator:
-    for c in op.numeric_precondition:
-        yield from c.terms()
-    for e in op.numeric_effects:
-        yield e.fluent
-        if isinstance(e.value, FunctionTerm):
-            yield e.value
-        elif hasattr(e.value, "terms"):     # an Expression
-            yield from e.value.terms()
+    for numeric in op.numeric_precondition + op.numeric_effects:
+        yield from numeric.terms()
 
 
 def is_numeric(domain: Domain) -> bool:
@@ -355,7 +349,7 @@ def reduce_symmetric(problem: Problem) -> Reduction:
                                                      if l.atom.predicate != "="]
     # a function's value belongs to its objects' unit: plants with other numbers (moisture, a
     # crop's target) are not interchangeable
-    values = [(term, value) for term, value in problem.functions]
+    values = problem.functions
     for args in [a.args for a, _ in statements] + [t.args for t, _ in values]:
         own = [x for x in args if x in objects]
         for x in own[1:]:
@@ -471,7 +465,7 @@ class TaskLevelPlanner(Planner):
 
         try:
             if models is None:
-                full = _domain_file(str(domain))
+                full = load_domain(domain)
                 models = full, load_problem(problem, full)
             full, prob = models
             grounder = Grounder(full)
@@ -573,21 +567,9 @@ class TaskLevelPlanner(Planner):
 def at_task_level(planner: Planner, domain: PathLike) -> Planner:
     """``planner`` wrapped in ``TaskLevelPlanner`` when the domain file is planned at task level
     (``TASK_DOMAINS``), else itself: the planner interface and the ``plan`` command both ask here."""
-    if Path(domain).is_file() and is_task_level(_domain_file(str(domain))):
+    if Path(domain).is_file() and is_task_level(load_domain(domain)):
         return TaskLevelPlanner(planner)
     return planner
-
-
-def _domain_file(path: str) -> Domain:
-    """The domain model, read again only when the file has changed (tarski: 0.3 s a read)."""
-    stat = Path(path).stat()
-    return _domain_at(path, stat.st_mtime_ns, stat.st_size)
-
-
-@lru_cache(maxsize=4)
-def _domain_at(path: str, _mtime_ns: int, _size: int) -> Domain:
-    from farmbot_rosplan.pddl.reader import load_domain
-    return load_domain(path)
 
 
 def _join(*parts: str) -> str:
