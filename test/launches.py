@@ -15,7 +15,7 @@ import xmlrpc.client
 from pathlib import Path
 from typing import Callable, Dict, List, Sequence
 
-from farmbot_rosplan.procs import free_port, kill_launch
+from farmbot_rosplan.procs import free_port, freeze_launch, kill_launch, signal_all
 from farmbot_rosplan.store.db import peek
 
 FARM_LAUNCH = ("roslaunch", "farmbot_rosplan", "farm.launch")
@@ -30,6 +30,28 @@ def ros_env(tmp_path: Path, name: str) -> Dict[str, str]:
 def kill_all(master_uri: str) -> None:
     """SIGKILL every process of the launch, frozen first so that none runs on meanwhile."""
     assert not kill_launch(master_uri), "processes of the launch survived SIGKILL"
+
+
+def kill_when(launch: "Launch", db: Path, wanted: Callable[[dict, int], bool], what: str,
+              timeout: float = 240) -> dict:
+    """SIGKILL the whole launch once its stored program (``peek(db)``: the program, transitions done)
+    is ``wanted``; the program it was killed in. The launch is frozen and its store read again
+    before the kill, so the kill lands in the state seen: at time_scale inf a transition can end
+    between one read and a kill that only looks for the launch's processes (thawed if it has)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.tail()}"
+        program, done = peek(db)
+        if program and wanted(program, done):
+            pids = freeze_launch(launch.master)
+            program, done = peek(db)
+            if program and wanted(program, done):
+                kill_all(launch.master)
+                launch.proc.wait(10)
+                return program
+            signal_all(pids, signal.SIGCONT)
+        time.sleep(0.01)
+    raise AssertionError(f"never {what}:\n{launch.tail()}")
 
 
 class Launch:

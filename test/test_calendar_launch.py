@@ -18,7 +18,8 @@ from farmbot_rosplan.paths import APPS_DIR
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
 
-from launches import kill_all as _kill_all
+import launches
+from launches import kill_when
 
 START = "2026-06-01T05:00:00+02:00"
 #: one day: sowing, the 07:00 check and its watering, the 09:00 look for weeds and the pulling,
@@ -34,35 +35,17 @@ def berlin(hour, minute=0):
     return datetime.fromisoformat(f"2026-06-01T{hour:02d}:{minute:02d}:00+02:00")
 
 
-class Launch:
-    def __init__(self, tmp_path, name, work, *extra):
-        self.master = f"http://127.0.0.1:{free_port()}"
-        env = dict(os.environ, ROS_MASTER_URI=self.master, ROS_IP="127.0.0.1", ROS_HOME=str(tmp_path / f"ros_{name}"))
-        self.log = tmp_path / f"{name}.log"
-        with open(self.log, "wb") as f:
-            self.proc = subprocess.Popen(["roslaunch", "farmbot_rosplan", "farm.launch", f"work_dir:={work}", *ARGS,
-                                          *extra], env=env, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+class Launch(launches.Launch):
+    """farm.launch with this file's ARGS; a run over its time is a failure that shows the log."""
 
-    def text(self):
-        return self.log.read_text(errors="replace")
+    def __init__(self, tmp_path, name, work, *extra):
+        super().__init__(tmp_path, name, work, *ARGS, *extra)
 
     def wait(self, timeout=420):
         try:
-            self.proc.wait(timeout)
+            return super().wait(timeout)
         except subprocess.TimeoutExpired:
-            raise AssertionError(f"the launch took over {timeout} s:\n{self.text()[-3000:]}") from None
-        finally:
-            self.stop()
-        return self.proc.returncode
-
-    def stop(self):
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(60)
-            except subprocess.TimeoutExpired:
-                pass
-        _kill_all(self.master)
+            raise AssertionError(f"the launch took over {timeout} s:\n{self.tail()}") from None
 
 
 def _records(work):
@@ -103,18 +86,10 @@ def test_a_simulated_day_on_the_calendar_runs_each_due_run_at_its_time_once(tmp_
     assert "waiting until 2026-06-01T19:00:00+02:00" in text
 
 
-def _kill_during(launch, db, name, timeout=300):
+def _kill_during(launch, db, name):
     """SIGKILL the whole launch while ``name`` is pending in its dispatch."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.text()[-3000:]}"
-        program, done = peek(db)
-        if program and program.get("pending") == name and program.get("phase") == "dispatching":
-            _kill_all(launch.master)
-            launch.proc.wait(10)
-            return program
-        time.sleep(0.01)
-    raise AssertionError(f"{name} was never dispatching:\n{launch.text()[-3000:]}")
+    return kill_when(launch, db, lambda program, _: program.get("pending") == name
+                     and program.get("phase") == "dispatching", f"{name} dispatching", timeout=300)
 
 
 def test_killed_during_the_0700_check_and_resumed_six_hours_later(tmp_path):

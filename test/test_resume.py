@@ -11,7 +11,7 @@ import time
 
 from farmbot_rosplan.procs import free_port
 from farmbot_rosplan.store.db import peek
-from launches import Launch, kb_agrees_with_the_device, kb_facts, kill_all, stored_parts
+from launches import Launch, kb_agrees_with_the_device, kb_facts, kill_when, stored_parts
 
 TRANSITIONS = 9
 # lama-first rather than FF: its planning phase (translation and search, about a second) is long
@@ -29,18 +29,10 @@ def _program(db):
     return peek(db)
 
 
-def _kill_when(launch, db, phase, after, timeout=240):
+def _kill_when(launch, db, phase, after):
     """SIGKILL the whole launch as soon as a transition after the first ``after`` is in ``phase``."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert launch.proc.poll() is None, f"the launch ended before the kill:\n{launch.text()[-3000:]}"
-        program, done = _program(db)
-        if program and program.get("pending") and program.get("phase") == phase and done >= after:
-            kill_all(launch.master)
-            launch.proc.wait(10)
-            return program
-        time.sleep(0.01)
-    raise AssertionError(f"no {phase} after {after} transitions:\n{launch.text()[-3000:]}")
+    return kill_when(launch, db, lambda program, done: program.get("pending") and program.get("phase") == phase
+                     and done >= after, f"{phase} after {after} transitions")
 
 
 def _report(work):

@@ -63,6 +63,23 @@ def processes_of(master_uri: str) -> List[int]:
     return pids
 
 
+def signal_all(pids: List[int], sig: int) -> None:
+    """``sig`` to each of ``pids``; one that is gone already is not an error."""
+    for pid in pids:
+        try:
+            os.kill(pid, sig)
+        except ProcessLookupError:
+            pass
+
+
+def freeze_launch(master_uri: str) -> List[int]:
+    """SIGSTOP every process of the launch (``processes_of``); their PIDs, for ``signal_all(pids,
+    SIGCONT)`` or ``kill_launch``. While frozen, what the launch has written stays what it wrote."""
+    pids = processes_of(master_uri)
+    signal_all(pids, signal.SIGSTOP)
+    return pids
+
+
 def kill_launch(master_uri: str, rounds: int = 3) -> List[int]:
     """SIGKILL every process of the launch (``processes_of``), each frozen first so that none runs on
     meanwhile; again up to ``rounds`` times (a planner started meanwhile is caught next round).
@@ -72,10 +89,6 @@ def kill_launch(master_uri: str, rounds: int = 3) -> List[int]:
         if not pids:
             return []
         for sig in (signal.SIGSTOP, signal.SIGKILL):
-            for pid in pids:
-                try:
-                    os.kill(pid, sig)
-                except ProcessLookupError:
-                    pass
+            signal_all(pids, sig)
         time.sleep(0.3)
     return processes_of(master_uri)
