@@ -21,12 +21,15 @@ from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Prob
 
 _TOKEN = re.compile(r"[()]|[^\s()]+")
 _COMMENT = re.compile(r";[^\n]*")
+#: ``(= (move-distance a b) 3)``: one match, not nine tokens through the tree (a 1,000-position
+#: problem of the cost domains holds a million such values, issue 21)
+_VALUE = re.compile(r"\(\s*=\s*\(\s*([^\s()]+)([^()]*)\)\s*([^\s()]+)\s*\)")
 Tree = Union[str, list]
 
 
 def _tree(text: str) -> Optional[list]:
     stack: List[list] = [[]]
-    for token in _TOKEN.findall(_COMMENT.sub(" ", text).lower()):
+    for token in _TOKEN.findall(text):
         if token == "(":
             stack.append([])
         elif token == ")":
@@ -81,8 +84,27 @@ def _objects(items: list) -> Optional[List[TypedName]]:
     return out
 
 
+def _take_values(text: str) -> Tuple[str, List[Tuple[str, str, str]]]:
+    """``text`` without the function values of its ``(:init ...)`` section, and those values as
+    (function, arguments, number) strings. Only between ``(:init`` and ``(:goal`` (the order the
+    writers use): a value anywhere else is left for the tree, where it is refused as before."""
+    start = text.find("(:init")
+    end = text.find("(:goal", start)
+    if start < 0 or end < 0 or text.find("(:init", start + 1) >= 0:
+        return text, []
+    found: List[Tuple[str, str, str]] = []
+
+    def take(match) -> str:
+        found.append(match.groups())
+        return " "
+
+    return text[:start] + _VALUE.sub(take, text[start:end]) + text[end:], found
+
+
 def read_flat_problem(text: str, domain: Domain, source: str = "") -> Optional[Problem]:
     """The problem in ``text`` when it is of the flat form above and fits ``domain``, else None."""
+    text = _COMMENT.sub(" ", text).lower()
+    text, raw_values = _take_values(text)
     tree = _tree(text)
     if not tree or tree[0] != "define" or len(tree) < 3:
         return None
@@ -93,6 +115,8 @@ def read_flat_problem(text: str, domain: Domain, source: str = "") -> Optional[P
     objects: List[TypedName] = []
     init, values, goal, metric = [], [], (), None
     try:
+        for fname, args, value in raw_values:
+            values.append((FunctionTerm(fname, tuple(args.split())), float(value)))
         for section in tree[2:]:
             if not isinstance(section, list) or not section:
                 return None

@@ -609,25 +609,27 @@ class Problem:
                 raise PddlError(f"object {o.name} repeats a constant of domain {domain.name}", where)
             types[o.name] = o.type
 
-        def check_args(sig: Signature, args: Tuple[str, ...], what: str) -> None:
+        def check_args(sig: Signature, args: Tuple[str, ...], kind: str, item: object) -> None:
+            # the message's "init (move-distance a b)" is formatted only for an error: a
+            # 1,000-position problem checks a million values
             if len(args) != sig.arity:
-                raise PddlError(f"{what}: {sig.name} takes {sig.arity} arguments, got {len(args)}", where)
+                raise PddlError(f"{kind} {item}: {sig.name} takes {sig.arity} arguments, got {len(args)}", where)
             for arg, p in zip(args, sig.parameters):
                 if arg not in types:
-                    raise PddlError(f"{what}: unknown object {arg}", where)
+                    raise PddlError(f"{kind} {item}: unknown object {arg}", where)
                 if not domain.is_subtype(types[arg], p.type):
-                    raise PddlError(f"{what}: {arg} is a {types[arg]}, ?{p.name} wants a {p.type}", where)
+                    raise PddlError(f"{kind} {item}: {arg} is a {types[arg]}, ?{p.name} wants a {p.type}", where)
 
         for a in sorted(self.init, key=lambda a: (a.predicate, a.args)):
-            check_args(domain.predicate(a.predicate), a.args, f"init {a}")
+            check_args(domain.predicate(a.predicate), a.args, "init", a)
         for term, _ in self.functions:
-            check_args(domain.function(term.name), term.args, f"init {term}")
+            check_args(domain.function(term.name), term.args, "init", term)
         for lit in self.goal:
             if lit.atom.predicate == "=":
                 continue
-            check_args(domain.predicate(lit.atom.predicate), lit.atom.args, f"goal {lit}")
+            check_args(domain.predicate(lit.atom.predicate), lit.atom.args, "goal", lit)
         for c in self.numeric_goal:
             for t in c.terms():
-                check_args(domain.function(t.name), t.args, f"goal {c}")
+                check_args(domain.function(t.name), t.args, "goal", c)
         if self.metric is not None:
             domain.function(self.metric[1].name)
