@@ -18,8 +18,10 @@ import functools
 import logging
 import os
 import re
+import threading
+from collections import OrderedDict
 from pathlib import Path
-from typing import List, Optional, Tuple, Union
+from typing import Dict, List, Optional, Tuple, Union
 
 from farmbot_rosplan.errors import PddlError
 from farmbot_rosplan.pddl.model import (
@@ -685,9 +687,43 @@ def _flat(path: Path, domain: Domain) -> Optional[Problem]:
     return read_flat_problem(text, domain, str(path))
 
 
+#: problems read lately: (path, time, size, inode) -> (the domain read with, the problem); a lock
+#: per file, so that a second reader of a file being read waits for the first one's result
+_PROBLEMS: "OrderedDict[tuple, Tuple[Domain, Problem]]" = OrderedDict()
+_PROBLEM_LOCKS: Dict[tuple, threading.Lock] = {}
+_PROBLEMS_LOCK = threading.Lock()
+_PROBLEMS_KEPT = 4
+
+
 def load_problem(path: PathLike, domain: Domain) -> Problem:
-    """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first)."""
+    """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first). A file read with
+    the same domain before and unchanged since (size, time and inode) is not read again: the
+    planner interface, the task level and the route optimiser each need the model, the last two
+    at once, and a 1,000-position problem with its move distances takes seconds (issue 21)."""
     path = Path(path)
+    try:
+        stat = path.stat()
+    except OSError:
+        return _load_problem(path, domain)      # the parser says what is wrong
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size, stat.st_ino)
+    with _PROBLEMS_LOCK:
+        lock = _PROBLEM_LOCKS.setdefault(key, threading.Lock())
+    with lock:
+        with _PROBLEMS_LOCK:
+            kept = _PROBLEMS.get(key)
+        if kept is not None and kept[0] is domain:
+            return kept[1]
+        problem = _load_problem(path, domain)
+        with _PROBLEMS_LOCK:
+            _PROBLEMS[key] = (domain, problem)
+            _PROBLEMS.move_to_end(key)
+            while len(_PROBLEMS) > _PROBLEMS_KEPT:
+                old, _ = _PROBLEMS.popitem(last=False)
+                _PROBLEM_LOCKS.pop(old, None)
+        return problem
+
+
+def _load_problem(path: Path, domain: Domain) -> Problem:
     fast = _flat(path, domain)   # the problems this package writes, 40x faster (pddl/flat.py, issue 20)
     if fast is not None:
         return fast
