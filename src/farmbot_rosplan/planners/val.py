@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 from typing import Optional, Union
 
-from farmbot_rosplan.errors import PlannerError
+from farmbot_rosplan.errors import PddlError, PlannerError
 from farmbot_rosplan.pddl.plan import TIMED_EPSILON, Plan
 from farmbot_rosplan.pddl.reader import declares_processes
 from farmbot_rosplan.planners import tools
@@ -51,9 +51,32 @@ def _failure_reason(output: str, exit_code: int) -> str:
     return f"VAL exit {exit_code}: {tail}" if tail else f"VAL exit {exit_code} without output"
 
 
+#: A problem file larger than this is given to VAL as the plan needs it (``pddl.trim.for_plan``):
+#: the cost domains' move distances of a 500-position garden are 13 MB, which VAL reads in 0.7 s
+TRIM_ABOVE_BYTES = 1 << 20
+
+
+def _problem_for(domain: Path, problem: Path, plan: Plan, tmp: str) -> Path:
+    """``problem``, or a copy in ``tmp`` without the static values ``plan`` does not read when the
+    file is large; a problem this package cannot read goes to VAL as it is (VAL says what is wrong)."""
+    from farmbot_rosplan.pddl.reader import load_domain, load_problem
+    from farmbot_rosplan.pddl.trim import for_plan
+    from farmbot_rosplan.pddl.writer import write_problem
+
+    try:
+        if problem.stat().st_size <= TRIM_ABOVE_BYTES:
+            return problem
+        domain_model = load_domain(domain)
+        trimmed = for_plan(domain_model, load_problem(problem, domain_model), plan)
+    except (OSError, PddlError):
+        return problem
+    return problem if trimmed is None else write_problem(trimmed, domain_model, Path(tmp) / problem.name)
+
+
 def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Plan, str, Path],
              *, timeout: float = 120.0, val: Optional[Path] = None) -> Validation:
-    """Validate ``plan`` (a Plan, or a plan file's path) with VAL.
+    """Validate ``plan`` (a Plan, or a plan file's path) with VAL. A large problem file goes to VAL
+    without the static function values the plan does not read (``TRIM_ABOVE_BYTES``).
 
     Raises ``PlannerError`` when VAL is not installed or does not finish.
     """
@@ -63,6 +86,7 @@ def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Pl
         if isinstance(plan, Plan):
             plan_path = Path(tmp) / "plan"
             plan_path.write_text(plan.timed_text() if timed else plan.to_text())
+            problem = _problem_for(Path(domain), Path(problem), plan, tmp)
         else:
             plan_path = Path(plan)
         try:
