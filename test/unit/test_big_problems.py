@@ -57,6 +57,8 @@ def test_the_flat_reader_takes_every_value_as_tarski_does(numeric, monkeypatch):
     # a value outside (:init ...), a value that is no number, a commented-out one
     assert read_flat_problem(text.replace("(:goal (and", "(:goal (and (= (moisture plant1) 3)"), domain) is None
     assert read_flat_problem(text.replace("(:init", "(:init (= (moisture plant1) wet)"), domain) is None
+    assert read_flat_problem(text.replace("(:init", "(:init (= (moisture ?p) 3)"), domain) is None
+    assert read_flat_problem(text.replace("(:init", "(:init (= (wetness plant1) 3)"), domain) is None
     commented = read_flat_problem(text.replace("(:init", "(:init\n; (= (moisture plant1) 99)\n"), domain)
     assert commented == problem
 

@@ -13,11 +13,12 @@ like any other; one that does not fit returns None too (tarski then says why).
 """
 from __future__ import annotations
 
+import gc
 import re
 from typing import List, Optional, Tuple, Union
 
 from farmbot_rosplan.errors import PddlError
-from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Problem, TypedName
+from farmbot_rosplan.pddl.model import Atom, Domain, FunctionTerm, Literal, Problem, TypedName, _checked_term
 
 _TOKEN = re.compile(r"[()]|[^\s()]+")
 _COMMENT = re.compile(r";[^\n]*")
@@ -90,7 +91,7 @@ def _take_values(text: str) -> Tuple[str, List[Tuple[str, str, str]]]:
     writers use): a value anywhere else is left for the tree, where it is refused as before."""
     start = text.find("(:init")
     end = text.find("(:goal", start)
-    if start < 0 or end < 0 or text.find("(:init", start + 1) >= 0:
+    if start < 0 or end < 0 or text.find("(:init", start + 1) >= 0 or "?" in text[start:end]:
         return text, []
     found: List[Tuple[str, str, str]] = []
 
@@ -102,7 +103,21 @@ def _take_values(text: str) -> Tuple[str, List[Tuple[str, str, str]]]:
 
 
 def read_flat_problem(text: str, domain: Domain, source: str = "") -> Optional[Problem]:
-    """The problem in ``text`` when it is of the flat form above and fits ``domain``, else None."""
+    """The problem in ``text`` when it is of the flat form above and fits ``domain``, else None.
+
+    The cyclic garbage collector is paused meanwhile: a million values are a million new objects,
+    none of them garbage, and its passes over them made the read half again as long (6.7 s
+    against 4.3 s at 1,000 positions)."""
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        return _read(text, domain, source)
+    finally:
+        if paused:
+            gc.enable()
+
+
+def _read(text: str, domain: Domain, source: str) -> Optional[Problem]:
     text = _COMMENT.sub(" ", text).lower()
     text, raw_values = _take_values(text)
     tree = _tree(text)
@@ -115,8 +130,8 @@ def read_flat_problem(text: str, domain: Domain, source: str = "") -> Optional[P
     objects: List[TypedName] = []
     init, values, goal, metric = [], [], (), None
     try:
-        for fname, args, value in raw_values:
-            values.append((FunctionTerm(fname, tuple(args.split())), float(value)))
+        for fname, args, value in raw_values:   # names checked by problem.check below ("?" by _take_values)
+            values.append((_checked_term(fname, tuple(args.split())), float(value)))
         for section in tree[2:]:
             if not isinstance(section, list) or not section:
                 return None

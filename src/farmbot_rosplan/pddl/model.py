@@ -108,6 +108,15 @@ def _ground(op: "Operator", args: Tuple[str, ...]) -> "GroundOperator":
     return op._ground(args)
 
 
+def _checked_term(name: str, args: Tuple[str, ...]) -> "FunctionTerm":
+    """A FunctionTerm of names checked elsewhere (``Problem.check``: a declared function of
+    declared objects), built without checking them here: a problem of a million move distances."""
+    term = object.__new__(FunctionTerm)
+    object.__setattr__(term, "name", name)
+    object.__setattr__(term, "args", args)
+    return term
+
+
 def _checked_atom(predicate: str, args: Tuple[str, ...]) -> Atom:
     """An Atom of parts already checked, built without checking them again."""
     atom = object.__new__(Atom)
@@ -609,6 +618,8 @@ class Problem:
                 raise PddlError(f"object {o.name} repeats a constant of domain {domain.name}", where)
             types[o.name] = o.type
 
+        subtype: Dict[Tuple[str, str], bool] = {}    # (object's type, parameter's type): fits
+
         def check_args(sig: Signature, args: Tuple[str, ...], kind: str, item: object) -> None:
             # the message's "init (move-distance a b)" is formatted only for an error: a
             # 1,000-position problem checks a million values
@@ -617,7 +628,11 @@ class Problem:
             for arg, p in zip(args, sig.parameters):
                 if arg not in types:
                     raise PddlError(f"{kind} {item}: unknown object {arg}", where)
-                if not domain.is_subtype(types[arg], p.type):
+                pair = (types[arg], p.type)
+                fits = subtype.get(pair)
+                if fits is None:
+                    fits = subtype[pair] = domain.is_subtype(*pair)
+                if not fits:
                     raise PddlError(f"{kind} {item}: {arg} is a {types[arg]}, ?{p.name} wants a {p.type}", where)
 
         for a in sorted(self.init, key=lambda a: (a.predicate, a.args)):
