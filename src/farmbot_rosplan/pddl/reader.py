@@ -687,12 +687,14 @@ def _flat(path: Path, domain: Domain) -> Optional[Problem]:
     return read_flat_problem(text, domain, str(path))
 
 
-#: problems read lately: (path, time, size, inode) -> (the domain read with, the problem); a lock
-#: per file, so that a second reader of a file being read waits for the first one's result
+#: the problem read last: (path, time, size, inode) -> (the domain read with, the problem); a lock
+#: per file, so that a second reader of a file being read waits for the first one's result. One
+#: only: the readers of one planning run read one file, and a planner node of a long run writes a
+#: new file every transition (a 1,000-position problem's model is hundreds of MB)
 _PROBLEMS: "OrderedDict[tuple, Tuple[Domain, Problem]]" = OrderedDict()
 _PROBLEM_LOCKS: Dict[tuple, threading.Lock] = {}
 _PROBLEMS_LOCK = threading.Lock()
-_PROBLEMS_KEPT = 4
+_PROBLEMS_KEPT = 1
 
 
 def load_problem(path: PathLike, domain: Domain) -> Problem:
@@ -713,7 +715,12 @@ def load_problem(path: PathLike, domain: Domain) -> Problem:
             kept = _PROBLEMS.get(key)
         if kept is not None and kept[0] is domain:
             return kept[1]
-        problem = _load_problem(path, domain)
+        try:
+            problem = _load_problem(path, domain)
+        except BaseException:
+            with _PROBLEMS_LOCK:
+                _PROBLEM_LOCKS.pop(key, None)
+            raise
         with _PROBLEMS_LOCK:
             _PROBLEMS[key] = (domain, problem)
             _PROBLEMS.move_to_end(key)

@@ -70,7 +70,7 @@ def _problem_for(domain: Path, problem: Path, plan: Plan, tmp: str) -> Path:
         trimmed = for_plan(domain_model, load_problem(problem, domain_model), plan)
     except (OSError, PddlError):
         return problem
-    return problem if trimmed is None else write_problem(trimmed, domain_model, Path(tmp) / problem.name)
+    return problem if trimmed is None else write_problem(trimmed, domain_model, Path(tmp) / "problem.pddl")
 
 
 def validate(domain: Union[str, Path], problem: Union[str, Path], plan: Union[Plan, str, Path],
