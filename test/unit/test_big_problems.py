@@ -12,8 +12,7 @@ from dataclasses import replace
 
 import pytest
 
-from farmbot_rosplan.garden import garden_from_dict, garden_to_dict, load_garden
-from farmbot_rosplan.garden.numeric import NUMERIC_DOMAIN, numeric_domain, numeric_watering_problem
+from farmbot_rosplan.garden.numeric import NUMERIC_DOMAIN
 from farmbot_rosplan.pddl import reader
 from farmbot_rosplan.pddl.flat import read_flat_problem
 from farmbot_rosplan.pddl.model import FunctionTerm
@@ -22,23 +21,15 @@ from farmbot_rosplan.pddl.reader import load_domain, load_problem
 from farmbot_rosplan.pddl.trim import for_plan
 from farmbot_rosplan.pddl.writer import write_problem
 from farmbot_rosplan.planners import val as val_module
+from numeric_tools import watering_file
 
 pytest.importorskip("tarski")
-READINGS = {"position1": 20, "position2": 55, "position3": 37.5}
-
-
-def _garden(n=3):
-    data = garden_to_dict(load_garden("small"))
-    data["positions"] = data["positions"][:n]
-    data["positions"][0]["crop"] = "carrot"
-    return garden_from_dict(data)
 
 
 @pytest.fixture()
 def numeric(tmp_path):
-    domain = numeric_domain()
-    problem = numeric_watering_problem(_garden(), READINGS, domain=domain)
-    return domain, problem, write_problem(problem, domain, tmp_path / "p.pddl")
+    _, domain, problem, path = watering_file(tmp_path / "p.pddl", {0: "carrot"})
+    return domain, problem, path
 
 
 def _tarski(path, domain, monkeypatch):

@@ -2,7 +2,6 @@
 import pytest
 
 from farmbot_rosplan.errors import GardenError, PddlError
-from farmbot_rosplan.garden import garden_from_dict, garden_to_dict, load_garden
 from farmbot_rosplan.garden.crops import load_crops
 from farmbot_rosplan.garden.numeric import NUMERIC_DOMAIN, numeric_domain, numeric_watering_problem, plant_crops
 from farmbot_rosplan.planners import EnhspPlanner, PlanStatus, make_planner
@@ -10,16 +9,9 @@ from farmbot_rosplan.planners.base import Run
 from farmbot_rosplan.pddl.model import Comparison, Expression, FunctionTerm
 from farmbot_rosplan.pddl.reader import load_domain, load_problem
 from farmbot_rosplan.pddl.writer import format_domain, write_problem
+from numeric_tools import READINGS, small_garden, watering_file
 
 pytest.importorskip("tarski")
-
-
-def _garden(n=3, crops=None):
-    data = garden_to_dict(load_garden("small"))
-    data["positions"] = data["positions"][:n]
-    for index, crop in (crops or {}).items():
-        data["positions"][index]["crop"] = crop
-    return garden_from_dict(data)
 
 
 def test_numeric_domain_reads_and_round_trips(tmp_path):
@@ -40,7 +32,7 @@ def test_numeric_domain_reads_and_round_trips(tmp_path):
 
 
 def test_numeric_problem_from_crops_and_readings(tmp_path):
-    garden = _garden(3, {0: "carrot"})
+    garden = small_garden(3, {0: "carrot"})
     domain = numeric_domain()
     problem = numeric_watering_problem(garden, {"position1": 20, "position2": 55, "position3": 37.5}, domain=domain)
     carrot, default = load_crops().crop("carrot"), load_crops().crop(None)
@@ -94,11 +86,8 @@ def _installed():
 @pytest.mark.planners
 def test_enhsp_plans_a_small_watering_problem_and_val_accepts_it(tmp_path):
     planner = _installed()
-    garden = _garden(3, {0: "carrot", 2: "lettuce"})
-    domain = numeric_domain()
-    readings = {"position1": 20, "position2": 55, "position3": 37.5}
-    problem = numeric_watering_problem(garden, readings, domain=domain)
-    path = write_problem(problem, domain, tmp_path / "problem.pddl")
+    readings = READINGS
+    garden, _, _, path = watering_file(tmp_path / "problem.pddl", {0: "carrot", 2: "lettuce"}, readings)
     result = planner.solve(NUMERIC_DOMAIN, path, time_limit=60)
     assert result.status is PlanStatus.SOLVED, result.message
     assert result.best.validation.valid, result.best.validation.message
@@ -144,7 +133,7 @@ def test_enhsp_failures_are_read_from_its_output():
 def test_the_generators_problems_for_the_numeric_domain_carry_the_crops():
     from farmbot_rosplan.garden.generator import initial_world_problem
 
-    garden = _garden(3, {1: "tomato"})
+    garden = small_garden(3, {1: "tomato"})
     problem = initial_world_problem(garden, numeric_domain())
     tomato = load_crops().crop("tomato")
     assert problem.function_value(FunctionTerm("target", ("plant2",))) == tomato.target
@@ -163,7 +152,7 @@ def test_the_plan_command_plans_the_numeric_domain(tmp_path, capsys):
     from farmbot_rosplan.cli.plan import main
 
     _installed()
-    garden = _garden(2)
+    garden = small_garden(2)
     domain = numeric_domain()
     path = write_problem(numeric_watering_problem(garden, {"position1": 20, "position2": 45}, domain=domain),
                          domain, tmp_path / "problem.pddl")
@@ -212,7 +201,7 @@ def test_the_numeric_domains_task_view_keeps_its_numbers_and_leaves_out_the_move
     assert view.operator("water_plant").numeric_effects == domain.operator("water_plant").numeric_effects
     assert {f.name for f in view.functions} == {f.name for f in domain.functions} - {"move-distance"}
     assert "plant-site" in {l.atom.predicate for l in view.operator("place_seed").precondition}
-    problem = numeric_watering_problem(_garden(3), {"position1": 20, "position2": 55, "position3": 37.5},
+    problem = numeric_watering_problem(small_garden(3), {"position1": 20, "position2": 55, "position3": 37.5},
                                        domain=domain)
     assert any(t.name == "move-distance" for t, _ in problem.functions)
     reduced = task_problem(problem, view)
@@ -231,10 +220,8 @@ def test_enhsp_at_task_level_plans_the_view_and_val_checks_the_whole_plan(tmp_pa
     from farmbot_rosplan.routes.tasks import TaskLevelPlanner
 
     planner = _installed()
-    garden = _garden(3, {0: "carrot", 2: "lettuce"})
-    domain = numeric_domain()
-    readings = {"position1": 20, "position2": 55, "position3": 37.5}
-    path = write_problem(numeric_watering_problem(garden, readings, domain=domain), domain, tmp_path / "p.pddl")
+    readings = READINGS
+    garden, _, _, path = watering_file(tmp_path / "p.pddl", {0: "carrot", 2: "lettuce"}, readings)
     result = TaskLevelPlanner(planner).solve(NUMERIC_DOMAIN, path, time_limit=60)
     assert result.status is PlanStatus.SOLVED, result.message
     assert "the view lifted" in result.message and "moves written" in result.message
@@ -256,7 +243,7 @@ def test_the_plan_command_plans_the_numeric_domain_at_task_level_unless_whole(tm
 
     _installed()
     domain = numeric_domain()
-    path = write_problem(numeric_watering_problem(_garden(2), {"position1": 20, "position2": 45}, domain=domain),
+    path = write_problem(numeric_watering_problem(small_garden(2), {"position1": 20, "position2": 45}, domain=domain),
                          domain, tmp_path / "problem.pddl")
     notes = {}
     for flags in ([], ["--whole"]):
@@ -274,7 +261,7 @@ def test_plants_with_other_numbers_are_not_interchangeable():
 
     domain = numeric_domain()
     view = task_view(domain)
-    garden = _garden(4, {3: "tomato"})
+    garden = small_garden(4, {3: "tomato"})
     same = task_problem(numeric_watering_problem(garden, {p: 20 for p in garden.position_names}, domain=domain), view)
     reduction = reduce_symmetric(same)
     # plants 1-3 (default crop, 20 %) are one class, the tomato its own: two classes of plants (and home)

@@ -14,7 +14,7 @@ from farmbot_rosplan.pddl.writer import format_domain, write_problem
 from farmbot_rosplan.planners import PlanStatus, make_planner
 from farmbot_rosplan.planners.parsers import parse_plan_file
 
-from test_numeric_planning import _garden   # the small garden's first n positions, crops named
+from numeric_tools import small_garden
 
 pytest.importorskip("tarski")
 DOMAIN = paths.domain_path("processes")
@@ -53,7 +53,7 @@ def test_a_process_without_time_is_refused_naming_the_file(tmp_path):
 
 
 def test_the_generator_writes_the_crops_drying_and_the_default_horizon():
-    garden = _garden(3, {1: "lettuce"})
+    garden = small_garden(3, {1: "lettuce"})
     problem = _problem(garden, {"position1": 20, "position2": 40, "position3": 55})
     lettuce = plant_crops(garden)["plant2"]
     assert problem.function_value(FunctionTerm("threshold", ("plant2",))) == lettuce.threshold
@@ -91,7 +91,7 @@ def test_enhsp_waters_what_lasts_until_the_next_visit_and_val_checks_the_drying(
     from farmbot_rosplan.routes.tasks import TaskLevelPlanner
 
     planner = _enhsp()
-    garden = _garden(3)
+    garden = small_garden(3)
     # plant1 needs water now; plant2 is above its threshold (50 %) but would fall below it within
     # the 1000 s to the next visit (0.02 %/s: 20 %); plant3 has enough to last
     readings = {"position1": 20, "position2": 55, "position3": 75}
@@ -150,7 +150,7 @@ def test_kairos_plans_the_processes_domain_at_task_level_and_val_accepts_it(tmp_
         planner.check_installed()
     except PlannerError as err:
         pytest.skip(str(err))
-    garden = _garden(3)
+    garden = small_garden(3)
     path = _problem(garden, {"position1": 20, "position2": 55, "position3": 75}, horizon=1000.0, tmp_path=tmp_path)
     result = TaskLevelPlanner(planner).solve(DOMAIN, path, time_limit=60)
     assert result.status is PlanStatus.SOLVED, result.message

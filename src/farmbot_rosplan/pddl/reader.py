@@ -19,9 +19,8 @@ import logging
 import os
 import re
 import threading
-from collections import OrderedDict
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple, Union
+from typing import List, Optional, Tuple, Union
 
 from farmbot_rosplan.errors import PddlError
 from farmbot_rosplan.pddl.model import (
@@ -687,46 +686,32 @@ def _flat(path: Path, domain: Domain) -> Optional[Problem]:
     return read_flat_problem(text, domain, str(path))
 
 
-#: the problem read last: (path, time, size, inode) -> (the domain read with, the problem); a lock
-#: per file, so that a second reader of a file being read waits for the first one's result. One
-#: only: the readers of one planning run read one file, and a planner node of a long run writes a
-#: new file every transition (a 1,000-position problem's model is hundreds of MB)
-_PROBLEMS: "OrderedDict[tuple, Tuple[Domain, Problem]]" = OrderedDict()
-_PROBLEM_LOCKS: Dict[tuple, threading.Lock] = {}
-_PROBLEMS_LOCK = threading.Lock()
-_PROBLEMS_KEPT = 1
+#: the problem read last: ((path, time, size, inode), the domain it was read with, the problem).
+#: One only: the readers of one planning run read one file, and a planner node of a long run
+#: writes a new file every transition (a 1,000-position problem's model is hundreds of MB). Reads
+#: hold the lock, so that a second reader of the file being read waits for the first one's model.
+_LAST_PROBLEM: Optional[Tuple[tuple, Domain, Problem]] = None
+_PROBLEM_LOCK = threading.Lock()
 
 
 def load_problem(path: PathLike, domain: Domain) -> Problem:
-    """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first). A file read with
-    the same domain before and unchanged since (size, time and inode) is not read again: the
+    """Read a PDDL problem of ``domain`` (whose ``source`` file is parsed first). The file read
+    last, with the same domain and unchanged since (size, time and inode), is not read again: the
     planner interface, the task level and the route optimiser each need the model, the last two
     at once, and a 1,000-position problem with its move distances takes seconds (issue 21)."""
+    global _LAST_PROBLEM
     path = Path(path)
     try:
         stat = path.stat()
     except OSError:
         return _load_problem(path, domain)      # the parser says what is wrong
     key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size, stat.st_ino)
-    with _PROBLEMS_LOCK:
-        lock = _PROBLEM_LOCKS.setdefault(key, threading.Lock())
-    with lock:
-        with _PROBLEMS_LOCK:
-            kept = _PROBLEMS.get(key)
-        if kept is not None and kept[0] is domain:
-            return kept[1]
-        try:
-            problem = _load_problem(path, domain)
-        except BaseException:
-            with _PROBLEMS_LOCK:
-                _PROBLEM_LOCKS.pop(key, None)
-            raise
-        with _PROBLEMS_LOCK:
-            _PROBLEMS[key] = (domain, problem)
-            _PROBLEMS.move_to_end(key)
-            while len(_PROBLEMS) > _PROBLEMS_KEPT:
-                old, _ = _PROBLEMS.popitem(last=False)
-                _PROBLEM_LOCKS.pop(old, None)
+    with _PROBLEM_LOCK:
+        last = _LAST_PROBLEM
+        if last is not None and last[0] == key and last[1] is domain:
+            return last[2]
+        problem = _load_problem(path, domain)
+        _LAST_PROBLEM = (key, domain, problem)
         return problem
 
 
