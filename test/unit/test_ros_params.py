@@ -49,3 +49,19 @@ def test_read_private_reads_a_nodes_table(given):
     given.update({"~app_path": "a.json", "~domain_path": "d.pddl", "~time_scale": "event", "~transitions": 3})
     values = params.read_private(APP_CONTROLLER)
     assert (values["time_scale"], values["transitions"], values["planner_time_limit"]) == (math.inf, 3, 5.0)
+
+
+def test_a_client_waits_for_the_broker_nodes_credentials_not_for_the_port_roslaunch_set(given, monkeypatch):
+    """farm.launch given mqtt_port:=N sets /mqtt_broker/port itself, as the node's input: a client
+    that took that for the published port read the credentials before the node wrote them and
+    logged in anonymously (make test: the simulator 'Not authorized' for 60 s)."""
+    from farmbot_rosplan.ros import mqtt_broker
+    monkeypatch.setattr(rospy, "has_param", lambda name: name in given)
+    monkeypatch.setattr(mqtt_broker.time, "sleep", lambda _: given.setdefault("/mqtt_broker/credentials", "/s"))
+    given["/mqtt_broker/port"] = 53567                 # roslaunch's, before the node has run
+    assert mqtt_broker.broker_port(0) == 53567 and given["/mqtt_broker/credentials"] == "/s"
+    assert mqtt_broker.broker_port(1883) == 1883       # a port given: no broker node to wait for
+    del given["/mqtt_broker/credentials"]
+    monkeypatch.setattr(mqtt_broker.time, "sleep", lambda _: None)
+    with pytest.raises(RuntimeError, match="did not publish /mqtt_broker/port and /mqtt_broker/credentials within 0.01 s"):
+        mqtt_broker.broker_port(0, timeout=0.01)

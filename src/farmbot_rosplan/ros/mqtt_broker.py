@@ -28,24 +28,35 @@ from farmbot_rosplan.sim.broker import MosquittoBroker
 from farmbot_rosplan.sim.node_params import DEFAULT_PORT_PARAM, MQTT_BROKER, BrokerNodeConfig
 
 
+def _credentials_param(port_param: str) -> str:
+    """The mqtt_broker node's ~credentials beside its ~port ``port_param``."""
+    return port_param.rsplit("/", 1)[0] + "/credentials"
+
+
 def broker_port(port: int, port_param: str = DEFAULT_PORT_PARAM, timeout: float = 60.0) -> int:
-    """``port`` itself, or when it is 0 the port the mqtt_broker node published."""
+    """``port`` itself, or when it is 0 the port the mqtt_broker node published. Published means
+    ~credentials is there too: the node sets it ("" for anonymous clients) before ~port, but
+    farm.launch sets the node's ~port as its input when given mqtt_port:=N, so ~port alone can be
+    there before the node has written the credentials (a simulator then logged in anonymously
+    and stayed 'Not authorized')."""
     if port:
         return port
     deadline = time.monotonic() + timeout
+    credentials = _credentials_param(port_param)
     while not rospy.is_shutdown() and time.monotonic() < deadline:
         value = rospy.get_param(port_param, 0)
-        if value:
+        if value and rospy.has_param(credentials):
             return int(value)
         time.sleep(0.2)
-    raise RuntimeError(f"no MQTT broker port: {port_param} was not set within {timeout:g} s")
+    raise RuntimeError(f"no MQTT broker port: the mqtt_broker node did not publish {port_param} "
+                       f"and {credentials} within {timeout:g} s")
 
 
 def broker_login(role: str, port_param: str = DEFAULT_PORT_PARAM) -> Tuple[Optional[str], Optional[str]]:
     """``(username, password)`` of ``role`` on the mqtt_broker node whose port is ``port_param``
     (its sibling ~credentials), or ``(None, None)`` when that broker admits anonymous clients.
     Call it after broker_port: the node sets ~credentials before ~port."""
-    path = rospy.get_param(port_param.rsplit("/", 1)[0] + "/credentials", "")
+    path = rospy.get_param(_credentials_param(port_param), "")
     if not path:
         return None, None
     from farmbot_rosplan.farmbot.account import broker_login as login
